@@ -1,0 +1,12 @@
+find_package(benchmark REQUIRED)
+file(GLOB HDC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${HDC_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE hdc::hdc benchmark::benchmark)
+endforeach()
+# hdc-bench (the latency tool) and other custom benchmark targets live in bench/*.cmake.
+file(GLOB HDC_BENCH_PARTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(part ${HDC_BENCH_PARTS})
+  include(${part})
+endforeach()

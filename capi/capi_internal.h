@@ -1,0 +1,40 @@
+// capi_internal.h — shared helpers of the C API implementation files (not installed).
+#pragma once
+
+#include <exception>
+#include <new>
+#include <string>
+
+#include "hdc.h"
+#include "hdc/error.h"
+
+namespace hdc::capi {
+
+// Records the message for hdc_last_error() and returns the status.
+hdc_status fail(hdc_status s, const std::string& message) noexcept;
+hdc_status fail(hdc_status s, const char* message) noexcept;
+
+inline hdc_status to_c(Status s) noexcept { return static_cast<hdc_status>(static_cast<int>(s)); }
+
+// Runs f() and turns every exception into a status + message: nothing crosses the boundary.
+template <class F>
+hdc_status guarded(const char* fn, F&& f) noexcept {
+  try {
+    return f();
+  } catch (const Error& e) {
+    return fail(to_c(e.status()), std::string(fn) + ": " + e.what());
+  } catch (const std::bad_alloc&) {
+    return fail(HDC_E_INTERNAL, std::string(fn) + ": out of memory");
+  } catch (const std::exception& e) {
+    return fail(HDC_E_INTERNAL, std::string(fn) + ": " + e.what());
+  } catch (...) {
+    return fail(HDC_E_INTERNAL, std::string(fn) + ": unknown exception");
+  }
+}
+
+#define HDC_CHECK_ARG(cond, fn, msg) \
+  do {                               \
+    if (!(cond)) return ::hdc::capi::fail(HDC_E_INVALID_ARGUMENT, std::string(fn) + ": " + (msg)); \
+  } while (0)
+
+}  // namespace hdc::capi

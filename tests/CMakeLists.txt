@@ -1,0 +1,27 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# All C++ unit tests: tests/unit/test_*.cpp into one Catch2 binary, one ctest entry per case.
+file(GLOB HDC_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+add_executable(hdc_unit_tests main.cpp alloc_counter.cpp ${HDC_UNIT_TESTS})
+target_link_libraries(hdc_unit_tests PRIVATE hdc::hdc Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_compile_definitions(hdc_unit_tests PRIVATE
+  HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  HDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+catch_discover_tests(hdc_unit_tests TEST_PREFIX "unit: " PROPERTIES LABELS unit)
+
+# The C API seen from C99.
+add_executable(hdc_c_api_test c/test_capi.c)
+set_target_properties(hdc_c_api_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(hdc_c_api_test PRIVATE -Werror)
+target_link_libraries(hdc_c_api_test PRIVATE hdc::capi m)
+target_compile_definitions(hdc_c_api_test PRIVATE HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_test(NAME "c: capi" COMMAND hdc_c_api_test)
+set_tests_properties("c: capi" PROPERTIES LABELS unit)
+
+# Further test groups (Python parity, simulation, ...) register themselves in tests/*.cmake.
+file(GLOB HDC_TEST_PARTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+foreach(part ${HDC_TEST_PARTS})
+  include(${part})
+endforeach()
