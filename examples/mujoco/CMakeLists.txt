@@ -1,0 +1,23 @@
+# MuJoCo adapter, oracle and the simulation tools (hdc-track, hdc-eval, hdc-motions, hdc-collect).
+#   lib/*.cpp          → static library hdc_mujoco (target hdc::mujoco)
+#   tools/hdc-*.cpp    → one executable per file, linked with hdc_mujoco
+if(NOT HDC_WITH_MUJOCO)
+  return()
+endif()
+find_package(mujoco REQUIRED)
+
+file(GLOB HDC_MUJOCO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
+if(HDC_MUJOCO_SOURCES)
+  add_library(hdc_mujoco STATIC ${HDC_MUJOCO_SOURCES})
+  add_library(hdc::mujoco ALIAS hdc_mujoco)
+  target_include_directories(hdc_mujoco PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib)
+  target_link_libraries(hdc_mujoco PUBLIC hdc::hdc mujoco::mujoco)
+  target_compile_definitions(hdc_mujoco PUBLIC HDC_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/robots")
+
+  file(GLOB HDC_MUJOCO_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/hdc-*.cpp)
+  foreach(src ${HDC_MUJOCO_TOOLS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE hdc_mujoco)
+  endforeach()
+endif()
