@@ -1,0 +1,197 @@
+// Loader of the robot spec JSON (hdc/robot.h). Every error names the file and the field.
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "hdc/error.h"
+#include "hdc/robot.h"
+
+namespace hdc {
+namespace {
+
+using nlohmann::json;
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& what) const {
+    throw Error(Status::Format, source_ + ": " + field + ": " + what);
+  }
+  const json& member(const json& obj, const std::string& field, const char* key) const {
+    if (!obj.is_object()) fail(field, "expected an object");
+    auto it = obj.find(key);
+    if (it == obj.end()) fail(field + "." + key, "missing");
+    return *it;
+  }
+  double number(const json& obj, const std::string& field, const char* key) const {
+    const json& v = member(obj, field, key);
+    if (!v.is_number()) fail(field + "." + key, "expected a number");
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) fail(field + "." + key, "not finite");
+    return d;
+  }
+  int integer(const json& obj, const std::string& field, const char* key) const {
+    const json& v = member(obj, field, key);
+    if (!v.is_number_integer()) fail(field + "." + key, "expected an integer");
+    return v.get<int>();
+  }
+  bool boolean(const json& obj, const std::string& field, const char* key) const {
+    const json& v = member(obj, field, key);
+    if (!v.is_boolean()) fail(field + "." + key, "expected true or false");
+    return v.get<bool>();
+  }
+  std::string string(const json& obj, const std::string& field, const char* key) const {
+    const json& v = member(obj, field, key);
+    if (!v.is_string() || v.get<std::string>().empty()) fail(field + "." + key, "expected a non-empty string");
+    return v.get<std::string>();
+  }
+  Eigen::VectorXd vector(const json& obj, const std::string& field, const char* key, int n) const {
+    const json& v = member(obj, field, key);
+    if (!v.is_array() || static_cast<int>(v.size()) != n)
+      fail(field + "." + key, "expected an array of " + std::to_string(n) + " numbers");
+    Eigen::VectorXd out(n);
+    for (int i = 0; i < n; ++i) {
+      if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
+        fail(field + "." + key + "[" + std::to_string(i) + "]", "expected a finite number");
+      out[i] = v[i].get<double>();
+    }
+    return out;
+  }
+  std::vector<std::string> names(const json& obj, const std::string& field, const char* key) const {
+    const json& v = member(obj, field, key);
+    if (!v.is_array() || v.empty()) fail(field + "." + key, "expected a non-empty array of names");
+    std::vector<std::string> out;
+    std::set<std::string> seen;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const std::string f = field + "." + key + "[" + std::to_string(i) + "]";
+      if (!v[i].is_string() || v[i].get<std::string>().empty()) fail(f, "expected a non-empty string");
+      if (!seen.insert(v[i].get<std::string>()).second) fail(f, "duplicate name '" + v[i].get<std::string>() + "'");
+      out.push_back(v[i].get<std::string>());
+    }
+    return out;
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace
+
+RobotSpec RobotSpec::load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(Status::IO, path + ": cannot open robot spec");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const auto slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+  RobotSpec spec = parse(ss.str(), path, dir);
+  return spec;
+}
+
+RobotSpec RobotSpec::parse(const std::string& text, const std::string& source, const std::string& base_dir) {
+  const std::string src = source.empty() ? std::string("<robot spec>") : source;
+  Reader r(src);
+  json doc;
+  try {
+    doc = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw Error(Status::Format, src + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!doc.is_object()) r.fail("(top level)", "expected an object");
+
+  RobotSpec s;
+  s.source = source;
+  s.robot = r.string(doc, "", "robot");
+  const std::string urdf = r.string(doc, "", "urdf");
+  s.urdf_path = (urdf[0] == '/' || base_dir.empty()) ? urdf : base_dir + "/" + urdf;
+  s.root_body = r.string(doc, "", "root_body");
+  s.imu_body = r.string(doc, "", "imu_body");
+  s.control_dt = r.number(doc, "", "control_dt");
+  s.sim_dt = r.number(doc, "", "sim_dt");
+  if (!(s.sim_dt > 0) || !(s.control_dt >= s.sim_dt)) r.fail("sim_dt/control_dt", "need 0 < sim_dt <= control_dt");
+  s.home_root_pos = r.vector(doc, "", "home_root_pos", 3);
+  const Eigen::VectorXd hq = r.vector(doc, "", "home_root_quat_wxyz", 4);
+  if (std::abs(hq.norm() - 1.0) > 1e-6) r.fail(".home_root_quat_wxyz", "not a unit quaternion");
+  s.home_root_quat = Eigen::Quaterniond(hq[0], hq[1], hq[2], hq[3]);
+
+  if (doc.contains("sdk")) s.sdk_num_motors = r.integer(doc["sdk"], ".sdk", "num_motors");
+  if (s.sdk_num_motors < 0) r.fail(".sdk.num_motors", "negative");
+
+  const json& joints = r.member(doc, "", "joints");
+  if (!joints.is_array() || joints.empty()) r.fail(".joints", "expected a non-empty array");
+  std::set<std::string> joint_names;
+  std::set<int> motors;
+  for (std::size_t i = 0; i < joints.size(); ++i) {
+    const std::string f = ".joints[" + std::to_string(i) + "]";
+    const json& j = joints[i];
+    JointSpec js;
+    js.name = r.string(j, f, "name");
+    if (!joint_names.insert(js.name).second) r.fail(f + ".name", "duplicate joint '" + js.name + "'");
+    js.lower = r.number(j, f, "lower");
+    js.upper = r.number(j, f, "upper");
+    js.velocity = r.number(j, f, "velocity");
+    js.effort = r.number(j, f, "effort");
+    js.kp = r.number(j, f, "kp");
+    js.kd = r.number(j, f, "kd");
+    js.home = r.number(j, f, "home");
+    if (!(js.lower < js.upper)) r.fail(f, "lower must be below upper");
+    if (!(js.velocity > 0) || !(js.effort > 0)) r.fail(f, "velocity and effort limits must be positive");
+    if (js.kp < 0 || js.kd < 0) r.fail(f, "kp and kd must be >= 0");
+    if (js.home < js.lower || js.home > js.upper) r.fail(f + ".home", "outside [lower, upper]");
+    if (j.contains("sdk_motor")) {
+      js.sdk_motor = r.integer(j, f, "sdk_motor");
+      if (js.sdk_motor < 0 || js.sdk_motor >= s.sdk_num_motors)
+        r.fail(f + ".sdk_motor", "outside [0, sdk.num_motors = " + std::to_string(s.sdk_num_motors) + ")");
+      if (!motors.insert(js.sdk_motor).second) r.fail(f + ".sdk_motor", "motor used twice");
+    }
+    if (j.contains("weak_motor")) js.weak_motor = r.boolean(j, f, "weak_motor");
+    s.joints.push_back(js);
+  }
+
+  if (doc.contains("extended_bodies")) {
+    const json& ext = doc["extended_bodies"];
+    if (!ext.is_array()) r.fail(".extended_bodies", "expected an array");
+    std::set<std::string> ext_names;
+    for (std::size_t i = 0; i < ext.size(); ++i) {
+      const std::string f = ".extended_bodies[" + std::to_string(i) + "]";
+      ExtendedBodySpec e;
+      e.name = r.string(ext[i], f, "name");
+      if (!ext_names.insert(e.name).second) r.fail(f + ".name", "duplicate body '" + e.name + "'");
+      e.parent = r.string(ext[i], f, "parent");
+      e.offset = r.vector(ext[i], f, "offset", 3);
+      s.extended_bodies.push_back(e);
+    }
+  }
+
+  const json& sets = r.member(doc, "", "body_sets");
+  s.three_point = r.names(sets, ".body_sets", "3point");
+  s.full = r.names(sets, ".body_sets", "full");
+  return s;
+}
+
+int RobotSpec::joint_index(const std::string& name) const noexcept {
+  for (std::size_t i = 0; i < joints.size(); ++i)
+    if (joints[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+namespace {
+template <class F>
+Eigen::VectorXd per_joint(const std::vector<JointSpec>& joints, F f) {
+  Eigen::VectorXd v(static_cast<Eigen::Index>(joints.size()));
+  for (std::size_t i = 0; i < joints.size(); ++i) v[static_cast<Eigen::Index>(i)] = f(joints[i]);
+  return v;
+}
+}  // namespace
+
+Eigen::VectorXd RobotSpec::home_q() const { return per_joint(joints, [](const JointSpec& j) { return j.home; }); }
+Eigen::VectorXd RobotSpec::kp() const { return per_joint(joints, [](const JointSpec& j) { return j.kp; }); }
+Eigen::VectorXd RobotSpec::kd() const { return per_joint(joints, [](const JointSpec& j) { return j.kd; }); }
+Eigen::VectorXd RobotSpec::effort_limit() const {
+  return per_joint(joints, [](const JointSpec& j) { return j.effort; });
+}
+
+}  // namespace hdc
