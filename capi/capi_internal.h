@@ -1,6 +1,7 @@
 // capi_internal.h — shared helpers of the C API implementation files (not installed).
 #pragma once
 
+#include <cstring>
 #include <exception>
 #include <new>
 #include <string>
@@ -15,6 +16,16 @@ hdc_status fail(hdc_status s, const std::string& message) noexcept;
 hdc_status fail(hdc_status s, const char* message) noexcept;
 
 inline hdc_status to_c(Status s) noexcept { return static_cast<hdc_status>(static_cast<int>(s)); }
+
+// The integer value of a C enum argument. A C caller may pass any int; loading an
+// out-of-range value as the C++ enum type is undefined, so read the bytes as int.
+template <class E>
+int enum_value(const E& e) noexcept {
+  static_assert(sizeof(E) == sizeof(int), "C enums are int-sized");
+  int v;
+  std::memcpy(&v, &e, sizeof v);
+  return v;
+}
 
 // Runs f() and turns every exception into a status + message: nothing crosses the boundary.
 template <class F>

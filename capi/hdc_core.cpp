@@ -34,7 +34,8 @@ const char* hdc_version(void) {
 }
 
 const char* hdc_status_str(hdc_status s) {
-  switch (s) {
+  const int v = hdc::capi::enum_value(s);
+  switch (v) {
     case HDC_OK:
     case HDC_E_INVALID_ARGUMENT:
     case HDC_E_IO:
@@ -43,7 +44,7 @@ const char* hdc_status_str(hdc_status s) {
     case HDC_E_NONFINITE:
     case HDC_E_STATE:
     case HDC_E_INTERNAL:
-      return hdc::status_name(static_cast<hdc::Status>(s));
+      return hdc::status_name(static_cast<hdc::Status>(v));
   }
   return "unknown status";
 }

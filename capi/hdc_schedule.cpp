@@ -7,14 +7,14 @@ namespace {
 hdc::NoiseSchedule make_schedule(const hdc_schedule_params& p) {
   hdc::ScheduleConfig c;
   c.num_levels = p.num_levels;
-  if (p.beta_schedule == HDC_BETA_LINEAR)
+  const int kind = hdc::capi::enum_value(p.beta_schedule);
+  if (kind == HDC_BETA_LINEAR)
     c.beta_schedule = hdc::BetaSchedule::Linear;
-  else if (p.beta_schedule == HDC_BETA_SQUAREDCOS_CAP_V2)
+  else if (kind == HDC_BETA_SQUAREDCOS_CAP_V2)
     c.beta_schedule = hdc::BetaSchedule::SquaredCosCapV2;
   else
     throw hdc::Error(hdc::Status::InvalidArgument,
-                     "params->beta_schedule = " + std::to_string(static_cast<int>(p.beta_schedule)) +
-                         " is not a hdc_beta_schedule");
+                     "params->beta_schedule = " + std::to_string(kind) + " is not a hdc_beta_schedule");
   c.beta_start = p.beta_start;
   c.beta_end = p.beta_end;
   return hdc::NoiseSchedule(c);
