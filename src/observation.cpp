@@ -1,0 +1,103 @@
+// The observation builder and the observation noise (hdc/observation.h, hdc/obs_noise.h).
+#include <cmath>
+
+#include "hdc/obs_noise.h"
+#include "hdc/observation.h"
+
+namespace hdc {
+
+Eigen::Matrix3d heading_inverse(const Eigen::Matrix3d& root) noexcept {
+  const double yaw = std::atan2(root(1, 0), root(0, 0));  // heading of the root's x axis
+  return Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+ObservationBuilder::ObservationBuilder(std::shared_ptr<const RobotModel> model, BodySet goal)
+    : goal_(goal),
+      layout_(ObservationLayout::make(model ? model->num_joints() : 0, model ? model->num_bodies(goal) : 0)),
+      kin_(model ? std::move(model) : throw Error(Status::InvalidArgument, "ObservationBuilder: no robot model")),
+      body_pos_(3, layout_.num_bodies),
+      ref_pos_(3, layout_.num_bodies),
+      ref_vel_(3, layout_.num_bodies) {
+  // Positions of the goal bodies inside the full set, for build(state, MotionSample).
+  const auto& full = kin_.model().body_frames(BodySet::Full);
+  for (int f : kin_.model().body_frames(goal_)) {
+    int col = -1;
+    for (std::size_t k = 0; k < full.size(); ++k)
+      if (full[k] == f) col = static_cast<int>(k);
+    if (col < 0)
+      throw Error(Status::Format, "ObservationBuilder: goal body '" + kin_.model().frame_name(f) +
+                                      "' is not in the full body set (reference motions carry only that set)");
+    pick_.push_back(col);
+  }
+}
+
+Status ObservationBuilder::build(const RobotState& s, const Eigen::Ref<const Eigen::Matrix3Xd>& ref_pos,
+                                 const Eigen::Ref<const Eigen::Matrix3Xd>& ref_vel, float* out) noexcept {
+  const int nj = layout_.num_joints, nb = layout_.num_bodies;
+  if (!out || s.q.size() != nj || s.qd.size() != nj || ref_pos.cols() != nb || ref_vel.cols() != nb)
+    return Status::Shape;
+  const ObservationLayout& l = layout_;
+  for (int j = 0; j < nj; ++j) {
+    out[l.dof_pos + j] = static_cast<float>(s.q[j]);
+    out[l.dof_vel + j] = static_cast<float>(s.qd[j]);
+  }
+  const Eigen::Matrix3d r_imu = s.imu_quat.normalized().toRotationMatrix();
+  const Eigen::Vector3d gravity = r_imu.transpose() * Eigen::Vector3d(0, 0, -1);
+  for (int k = 0; k < 3; ++k) {
+    out[l.ang_vel + k] = static_cast<float>(s.imu_gyro[k]);
+    out[l.gravity + k] = static_cast<float>(gravity[k]);
+  }
+
+  kin_.forward(s.root_pos, s.root_quat, s.q);
+  kin_.body_positions(goal_, body_pos_);
+  const Eigen::Matrix3d h_inv = heading_inverse(kin_.rotation(kin_.model().root_frame()));
+  const Eigen::Vector3d& p_root = kin_.position(kin_.model().root_frame());
+  for (int b = 0; b < nb; ++b) {
+    const Eigen::Vector3d d = h_inv * (ref_pos.col(b) - body_pos_.col(b));
+    const Eigen::Vector3d r = h_inv * (ref_pos.col(b) - p_root);
+    const Eigen::Vector3d u = h_inv * ref_vel.col(b);
+    for (int k = 0; k < 3; ++k) {
+      out[l.goal_pos_diff + 3 * b + k] = static_cast<float>(d[k]);
+      out[l.goal_ref_pos + 3 * b + k] = static_cast<float>(r[k]);
+      out[l.goal_ref_vel + 3 * b + k] = static_cast<float>(u[k]);
+    }
+  }
+  for (int i = 0; i < l.dim; ++i)
+    if (!std::isfinite(out[i])) return Status::NonFinite;
+  return Status::Ok;
+}
+
+Status ObservationBuilder::build(const RobotState& s, const MotionSample& ref, float* out) noexcept {
+  const int nfull = kin_.model().num_bodies(BodySet::Full);
+  if (ref.body_pos.cols() != nfull || ref.body_vel.cols() != nfull) return Status::Shape;
+  for (std::size_t k = 0; k < pick_.size(); ++k) {
+    ref_pos_.col(static_cast<Eigen::Index>(k)) = ref.body_pos.col(pick_[k]);
+    ref_vel_.col(static_cast<Eigen::Index>(k)) = ref.body_vel.col(pick_[k]);
+  }
+  return build(s, ref_pos_, ref_vel_, out);
+}
+
+ObservationNoise::ObservationNoise(const ObservationLayout& layout, const ObservationNoiseScales& scales, double level)
+    : layout_(layout), scales_(scales), level_(level) {
+  const std::pair<const char*, double> all[] = {{"dof_pos", scales.dof_pos}, {"dof_vel", scales.dof_vel},
+                                                {"ang_vel", scales.ang_vel}, {"gravity", scales.gravity},
+                                                {"goal", scales.goal},       {"level", level}};
+  for (const auto& [name, v] : all)
+    if (!(v >= 0) || !std::isfinite(v))
+      throw Error(Status::InvalidArgument, std::string("ObservationNoise: ") + name + " must be finite and >= 0");
+}
+
+void ObservationNoise::apply(float* obs, Rng& rng) const noexcept {
+  const ObservationLayout& l = layout_;
+  auto add = [&](int begin, int count, double scale) {
+    const double s = scale * level_;
+    for (int i = begin; i < begin + count; ++i) obs[i] += static_cast<float>(rng.uniform(-1.0, 1.0) * s);
+  };
+  add(l.dof_pos, l.num_joints, scales_.dof_pos);
+  add(l.dof_vel, l.num_joints, scales_.dof_vel);
+  add(l.ang_vel, 3, scales_.ang_vel);
+  add(l.gravity, 3, scales_.gravity);
+  add(l.goal, l.goal_dim, scales_.goal);
+}
+
+}  // namespace hdc
