@@ -64,6 +64,52 @@ HDC_API hdc_status hdc_schedule_alpha_bar(const hdc_schedule_params* params, int
 HDC_API hdc_status hdc_schedule_posterior(const hdc_schedule_params* params, int32_t from, int32_t to,
                                           double* c_x0, double* c_xt, double* sigma);
 
+/* ---- robot: spec + URDF kinematics + observation ------------------------------------ */
+
+/* A robot loaded from its spec json (robots/h1/h1.json), which names its URDF. Immutable:
+ * share one across threads. Quaternions are w,x,y,z; q is in the spec's joint order. */
+typedef struct hdc_robot hdc_robot;
+typedef enum { HDC_BODIES_3POINT = 0, HDC_BODIES_FULL = 1 } hdc_body_set;
+
+HDC_API hdc_status hdc_robot_load(const char* spec_json_path, hdc_robot** out);
+HDC_API void hdc_robot_free(hdc_robot* robot); /* NULL is fine */
+/* 0 for NULL. */
+HDC_API int32_t hdc_robot_num_joints(const hdc_robot* robot);
+/* Bodies in a set (3 or 23 for the H1); 0 for NULL or an unknown set. */
+HDC_API int32_t hdc_robot_num_bodies(const hdc_robot* robot, hdc_body_set set);
+/* World positions of a body set by forward kinematics, xyz per body in DESIGN.md's order
+ * (3 * num_bodies doubles). Thread-safe; allocates a small workspace per call (a control loop
+ * should use hdc_obs_builder instead). HDC_E_NONFINITE for a non-finite input, HDC_E_INVALID_ARGUMENT
+ * for a zero quaternion. */
+HDC_API hdc_status hdc_robot_body_positions(const hdc_robot* robot, hdc_body_set set, const double root_pos[3],
+                                            const double root_quat_wxyz[4], const double* q, double* out_xyz);
+
+/* The measured robot state the observation is built from (see include/hdc/robot_state.h). */
+typedef struct {
+  const double* root_pos;       /* [3] pelvis origin, world */
+  const double* root_quat_wxyz; /* [4] pelvis orientation, world */
+  const double* q;              /* [num_joints] */
+  const double* qd;             /* [num_joints] */
+  const double* imu_gyro;       /* [3] angular velocity of the IMU body, in its own frame */
+  const double* imu_quat_wxyz;  /* [4] IMU body orientation, world */
+} hdc_robot_state;
+
+/* Builds o_t = [s_t, g_t] exactly as the C++ hdc::ObservationBuilder (DESIGN.md "Observation"):
+ * s_t = q, qd, imu_gyro, gravity in the IMU frame; g_t = 9 * J goal values for the set's J
+ * bodies. One builder per robot and thread (it holds a workspace); it keeps the robot data
+ * alive, so the hdc_robot may be freed first. */
+typedef struct hdc_obs_builder hdc_obs_builder;
+
+HDC_API hdc_status hdc_obs_builder_create(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out);
+HDC_API void hdc_obs_builder_free(hdc_obs_builder* builder); /* NULL is fine */
+/* obs_dim: 71 for 3-point, 251 for full; 0 for NULL. */
+HDC_API int32_t hdc_obs_builder_dim(const hdc_obs_builder* builder);
+/* ref_pos_xyz / ref_vel_xyz: 3 * J doubles, world frame, the goal set's bodies at the time the
+ * action will act (t + one control period). Writes obs_dim floats to out. No heap allocation.
+ * HDC_E_NONFINITE if the observation would hold a NaN/Inf (out is then written anyway). */
+HDC_API hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state* state,
+                                         const double* ref_pos_xyz, const double* ref_vel_xyz, float* out);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,134 @@
+// C API: robot (spec + URDF kinematics) and the observation builder.
+#include <cmath>
+#include <memory>
+
+#include "capi_internal.h"
+#include "hdc/kinematics.h"
+#include "hdc/observation.h"
+
+struct hdc_robot {
+  std::shared_ptr<const hdc::RobotModel> model;
+};
+
+struct hdc_obs_builder {
+  hdc::ObservationBuilder builder;
+  hdc::RobotState state;
+  Eigen::Matrix3Xd ref_pos, ref_vel;
+};
+
+namespace {
+
+bool body_set(hdc_body_set s, hdc::BodySet& out) {
+  const int v = hdc::capi::enum_value(s);
+  if (v != HDC_BODIES_3POINT && v != HDC_BODIES_FULL) return false;
+  out = v == HDC_BODIES_3POINT ? hdc::BodySet::ThreePoint : hdc::BodySet::Full;
+  return true;
+}
+
+bool finite(const double* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+}  // namespace
+
+extern "C" {
+
+hdc_status hdc_robot_load(const char* spec_json_path, hdc_robot** out) {
+  static const char* fn = "hdc_robot_load";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(spec_json_path, fn, "spec_json_path is NULL");
+  return hdc::capi::guarded(fn, [&] {
+    auto robot = std::make_unique<hdc_robot>();
+    robot->model = hdc::RobotModel::load(spec_json_path);
+    *out = robot.release();
+    return HDC_OK;
+  });
+}
+
+void hdc_robot_free(hdc_robot* robot) { delete robot; }
+
+int32_t hdc_robot_num_joints(const hdc_robot* robot) { return robot ? robot->model->num_joints() : 0; }
+
+int32_t hdc_robot_num_bodies(const hdc_robot* robot, hdc_body_set set) {
+  hdc::BodySet s;
+  if (!robot || !body_set(set, s)) return 0;
+  return robot->model->num_bodies(s);
+}
+
+hdc_status hdc_robot_body_positions(const hdc_robot* robot, hdc_body_set set, const double root_pos[3],
+                                    const double root_quat_wxyz[4], const double* q, double* out_xyz) {
+  static const char* fn = "hdc_robot_body_positions";
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  hdc::BodySet s;
+  HDC_CHECK_ARG(body_set(set, s), fn, "set = " + std::to_string(hdc::capi::enum_value(set)) + " is not a hdc_body_set");
+  HDC_CHECK_ARG(root_pos && root_quat_wxyz && out_xyz, fn, "root_pos, root_quat_wxyz or out_xyz is NULL");
+  const int nj = robot->model->num_joints();
+  HDC_CHECK_ARG(q || nj == 0, fn, "q is NULL");
+  if (!finite(root_pos, 3) || !finite(root_quat_wxyz, 4) || !finite(q, nj))
+    return hdc::capi::fail(HDC_E_NONFINITE, std::string(fn) + ": root_pos, root_quat_wxyz or q holds a NaN/Inf");
+  const Eigen::Quaterniond quat(root_quat_wxyz[0], root_quat_wxyz[1], root_quat_wxyz[2], root_quat_wxyz[3]);
+  HDC_CHECK_ARG(quat.norm() > 1e-9, fn, "root_quat_wxyz is zero");
+  return hdc::capi::guarded(fn, [&] {
+    hdc::Kinematics kin(robot->model);
+    kin.forward(Eigen::Vector3d(root_pos[0], root_pos[1], root_pos[2]), quat,
+                Eigen::Map<const Eigen::VectorXd>(q, nj));
+    kin.body_positions(s, out_xyz);
+    return HDC_OK;
+  });
+}
+
+hdc_status hdc_obs_builder_create(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out) {
+  static const char* fn = "hdc_obs_builder_create";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  hdc::BodySet s;
+  HDC_CHECK_ARG(body_set(goal, s), fn, "goal = " + std::to_string(hdc::capi::enum_value(goal)) + " is not a hdc_body_set");
+  return hdc::capi::guarded(fn, [&] {
+    const int nb = robot->model->num_bodies(s);
+    auto b = std::unique_ptr<hdc_obs_builder>(new hdc_obs_builder{
+        hdc::ObservationBuilder(robot->model, s), hdc::RobotState(robot->model->num_joints()),
+        Eigen::Matrix3Xd::Zero(3, nb), Eigen::Matrix3Xd::Zero(3, nb)});
+    *out = b.release();
+    return HDC_OK;
+  });
+}
+
+void hdc_obs_builder_free(hdc_obs_builder* builder) { delete builder; }
+
+int32_t hdc_obs_builder_dim(const hdc_obs_builder* builder) { return builder ? builder->builder.dim() : 0; }
+
+hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state* state, const double* ref_pos_xyz,
+                                 const double* ref_vel_xyz, float* out) {
+  static const char* fn = "hdc_obs_builder_build";
+  HDC_CHECK_ARG(builder, fn, "builder is NULL");
+  HDC_CHECK_ARG(state, fn, "state is NULL");
+  HDC_CHECK_ARG(state->root_pos && state->root_quat_wxyz && state->q && state->qd && state->imu_gyro &&
+                    state->imu_quat_wxyz,
+                fn, "a state pointer is NULL");
+  HDC_CHECK_ARG(ref_pos_xyz && ref_vel_xyz && out, fn, "ref_pos_xyz, ref_vel_xyz or out is NULL");
+  // Copy into the pre-sized workspace: no allocation, nothing that throws.
+  hdc::RobotState& s = builder->state;
+  const int nj = static_cast<int>(s.q.size()), nb = builder->builder.num_bodies();
+  s.root_pos = Eigen::Map<const Eigen::Vector3d>(state->root_pos);
+  const double* rq = state->root_quat_wxyz;
+  const double* iq = state->imu_quat_wxyz;
+  s.root_quat = Eigen::Quaterniond(rq[0], rq[1], rq[2], rq[3]);
+  s.imu_quat = Eigen::Quaterniond(iq[0], iq[1], iq[2], iq[3]);
+  HDC_CHECK_ARG(s.root_quat.norm() > 1e-9 && s.imu_quat.norm() > 1e-9, fn, "a quaternion is zero");
+  s.q = Eigen::Map<const Eigen::VectorXd>(state->q, nj);
+  s.qd = Eigen::Map<const Eigen::VectorXd>(state->qd, nj);
+  s.imu_gyro = Eigen::Map<const Eigen::Vector3d>(state->imu_gyro);
+  builder->ref_pos = Eigen::Map<const Eigen::Matrix3Xd>(ref_pos_xyz, 3, nb);
+  builder->ref_vel = Eigen::Map<const Eigen::Matrix3Xd>(ref_vel_xyz, 3, nb);
+  const hdc::Status st = builder->builder.build(s, builder->ref_pos, builder->ref_vel, out);
+  if (st == hdc::Status::NonFinite)
+    return hdc::capi::fail(HDC_E_NONFINITE, std::string(fn) + ": the observation holds a NaN/Inf (check the inputs)");
+  if (st != hdc::Status::Ok) return hdc::capi::fail(hdc::capi::to_c(st), std::string(fn) + ": " + hdc::status_name(st));
+  return HDC_OK;
+}
+
+}  // extern "C"
