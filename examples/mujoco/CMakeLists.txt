@@ -5,6 +5,16 @@ if(NOT HDC_WITH_MUJOCO)
   return()
 endif()
 find_package(mujoco REQUIRED)
+# Debian's mujocoConfig.cmake lists /usr/include/libqhull_r/ (libqhull-dev, which MuJoCo's public
+# headers do not need); CMake rejects imported targets with missing include dirs, so drop those.
+get_target_property(_hdc_mujoco_inc mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+set(_hdc_mujoco_kept "")
+foreach(_dir IN LISTS _hdc_mujoco_inc)
+  if(EXISTS "${_dir}")
+    list(APPEND _hdc_mujoco_kept "${_dir}")
+  endif()
+endforeach()
+set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_hdc_mujoco_kept}")
 
 file(GLOB HDC_MUJOCO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*.cpp)
 if(HDC_MUJOCO_SOURCES)

@@ -1,0 +1,86 @@
+#include "domain_randomization.h"
+
+#include <cmath>
+
+#include "hdc/error.h"
+
+namespace hdc::sim {
+
+Env parse_env(const std::string& name) {
+  if (name == "clean") return Env::Clean;
+  if (name == "dr") return Env::Dr;
+  if (name == "dr_noise") return Env::DrNoise;
+  throw Error(Status::InvalidArgument, "unknown env '" + name + "' (expected clean, dr or dr_noise)");
+}
+
+const char* env_name(Env env) noexcept {
+  switch (env) {
+    case Env::Clean: return "clean";
+    case Env::Dr: return "dr";
+    case Env::DrNoise: return "dr_noise";
+  }
+  return "unknown";
+}
+
+DrRanges DrRanges::eval() {
+  DrRanges r;
+  r.enabled = true;
+  return r;
+}
+
+DrRanges DrRanges::data() {
+  DrRanges r;
+  r.enabled = true;
+  r.latency_lo_s = 0.0;
+  r.push_interval_s = 5.0;
+  r.push_max_vel = 1.0;
+  return r;
+}
+
+namespace {
+void check_range(const char* what, double lo, double hi, double min_lo) {
+  if (!(std::isfinite(lo) && std::isfinite(hi)) || lo > hi || lo < min_lo)
+    throw Error(Status::InvalidArgument, std::string("domain randomization: bad range for ") + what + " [" +
+                                             std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+}  // namespace
+
+void DrRanges::validate() const {
+  check_range("friction scale", friction_lo, friction_hi, 0.0);
+  check_range("COM offset", 0.0, com_offset, 0.0);
+  check_range("mass scale", mass_lo, mass_hi, 1e-6);
+  check_range("kp/kd scale", gain_lo, gain_hi, 0.0);
+  check_range("torque noise", 0.0, torque_noise, 0.0);
+  check_range("latency", latency_lo_s, latency_hi_s, 0.0);
+  check_range("push interval", 0.0, push_interval_s, 0.0);
+  check_range("push velocity", 0.0, push_max_vel, 0.0);
+  check_range("rough terrain height", 0.0, rough_height, 0.0);
+}
+
+DrSample DrSample::nominal(int num_bodies, int num_joints) {
+  DrSample s;
+  s.mass_scale = Eigen::VectorXd::Ones(num_bodies);
+  s.kp_scale = Eigen::VectorXd::Ones(num_joints);
+  s.kd_scale = Eigen::VectorXd::Ones(num_joints);
+  return s;
+}
+
+DrSample sample_dr(const DrRanges& r, int num_bodies, int num_joints, double dt, Rng& rng) {
+  DrSample s = DrSample::nominal(num_bodies, num_joints);
+  if (!r.enabled) return s;
+  r.validate();
+  // Fixed draw order, so a seed always maps to the same sample.
+  s.friction_scale = rng.uniform(r.friction_lo, r.friction_hi);
+  for (int i = 0; i < 3; ++i) s.com_offset[i] = rng.uniform(-r.com_offset, r.com_offset);
+  for (int b = 0; b < num_bodies; ++b) s.mass_scale[b] = rng.uniform(r.mass_lo, r.mass_hi);
+  for (int j = 0; j < num_joints; ++j) s.kp_scale[j] = rng.uniform(r.gain_lo, r.gain_hi);
+  for (int j = 0; j < num_joints; ++j) s.kd_scale[j] = rng.uniform(r.gain_lo, r.gain_hi);
+  s.torque_noise = r.torque_noise;
+  s.latency_s = rng.uniform(r.latency_lo_s, r.latency_hi_s);
+  s.latency_steps = static_cast<int>(std::lround(s.latency_s / dt));
+  s.push_interval_s = r.push_interval_s;
+  s.push_max_vel = r.push_max_vel;
+  return s;
+}
+
+}  // namespace hdc::sim

@@ -1,0 +1,86 @@
+// Domain randomization: samples inside the paper's ranges, determinism per seed.
+#include <catch2/catch.hpp>
+
+#include "domain_randomization.h"
+#include "hdc/error.h"
+
+using namespace hdc::sim;
+
+TEST_CASE("dr: eval samples lie in the paper's test ranges", "[dr]") {
+  const DrRanges r = DrRanges::eval();
+  hdc::Rng rng(7);
+  double lat_min = 1, lat_max = 0;
+  for (int i = 0; i < 500; ++i) {
+    const DrSample s = sample_dr(r, 20, 19, 0.005, rng);
+    REQUIRE(s.friction_scale >= 0.6);
+    REQUIRE(s.friction_scale < 1.2);
+    REQUIRE(s.com_offset.cwiseAbs().maxCoeff() <= 0.1);
+    REQUIRE(s.mass_scale.size() == 20);
+    REQUIRE(s.mass_scale.minCoeff() >= 0.7);
+    REQUIRE(s.mass_scale.maxCoeff() < 1.3);
+    REQUIRE(s.kp_scale.size() == 19);
+    REQUIRE(s.kp_scale.minCoeff() >= 0.75);
+    REQUIRE(s.kp_scale.maxCoeff() < 1.25);
+    REQUIRE(s.kd_scale.minCoeff() >= 0.75);
+    REQUIRE(s.kd_scale.maxCoeff() < 1.25);
+    REQUIRE(s.torque_noise == 0.1);
+    REQUIRE(s.latency_s >= 0.03);
+    REQUIRE(s.latency_s < 0.09);
+    REQUIRE(s.latency_steps >= 6);
+    REQUIRE(s.latency_steps <= 18);
+    REQUIRE(s.push_interval_s == 0.0);
+    lat_min = std::min(lat_min, s.latency_s);
+    lat_max = std::max(lat_max, s.latency_s);
+  }
+  // The whole range is used, not a corner of it.
+  CHECK(lat_min < 0.035);
+  CHECK(lat_max > 0.085);
+}
+
+TEST_CASE("dr: data ranges add pushes and latency from 0 ms", "[dr]") {
+  const DrRanges r = DrRanges::data();
+  hdc::Rng rng(3);
+  double lat_min = 1;
+  for (int i = 0; i < 300; ++i) {
+    const DrSample s = sample_dr(r, 20, 19, 0.005, rng);
+    REQUIRE(s.latency_s >= 0.0);
+    REQUIRE(s.latency_s < 0.09);
+    REQUIRE(s.push_interval_s == 5.0);
+    REQUIRE(s.push_max_vel == 1.0);
+    lat_min = std::min(lat_min, s.latency_s);
+  }
+  CHECK(lat_min < 0.005);
+}
+
+TEST_CASE("dr: disabled ranges give the nominal sample; same seed, same sample", "[dr]") {
+  hdc::Rng rng(1);
+  const DrSample n = sample_dr(DrRanges::none(), 5, 4, 0.005, rng);
+  CHECK(n.friction_scale == 1.0);
+  CHECK(n.mass_scale == Eigen::VectorXd::Ones(5));
+  CHECK(n.latency_steps == 0);
+  CHECK(n.torque_noise == 0.0);
+
+  hdc::Rng a(42), b(42), c(43);
+  const DrSample sa = sample_dr(DrRanges::eval(), 20, 19, 0.005, a);
+  const DrSample sb = sample_dr(DrRanges::eval(), 20, 19, 0.005, b);
+  const DrSample sc = sample_dr(DrRanges::eval(), 20, 19, 0.005, c);
+  CHECK(sa.friction_scale == sb.friction_scale);
+  CHECK(sa.mass_scale == sb.mass_scale);
+  CHECK(sa.kd_scale == sb.kd_scale);
+  CHECK(sa.latency_steps == sb.latency_steps);
+  CHECK(sa.kp_scale != sc.kp_scale);
+}
+
+TEST_CASE("dr: bad ranges and env names are rejected", "[dr]") {
+  DrRanges r = DrRanges::eval();
+  r.friction_lo = 1.5;  // above hi
+  CHECK_THROWS_AS(r.validate(), hdc::Error);
+  r = DrRanges::eval();
+  r.mass_lo = 0.0;
+  CHECK_THROWS_AS(r.validate(), hdc::Error);
+  CHECK(parse_env("clean") == Env::Clean);
+  CHECK(parse_env("dr") == Env::Dr);
+  CHECK(parse_env("dr_noise") == Env::DrNoise);
+  CHECK(std::string(env_name(Env::DrNoise)) == "dr_noise");
+  CHECK_THROWS_WITH(parse_env("noisy"), Catch::Contains("noisy"));
+}
