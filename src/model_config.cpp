@@ -1,0 +1,193 @@
+// hdc.config parsing and validation (DESIGN.md, "Tensor names").
+#include "hdc/model_config.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <set>
+
+namespace hdc {
+namespace {
+
+using nlohmann::json;
+
+[[noreturn]] void bad(const std::string& msg) { throw Error(Status::Format, "hdc.config: " + msg); }
+
+// Sizes beyond these are not a controller any more; they are a corrupt or hostile file.
+constexpr int kMaxDim = 1 << 16, kMaxWidth = 1 << 14, kMaxHorizon = 1024, kMaxLayers = 256;
+
+void check_range(const char* field, int v, int lo, int hi) {
+  if (v < lo || v > hi)
+    bad(std::string(field) + " = " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
+        std::to_string(hi) + "]");
+}
+
+const json& section(const json& j, const char* name) {
+  auto it = j.find(name);
+  if (it == j.end()) bad(std::string("missing required section \"") + name + "\"");
+  if (!it->is_object()) bad(std::string("\"") + name + "\" must be an object");
+  return *it;
+}
+
+// Exactly these keys: an unknown or missing key is an error.
+void exact_keys(const json& obj, const char* sec, std::initializer_list<const char*> keys) {
+  std::set<std::string> want(keys.begin(), keys.end());
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (!want.count(it.key())) bad(std::string("unknown key \"") + sec + "." + it.key() + "\"");
+  for (const auto& k : want)
+    if (!obj.contains(k)) bad(std::string("missing key \"") + sec + "." + k + "\"");
+}
+
+int get_int(const json& obj, const char* sec, const char* key) {
+  const json& v = obj.at(key);
+  const std::string f = std::string(sec) + "." + key;
+  if (!v.is_number_integer()) bad(f + " must be an integer, got " + v.dump());
+  // Read unsigned and signed separately: a huge unsigned value must not wrap to a small one.
+  const bool in_range = v.is_number_unsigned() ? v.get<uint64_t>() <= 0x7fffffffu
+                                               : v.get<int64_t>() >= -0x7fffffffLL - 1 && v.get<int64_t>() <= 0x7fffffffLL;
+  if (!in_range) bad(f + " = " + v.dump() + " is out of range");
+  return static_cast<int>(v.get<int64_t>());
+}
+
+double get_number(const json& obj, const char* sec, const char* key) {
+  const json& v = obj.at(key);
+  if (!v.is_number()) bad(std::string(sec) + "." + key + " must be a number, got " + v.dump());
+  return v.get<double>();
+}
+
+std::string get_string(const json& obj, const char* sec, const char* key) {
+  const json& v = obj.at(key);
+  if (!v.is_string()) bad(std::string(sec) + "." + key + " must be a string, got " + v.dump());
+  return v.get<std::string>();
+}
+
+}  // namespace
+
+void ModelConfig::validate() const {
+  check_range("model.obs_dim", obs_dim, 1, kMaxDim);
+  check_range("model.action_dim", action_dim, 1, kMaxDim);
+  check_range("model.obs_horizon", obs_horizon, 1, kMaxHorizon);
+  check_range("model.action_horizon", action_horizon, 1, kMaxHorizon);
+  check_range("model.d_model", d_model, 4, kMaxWidth);
+  check_range("model.n_heads", n_heads, 1, d_model);
+  check_range("model.n_enc_layers", n_enc_layers, 1, kMaxLayers);
+  check_range("model.n_dec_layers", n_dec_layers, 1, kMaxLayers);
+  check_range("model.ffn_dim", ffn_dim, 1, 4 * kMaxWidth);
+  if (d_model % 2 != 0) bad("model.d_model = " + std::to_string(d_model) + " must be even (sinusoidal embedding)");
+  if (d_model % n_heads != 0)
+    bad("model.d_model = " + std::to_string(d_model) + " is not divisible by model.n_heads = " +
+        std::to_string(n_heads));
+}
+
+void HdcConfig::validate() const {
+  model.validate();
+  try {
+    NoiseSchedule s(schedule);
+    (void)s;
+  } catch (const Error& e) {
+    bad(e.what());
+  }
+  const int n = schedule.num_levels, ta = model.action_horizon, e = inference.evals_per_tick;
+  if (n % ta != 0)
+    bad("schedule.num_levels = " + std::to_string(n) + " is not a multiple of model.action_horizon = " +
+        std::to_string(ta));
+  if (e < 1 || (n / ta) % e != 0)
+    bad("inference.evals_per_tick = " + std::to_string(e) + " must be >= 1 and divide num_levels/action_horizon = " +
+        std::to_string(n / ta));
+  if (control_hz < 0.0 || !std::isfinite(control_hz)) bad("control_hz must be a positive number");
+}
+
+HdcConfig parse_hdc_config(const std::string& text) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    bad(std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) bad("must be a JSON object");
+  HdcConfig c;
+  c.json = text;
+
+  const json& m = section(j, "model");
+  exact_keys(m, "model", {"obs_dim", "action_dim", "obs_horizon", "action_horizon", "d_model", "n_heads",
+                          "n_enc_layers", "n_dec_layers", "ffn_dim", "prediction"});
+  c.model.obs_dim = get_int(m, "model", "obs_dim");
+  c.model.action_dim = get_int(m, "model", "action_dim");
+  c.model.obs_horizon = get_int(m, "model", "obs_horizon");
+  c.model.action_horizon = get_int(m, "model", "action_horizon");
+  c.model.d_model = get_int(m, "model", "d_model");
+  c.model.n_heads = get_int(m, "model", "n_heads");
+  c.model.n_enc_layers = get_int(m, "model", "n_enc_layers");
+  c.model.n_dec_layers = get_int(m, "model", "n_dec_layers");
+  c.model.ffn_dim = get_int(m, "model", "ffn_dim");
+  const std::string pred = get_string(m, "model", "prediction");
+  if (pred == "x0")
+    c.model.prediction = Prediction::X0;
+  else if (pred == "epsilon")
+    c.model.prediction = Prediction::Epsilon;
+  else
+    bad("model.prediction must be \"x0\" or \"epsilon\", got \"" + pred + "\"");
+
+  const json& s = section(j, "schedule");
+  exact_keys(s, "schedule", {"num_levels", "beta_schedule", "beta_start", "beta_end", "clip_sample"});
+  c.schedule.num_levels = get_int(s, "schedule", "num_levels");
+  const std::string bs = get_string(s, "schedule", "beta_schedule");
+  if (bs == "linear")
+    c.schedule.beta_schedule = BetaSchedule::Linear;
+  else if (bs == "squaredcos_cap_v2")
+    c.schedule.beta_schedule = BetaSchedule::SquaredCosCapV2;
+  else
+    bad("schedule.beta_schedule must be \"linear\" or \"squaredcos_cap_v2\", got \"" + bs + "\"");
+  c.schedule.beta_start = get_number(s, "schedule", "beta_start");
+  c.schedule.beta_end = get_number(s, "schedule", "beta_end");
+  c.schedule.clip_sample = get_number(s, "schedule", "clip_sample");
+
+  const json& inf = section(j, "inference");
+  exact_keys(inf, "inference", {"evals_per_tick", "primer"});
+  c.inference.evals_per_tick = get_int(inf, "inference", "evals_per_tick");
+  const std::string primer = get_string(inf, "inference", "primer");
+  if (primer == "zero")
+    c.inference.primer = Primer::Zero;
+  else if (primer == "noise")
+    c.inference.primer = Primer::Noise;
+  else
+    bad("inference.primer must be \"zero\" or \"noise\", got \"" + primer + "\"");
+
+  if (j.contains("robot")) c.robot = get_string(j, "hdc.config", "robot");
+  if (j.contains("control_hz")) {
+    c.control_hz = get_number(j, "hdc.config", "control_hz");
+    if (!(c.control_hz > 0.0)) bad("control_hz must be > 0, got " + j.at("control_hz").dump());
+  }
+  if (j.contains("observation")) {
+    if (!j.at("observation").is_object()) bad("\"observation\" must be an object");
+    c.observation_json = j.at("observation").dump();
+  }
+  c.validate();
+  return c;
+}
+
+std::string to_json(const HdcConfig& c) {
+  json j;
+  j["model"] = {{"obs_dim", c.model.obs_dim},
+                {"action_dim", c.model.action_dim},
+                {"obs_horizon", c.model.obs_horizon},
+                {"action_horizon", c.model.action_horizon},
+                {"d_model", c.model.d_model},
+                {"n_heads", c.model.n_heads},
+                {"n_enc_layers", c.model.n_enc_layers},
+                {"n_dec_layers", c.model.n_dec_layers},
+                {"ffn_dim", c.model.ffn_dim},
+                {"prediction", prediction_name(c.model.prediction)}};
+  j["schedule"] = {{"num_levels", c.schedule.num_levels},
+                   {"beta_schedule", beta_schedule_name(c.schedule.beta_schedule)},
+                   {"beta_start", c.schedule.beta_start},
+                   {"beta_end", c.schedule.beta_end},
+                   {"clip_sample", c.schedule.clip_sample}};
+  j["inference"] = {{"evals_per_tick", c.inference.evals_per_tick}, {"primer", primer_name(c.inference.primer)}};
+  if (!c.robot.empty()) j["robot"] = c.robot;
+  if (c.control_hz > 0.0) j["control_hz"] = c.control_hz;
+  if (!c.observation_json.empty()) j["observation"] = json::parse(c.observation_json);
+  return j.dump();
+}
+
+}  // namespace hdc

@@ -1,0 +1,141 @@
+// The linear-layer kernels of the DiT: y = x Wᵀ + b for a handful of tokens.
+//
+// With T <= ~8 tokens the product is memory-bound: every weight is used T times and then never
+// again this call. The AVX2 kernel therefore walks W once, two rows at a time, against up to
+// four token rows held in L1 (2 × 4 accumulators). It is compiled with a target attribute and
+// chosen at run time, so the library builds for baseline x86-64 and still uses FMA where the
+// CPU has it. The generic kernel is Eigen's matrix-vector product per token.
+#include <Eigen/Core>
+
+#include <cstdlib>
+#include <cstring>
+#include <new>
+
+#include "hdc/dit.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define HDC_HAVE_AVX2_KERNEL 1
+#include <immintrin.h>
+#endif
+
+namespace hdc {
+namespace detail {
+
+void AlignedFloats::Free::operator()(float* p) const noexcept { std::free(p); }
+
+void AlignedFloats::allocate(size_t n) {
+  const size_t bytes = (n * sizeof(float) + 63) / 64 * 64;
+  void* p = std::aligned_alloc(64, bytes ? bytes : 64);
+  if (!p) throw std::bad_alloc();
+  std::memset(p, 0, bytes ? bytes : 64);
+  ptr.reset(static_cast<float*>(p));
+  size = n;
+}
+
+namespace {
+
+void linear_generic(const float* w, const float* b, int out, int ldw, const float* x, int ldx, int T, float* y,
+                    int ldy, bool acc) noexcept {
+  using RowMat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Eigen::Map<const RowMat, Eigen::Aligned16> W(w, out, ldw);
+  const Eigen::Map<const Eigen::VectorXf> B(b, out);
+  for (int t = 0; t < T; ++t) {
+    const Eigen::Map<const Eigen::VectorXf, Eigen::Aligned16> X(x + static_cast<ptrdiff_t>(t) * ldx, ldw);
+    Eigen::Map<Eigen::VectorXf> Y(y + static_cast<ptrdiff_t>(t) * ldy, out);
+    if (acc)
+      Y.noalias() += W * X;
+    else
+      Y.noalias() = W * X;
+    Y += B;
+  }
+}
+
+#ifdef HDC_HAVE_AVX2_KERNEL
+__attribute__((target("avx2,fma"))) inline float hsum(__m256 v) noexcept {
+  const __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
+  const __m128 h = _mm_add_ps(s, _mm_movehl_ps(s, s));
+  return _mm_cvtss_f32(_mm_add_ss(h, _mm_shuffle_ps(h, h, 1)));
+}
+
+// R rows × NT tokens of accumulators; ldw is a multiple of 8 (rows are padded to 16).
+template <int R, int NT>
+__attribute__((target("avx2,fma"))) inline void block(const float* w, int ldw, const float* x, int ldx, float* y,
+                                                      int ldy, const float* b, bool acc) noexcept {
+  __m256 a[R][NT];
+  for (int r = 0; r < R; ++r)
+    for (int t = 0; t < NT; ++t) a[r][t] = _mm256_setzero_ps();
+  for (int i = 0; i < ldw; i += 8) {
+    __m256 wv[R];
+    for (int r = 0; r < R; ++r) wv[r] = _mm256_load_ps(w + static_cast<ptrdiff_t>(r) * ldw + i);
+    for (int t = 0; t < NT; ++t) {
+      const __m256 xv = _mm256_loadu_ps(x + static_cast<ptrdiff_t>(t) * ldx + i);
+      for (int r = 0; r < R; ++r) a[r][t] = _mm256_fmadd_ps(wv[r], xv, a[r][t]);
+    }
+  }
+  for (int t = 0; t < NT; ++t)
+    for (int r = 0; r < R; ++r) {
+      float* yy = y + static_cast<ptrdiff_t>(t) * ldy + r;
+      const float v = hsum(a[r][t]) + b[r];
+      *yy = acc ? *yy + v : v;
+    }
+}
+
+template <int R>
+__attribute__((target("avx2,fma"))) inline void rows(const float* w, int ldw, const float* x, int ldx, int T,
+                                                     float* y, int ldy, const float* b, bool acc) noexcept {
+  int t = 0;
+  for (; t + 4 <= T; t += 4) block<R, 4>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc);
+  switch (T - t) {
+    case 3: block<R, 3>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
+    case 2: block<R, 2>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
+    case 1: block<R, 1>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
+    default: break;
+  }
+}
+
+__attribute__((target("avx2,fma"))) void linear_avx2(const float* w, const float* b, int out, int ldw,
+                                                      const float* x, int ldx, int T, float* y, int ldy,
+                                                      bool acc) noexcept {
+  int j = 0;
+  for (; j + 2 <= out; j += 2) rows<2>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc);
+  if (j < out) rows<1>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc);
+}
+#endif
+
+}  // namespace
+
+LinearFn linear_kernel(Kernel k) noexcept {
+#ifdef HDC_HAVE_AVX2_KERNEL
+  if (k == Kernel::Avx2 || (k == Kernel::Auto && kernel_supported(Kernel::Avx2))) return linear_avx2;
+#endif
+  (void)k;
+  return linear_generic;
+}
+
+}  // namespace detail
+
+const char* kernel_name(Kernel k) noexcept {
+  switch (k) {
+    case Kernel::Auto: return "auto";
+    case Kernel::Generic: return "generic";
+    case Kernel::Avx2: return "avx2";
+  }
+  return "?";
+}
+
+bool kernel_supported(Kernel k) noexcept {
+  switch (k) {
+    case Kernel::Auto:
+    case Kernel::Generic: return true;
+    case Kernel::Avx2:
+#ifdef HDC_HAVE_AVX2_KERNEL
+      __builtin_cpu_init();
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+      return false;
+#endif
+  }
+  return false;
+}
+
+}  // namespace hdc

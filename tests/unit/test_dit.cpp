@@ -1,0 +1,114 @@
+// DiT forward against the PyTorch reference (fixtures from hdc_training.fixtures) and its
+// structural properties.
+#include "test_model_util.h"
+
+using namespace hdc_test;
+
+namespace {
+const std::string kTinyDir = HDC_TEST_DATA_DIR "/parity";
+const std::string kPaperDir = HDC_BINARY_DIR "/parity";
+}  // namespace
+
+TEST_CASE("DiT forward matches PyTorch: tiny x0 and epsilon models", "[dit][parity]") {
+  for (const char* name : {"tiny_x0", "tiny_eps"})
+    for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Auto}) {
+      INFO(name << " kernel " << hdc::kernel_name(k));
+      CHECK(forward_parity(kTinyDir, name, k) <= 1e-5);
+    }
+}
+
+TEST_CASE("streaming matches PyTorch for 50 ticks: tiny x0 (E=1) and epsilon (E=2, clip)", "[controller][parity]") {
+  for (const char* name : {"tiny_x0", "tiny_eps"}) {
+    int ticks = 0;
+    const double err = stream_parity(kTinyDir, name, &ticks);
+    INFO(name);
+    CHECK(ticks == 50);
+    CHECK(err <= 1e-4);
+  }
+}
+
+// Paper-size fixtures are generated at test time (tests/parity.cmake); hidden from discovery.
+TEST_CASE("DiT forward matches PyTorch: paper-size x0 and epsilon models", "[.paper]") {
+  for (const char* name : {"paper_x0", "paper_eps"})
+    for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Auto}) {
+      const double err = forward_parity(kPaperDir, name, k);
+      INFO(name << " kernel " << hdc::kernel_name(k) << " max abs err " << err);
+      CHECK(err <= 1e-5);
+    }
+}
+
+TEST_CASE("streaming matches PyTorch for 50 ticks: paper-size models", "[.paper]") {
+  for (const char* name : {"paper_x0", "paper_eps"}) {
+    const double err = stream_parity(kPaperDir, name);
+    INFO(name << " max abs err " << err);
+    CHECK(err <= 1e-4);
+  }
+}
+
+TEST_CASE("DiT decoder is causal and uses the level of each action", "[dit]") {
+  const auto cfg = small_config();
+  const auto model = model_from_bytes(model_bytes(cfg, random_tensors(cfg.model, 5)));
+  const auto& dit = model->dit();
+  hdc::DiTWorkspace ws(dit);
+  const int ta = cfg.model.action_horizon, ad = cfg.model.action_dim;
+  std::vector<float> obs(size_t(cfg.model.obs_horizon) * cfg.model.obs_dim, 0.3f), noisy(size_t(ta) * ad, 0.1f);
+  std::vector<int> lv = {2, 4, 6, 8};
+  std::vector<float> a(noisy.size()), b(noisy.size());
+  dit.forward(obs.data(), noisy.data(), lv.data(), a.data(), ws);
+  noisy[2 * ad] += 1.0f;  // change action 2 and the level of action 3
+  lv[3] = 1;
+  dit.forward(obs.data(), noisy.data(), lv.data(), b.data(), ws);
+  for (int i = 0; i < 2 * ad; ++i) CHECK(a[i] == b[i]);
+  bool later_changed = false;
+  for (size_t i = 2 * ad; i < a.size(); ++i) later_changed |= a[i] != b[i];
+  CHECK(later_changed);
+}
+
+TEST_CASE("DiT: tabulated and per-call level embeddings agree; encode is reused by decode", "[dit]") {
+  const auto cfg = small_config();
+  const auto tensors = random_tensors(cfg.model, 6);
+  const hdc::DiT tab(cfg.model, cfg.schedule.num_levels, tensors);
+  const hdc::DiT direct(cfg.model, cfg.schedule.num_levels, tensors, hdc::Kernel::Auto, 0);
+  hdc::DiTWorkspace w1(tab), w2(direct);
+  std::vector<float> obs(size_t(cfg.model.obs_horizon) * cfg.model.obs_dim), noisy(12), a(12), b(12), c(12);
+  hdc::Rng r(1);
+  for (auto& v : obs) v = float(r.normal());
+  for (auto& v : noisy) v = float(r.normal());
+  const int lv[4] = {0, 3, 5, 8};
+  tab.forward(obs.data(), noisy.data(), lv, a.data(), w1);
+  direct.forward(obs.data(), noisy.data(), lv, b.data(), w2);
+  for (int i = 0; i < 12; ++i) CHECK(a[i] == b[i]);
+  tab.decode(noisy.data(), lv, c.data(), w1);  // memory of the last encode
+  for (int i = 0; i < 12; ++i) CHECK(a[i] == c[i]);
+}
+
+TEST_CASE("DiT kernels agree with each other", "[dit]") {
+  if (!hdc::kernel_supported(hdc::Kernel::Avx2)) return;  // nothing to compare on this CPU
+  hdc::HdcConfig cfg = small_config();
+  cfg.model.obs_dim = 37;  // not a multiple of 8 or 16
+  cfg.model.ffn_dim = 33;
+  cfg.model.obs_horizon = 7;  // more tokens than one 4-token block
+  const auto tensors = random_tensors(cfg.model, 7);
+  const hdc::DiT g(cfg.model, 8, tensors, hdc::Kernel::Generic), v(cfg.model, 8, tensors, hdc::Kernel::Avx2);
+  hdc::DiTWorkspace wg(g), wv(v);
+  std::vector<float> obs(7 * 37), noisy(12), a(12), b(12);
+  hdc::Rng r(2);
+  for (auto& x : obs) x = float(r.normal());
+  for (auto& x : noisy) x = float(r.normal());
+  const int lv[4] = {1, 2, 7, 8};
+  g.forward(obs.data(), noisy.data(), lv, a.data(), wg);
+  v.forward(obs.data(), noisy.data(), lv, b.data(), wv);
+  for (int i = 0; i < 12; ++i) CHECK(std::abs(a[i] - b[i]) <= 1e-5);
+}
+
+TEST_CASE("DiT rejects a missing or misshapen tensor and an unsupported kernel", "[dit]") {
+  const auto cfg = small_config();
+  auto t = random_tensors(cfg.model, 8);
+  t.erase("head.bias");
+  CHECK_THROWS_WITH(hdc::DiT(cfg.model, 8, t), Catch::Contains("head.bias"));
+  t = random_tensors(cfg.model, 8);
+  t["ln_f.weight"].shape = {2, 8};
+  CHECK_THROWS_WITH(hdc::DiT(cfg.model, 8, t), Catch::Contains("ln_f.weight") && Catch::Contains("[d_model]"));
+  if (!hdc::kernel_supported(hdc::Kernel::Avx2))
+    CHECK_THROWS_AS(hdc::DiT(cfg.model, 8, random_tensors(cfg.model, 8), hdc::Kernel::Avx2), hdc::Error);
+}
