@@ -11,9 +11,12 @@
 
 namespace hdc::capi {
 
-// Records the message for hdc_last_error() and returns the status.
+// Records the message for hdc_last_error() (fixed per-thread buffer, no allocation), passes it
+// to the log callback, and returns the status.
 hdc_status fail(hdc_status s, const std::string& message) noexcept;
 hdc_status fail(hdc_status s, const char* message) noexcept;
+// A library warning for the log callback (no-op without one).
+void warn(const char* message) noexcept;
 
 inline hdc_status to_c(Status s) noexcept { return static_cast<hdc_status>(static_cast<int>(s)); }
 

@@ -43,8 +43,21 @@ typedef enum {
 HDC_API const char* hdc_version(void);
 /* A static description of a status ("ok", "invalid argument", ...). */
 HDC_API const char* hdc_status_str(hdc_status s);
-/* Message of this thread's last failed call ("" if none). */
+/* Message of this thread's last failed call ("" if none). Stored in a fixed per-thread
+ * buffer (at most HDC_ERROR_MAX - 1 bytes, truncated): recording it never allocates. */
+#define HDC_ERROR_MAX 512
 HDC_API const char* hdc_last_error(void);
+
+/* ---- logging ------------------------------------------------------------------------ */
+
+typedef enum { HDC_LOG_ERROR = 0, HDC_LOG_WARNING = 1, HDC_LOG_INFO = 2 } hdc_log_level;
+/* Receives every failed call's message (level HDC_LOG_ERROR) and the library's warnings.
+ * Called on the thread that failed — possibly a control thread in hdc_controller_step — so
+ * a callback used there must itself be real-time safe. `message` is valid during the call. */
+typedef void (*hdc_log_fn)(hdc_log_level level, const char* message, void* user_data);
+/* Installs (or, with NULL, removes) the process-wide log callback. Lock-free; install it
+ * before control threads start (a call racing with a failure may drop that message). */
+HDC_API void hdc_log_set(hdc_log_fn callback, void* user_data);
 
 /* ---- noise schedule ---------------------------------------------------------------- */
 

@@ -2,22 +2,36 @@
 #include "capi_internal.h"
 #include "hdc/version.h"
 
+#include <atomic>
+#include <cstring>
+
 namespace {
-thread_local std::string g_last_error;
+
+thread_local char g_last_error[HDC_ERROR_MAX] = "";
+
+// Lock-free so that a failing hdc_controller_step never takes a lock. The pair is not
+// updated atomically as a whole: install the callback before control threads start.
+std::atomic<hdc_log_fn> g_log_fn{nullptr};
+std::atomic<void*> g_log_user{nullptr};
+
+void emit(hdc_log_level level, const char* message) noexcept {
+  if (hdc_log_fn fn = g_log_fn.load(std::memory_order_acquire)) fn(level, message, g_log_user.load(std::memory_order_acquire));
 }
+
+}  // namespace
 
 namespace hdc::capi {
 
-hdc_status fail(hdc_status s, const std::string& message) noexcept {
-  try {
-    g_last_error = message;
-  } catch (...) {
-    // Keep the previous message rather than throw; the status still tells the caller.
-  }
+hdc_status fail(hdc_status s, const char* message) noexcept {
+  std::strncpy(g_last_error, message ? message : "", HDC_ERROR_MAX - 1);
+  g_last_error[HDC_ERROR_MAX - 1] = '\0';
+  emit(HDC_LOG_ERROR, g_last_error);
   return s;
 }
 
-hdc_status fail(hdc_status s, const char* message) noexcept { return fail(s, std::string(message)); }
+hdc_status fail(hdc_status s, const std::string& message) noexcept { return fail(s, message.c_str()); }
+
+void warn(const char* message) noexcept { emit(HDC_LOG_WARNING, message); }
 
 }  // namespace hdc::capi
 
@@ -49,6 +63,12 @@ const char* hdc_status_str(hdc_status s) {
   return "unknown status";
 }
 
-const char* hdc_last_error(void) { return g_last_error.c_str(); }
+const char* hdc_last_error(void) { return g_last_error; }
+
+void hdc_log_set(hdc_log_fn callback, void* user_data) {
+  g_log_fn.store(nullptr, std::memory_order_release);
+  g_log_user.store(user_data, std::memory_order_release);
+  g_log_fn.store(callback, std::memory_order_release);
+}
 
 }  // extern "C"

@@ -14,6 +14,15 @@ static int failures = 0;
     }                                                                \
   } while (0)
 
+static int log_calls = 0;
+static char log_last[HDC_ERROR_MAX];
+static void on_log(hdc_log_level level, const char* message, void* user) {
+  if (level == HDC_LOG_ERROR && user == (void*)&log_calls) {
+    ++log_calls;
+    strncpy(log_last, message, sizeof log_last - 1);
+  }
+}
+
 static int rel_close(double got, double want) {
   return fabs(got - want) <= 1e-12 * fabs(want) || (want == 0.0 && fabs(got) <= 1e-15);
 }
@@ -132,6 +141,26 @@ int main(void) {
   p.beta_schedule = (hdc_beta_schedule)7;
   EXPECT(hdc_schedule_alpha_bar(&p, 1, &v) == HDC_E_INVALID_ARGUMENT);
   EXPECT(strstr(hdc_last_error(), "beta_schedule") != NULL);
+
+  /* Log callback: receives failures; removed with NULL. */
+  hdc_log_set(on_log, &log_calls);
+  EXPECT(hdc_schedule_alpha_bar(NULL, 0, &v) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(log_calls == 1 && strstr(log_last, "params is NULL") != NULL);
+  hdc_log_set(NULL, NULL);
+  EXPECT(hdc_schedule_alpha_bar(NULL, 0, &v) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(log_calls == 1);
+
+  /* Over-long messages are truncated, never overflow. */
+  {
+    char longpath[2000];
+    memset(longpath, 'x', sizeof longpath - 1);
+    longpath[sizeof longpath - 1] = '\0';
+    {
+      hdc_robot* r = NULL;
+      EXPECT(hdc_robot_load(longpath, &r) != HDC_OK && r == NULL);
+      EXPECT(strlen(hdc_last_error()) == HDC_ERROR_MAX - 1);
+    }
+  }
 
   if (failures) fprintf(stderr, "%d failure(s)\n", failures);
   else printf("C API test passed\n");
