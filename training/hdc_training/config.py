@@ -1,0 +1,154 @@
+"""Training recipe files (training/configs/*.json).
+
+    {"model": {DESIGN.md "model" keys; obs_dim/action_dim may be left out: they come from the data},
+     "schedule": {DESIGN.md "schedule" keys}, "inference": {DESIGN.md "inference" keys},
+     "train": {TrainConfig fields}, "posttrain": {TrainConfig fields overridden for stage 2}}
+
+Unknown keys are errors, so a typo cannot silently fall back to a default.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Dict, Tuple
+
+from .export import validate_inference
+from .levels import check_levels_config
+from .model import DiTConfig
+from .schedule import NoiseSchedule, ScheduleConfig
+
+
+class ConfigError(ValueError):
+    """Bad recipe file; the message names the file and the key."""
+
+
+@dataclass
+class TrainConfig:
+    batch_size: int = 256           # per process (DDP: global batch = batch_size * world size)
+    steps: int = 20000              # optimizer steps of this stage
+    lr: float = 1.5e-4
+    betas: Tuple[float, float] = (0.95, 0.999)
+    weight_decay: float = 1e-5
+    warmup_steps: int = 500         # linear warm-up, then cosine decay to min_lr_ratio * lr
+    min_lr_ratio: float = 0.0
+    grad_clip: float = 1.0          # max global grad norm (0 = off)
+    ema_decay: float = 0.999
+    linear_fraction: float = 0.8    # DESIGN.md level sampler mix
+    std_floor: float = 0.01         # normalization: std = max(std, std_floor)
+    recompute_norm: bool = True     # False: keep the --init checkpoint's statistics
+    val_fraction: float = 0.05      # held-out share of episodes
+    val_every: int = 1000
+    val_batches: int = 20
+    ckpt_every: int = 1000
+    log_every: int = 50
+    num_workers: int = 0
+    seed: int = 0
+
+    def validate(self, where: str) -> None:
+        pos = ("batch_size", "steps", "val_every", "val_batches", "ckpt_every", "log_every")
+        for k in pos:
+            if getattr(self, k) <= 0:
+                raise ConfigError(f"{where}: \"{k}\" must be > 0, got {getattr(self, k)}")
+        if self.warmup_steps < 0 or self.num_workers < 0:
+            raise ConfigError(f"{where}: \"warmup_steps\" and \"num_workers\" must be >= 0")
+        if not (self.lr > 0 and 0 <= self.weight_decay and 0 <= self.min_lr_ratio <= 1):
+            raise ConfigError(f"{where}: need lr > 0, weight_decay >= 0, 0 <= min_lr_ratio <= 1")
+        if len(self.betas) != 2 or not all(0 <= b < 1 for b in self.betas):
+            raise ConfigError(f"{where}: \"betas\" must be two numbers in [0, 1)")
+        if not 0 <= self.ema_decay < 1:
+            raise ConfigError(f"{where}: \"ema_decay\" must be in [0, 1)")
+        if not 0 <= self.linear_fraction <= 1:
+            raise ConfigError(f"{where}: \"linear_fraction\" must be in [0, 1]")
+        if not self.std_floor > 0:
+            raise ConfigError(f"{where}: \"std_floor\" must be > 0")
+        if not 0 <= self.val_fraction < 1:
+            raise ConfigError(f"{where}: \"val_fraction\" must be in [0, 1)")
+
+
+@dataclass
+class Recipe:
+    model: Dict[str, Any]
+    schedule: Dict[str, Any]
+    inference: Dict[str, Any]
+    train: TrainConfig
+    posttrain: Dict[str, Any] = field(default_factory=dict)
+    path: str = "<dict>"
+
+    def for_stage(self, stage: str) -> TrainConfig:
+        """The train block with the "posttrain" overrides applied for stage "posttrain"."""
+        if stage != "posttrain" or not self.posttrain:
+            return self.train
+        t = dataclasses.replace(self.train, **_coerce(self.posttrain, f"{self.path}: posttrain"))
+        t.validate(f"{self.path}: posttrain")
+        return t
+
+    def to_dict(self) -> Dict[str, Any]:
+        return {"model": dict(self.model), "schedule": dict(self.schedule), "inference": dict(self.inference),
+                "train": dataclasses.asdict(self.train), "posttrain": dict(self.posttrain)}
+
+
+def _coerce(d: Dict[str, Any], where: str) -> Dict[str, Any]:
+    names = {f.name: f for f in dataclasses.fields(TrainConfig)}
+    out = {}
+    for k, v in d.items():
+        if k not in names:
+            raise ConfigError(f"{where}: unknown key \"{k}\" (known: {', '.join(names)})")
+        default = getattr(TrainConfig(), k)
+        if isinstance(default, tuple):
+            v = tuple(v) if isinstance(v, (list, tuple)) else v
+        elif isinstance(default, bool):
+            if not isinstance(v, bool):
+                raise ConfigError(f"{where}: \"{k}\" must be true/false, got {v!r}")
+        elif isinstance(default, int):
+            if not isinstance(v, int) or isinstance(v, bool):
+                raise ConfigError(f"{where}: \"{k}\" must be an integer, got {v!r}")
+        elif isinstance(default, float):
+            if not isinstance(v, (int, float)) or isinstance(v, bool):
+                raise ConfigError(f"{where}: \"{k}\" must be a number, got {v!r}")
+            v = float(v)
+        out[k] = v
+    return out
+
+
+def recipe_from_dict(d: Dict[str, Any], path: str = "<dict>") -> Recipe:
+    if not isinstance(d, dict):
+        raise ConfigError(f"{path}: top level must be an object")
+    for k in d:
+        if k not in ("model", "schedule", "inference", "train", "posttrain", "comment"):
+            raise ConfigError(f"{path}: unknown top-level key \"{k}\"")
+    for k in ("model", "schedule", "inference"):
+        if k not in d:
+            raise ConfigError(f"{path}: missing block \"{k}\"")
+        if not isinstance(d[k], dict):
+            raise ConfigError(f"{path}: \"{k}\" must be an object")
+    # The model/schedule/inference blocks are validated by the exporter's own rules, so a recipe
+    # that loads here also exports. obs_dim/action_dim may come from the data instead.
+    try:
+        mc = DiTConfig.from_dict({"obs_dim": 1, "action_dim": 1, **d["model"]})
+        sc = ScheduleConfig.from_dict(d["schedule"])
+        NoiseSchedule(sc)
+        validate_inference(d["inference"], sc, mc)
+        check_levels_config(sc.num_levels, mc.action_horizon)
+    except (ValueError, TypeError) as e:
+        raise ConfigError(f"{path}: {e}") from None
+    train = TrainConfig(**_coerce(d.get("train", {}), f"{path}: train"))
+    train.validate(f"{path}: train")
+    post = d.get("posttrain", {})
+    if not isinstance(post, dict):
+        raise ConfigError(f"{path}: posttrain must be an object")
+    r = Recipe(dict(d["model"]), dict(d["schedule"]), dict(d["inference"]), train, dict(post), path)
+    r.for_stage("posttrain")  # validate the overrides now, not hours later
+    return r
+
+
+def load_recipe(path: str | Path) -> Recipe:
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"{p}: file missing")
+    try:
+        d = json.loads(p.read_text())
+    except json.JSONDecodeError as e:
+        raise ConfigError(f"{p}: invalid JSON at line {e.lineno}: {e.msg}") from None
+    return recipe_from_dict(d, str(p))

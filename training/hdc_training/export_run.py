@@ -1,0 +1,111 @@
+"""Export a training run to a deployable .safetensors model (DESIGN.md tensor names and hdc.config).
+
+    /usr/bin/python3 -m hdc_training.export_run --run runs/h1-3point --out weights/h1-3point.safetensors
+
+Uses the EMA weights of best.pt (lowest validation loss; last.pt if the run has no best.pt).
+The "observation" block (goal, joint names, body names, IMU body), "robot" and "control_hz"
+come from the robot spec (robots/h1/h1.json) and the run, and are checked against the model's
+dimensions: obs_dim must be 44 + 9·J for the J bodies of the goal set.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Optional, Sequence
+
+import torch
+
+from .export import export_safetensors, load_safetensors
+from .model import DiT
+from .train import TrainError, load_checkpoint, model_from_checkpoint
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_ROBOT = REPO_ROOT / "robots" / "h1" / "h1.json"
+STATE_DIM = 44  # q, q̇ (19 each), ω (3), gravity (3): DESIGN.md "Observation"
+DTYPES = {"f32": torch.float32, "f16": torch.float16, "bf16": torch.bfloat16}
+
+
+def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_dim: int) -> dict:
+    """hdc.config "observation", "robot" and "control_hz" from the robot spec, checked against the model."""
+    p = Path(robot_spec)
+    if not p.is_file():
+        raise TrainError(f"{p}: robot spec missing (pass --robot)")
+    try:
+        spec = json.loads(p.read_text())
+        joints = [j["name"] for j in spec["joints"]]
+        bodies = list(spec["body_sets"][goal])
+        imu, robot, control_dt = spec["imu_body"], spec["robot"], float(spec["control_dt"])
+    except (json.JSONDecodeError, KeyError, TypeError) as e:
+        raise TrainError(f"{p}: cannot read joints/body_sets.{goal}/imu_body/robot/control_dt ({e!r})") from None
+    if len(joints) != action_dim:
+        raise TrainError(f"{p}: {len(joints)} joints but the model has action_dim {action_dim}")
+    if obs_dim != STATE_DIM + 9 * len(bodies):
+        raise TrainError(f"{p}: goal {goal} has {len(bodies)} bodies -> obs_dim {STATE_DIM + 9 * len(bodies)}, "
+                         f"the model has {obs_dim}")
+    return {"observation": {"goal": goal, "joints": joints, "bodies": bodies, "imu_body": imu},
+            "robot": robot, "control_hz": int(round(1.0 / control_dt))}
+
+
+def export_run(run: str | Path, out: str | Path, ckpt: str = "best", robot_spec: str | Path = DEFAULT_ROBOT,
+               use_ema: bool = True, dtype: str = "f32", check_observation: bool = True) -> dict:
+    run = Path(run)
+    if ckpt in ("best", "last"):
+        path = run / f"{ckpt}.pt"
+        if ckpt == "best" and not path.is_file():
+            path = run / "last.pt"
+    else:
+        path = Path(ckpt)
+    ck = load_checkpoint(path)
+    model = model_from_checkpoint(ck, use_ema)
+    c = model.config
+    recipe = ck["recipe"]
+    if check_observation:
+        extra = observation_block(robot_spec, ck["goal"], c.obs_dim, c.action_dim)
+        if extra["control_hz"] != ck["control_hz"]:
+            raise TrainError(f"{robot_spec}: control rate {extra['control_hz']} Hz, the training data was "
+                             f"{ck['control_hz']} Hz")
+    else:  # bare denoiser (synthetic data, tests): the runtime loads it without these blocks
+        extra = {}
+    extra["hdc.training"] = {"checkpoint": str(path), "step": ck["step"], "stage": ck["stage"], "goal": ck["goal"],
+                             "data": ck["data"], "best_val_loss": ck["best_val"], "init": ck["init"],
+                             "weights": "ema" if use_ema else "raw", "train": ck["train"]}
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    cfg = export_safetensors(model, str(out), recipe["schedule"], recipe["inference"], extra, dtype=DTYPES[dtype])
+    # Read it back and compare outputs, so a broken file is caught here and not on the robot.
+    back, _ = load_safetensors(str(out))
+    g = torch.Generator().manual_seed(0)
+    obs = torch.randn(2, c.obs_horizon, c.obs_dim, generator=g)
+    noisy = torch.randn(2, c.action_horizon, c.action_dim, generator=g)
+    levels = torch.randint(1, recipe["schedule"]["num_levels"] + 1, (2, c.action_horizon), generator=g)
+    with torch.no_grad():
+        err = (model(obs, noisy, levels) - back(obs, noisy, levels)).abs().max().item()
+    tol = 1e-6 if dtype == "f32" else 5e-2
+    if err > tol:
+        raise TrainError(f"{out}: reloaded model differs from the checkpoint by {err:.3g} (> {tol})")
+    return cfg
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    ap = argparse.ArgumentParser(prog="hdc_training.export_run", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--run", required=True, help="run directory written by hdc_training.train")
+    ap.add_argument("--out", required=True, help="output .safetensors (e.g. weights/h1-3point.safetensors)")
+    ap.add_argument("--ckpt", default="best", help="best | last | a checkpoint path")
+    ap.add_argument("--robot", default=str(DEFAULT_ROBOT), help="robot spec JSON (joint and body names)")
+    ap.add_argument("--raw-weights", action="store_true", help="export the raw weights instead of the EMA")
+    ap.add_argument("--dtype", choices=sorted(DTYPES), default="f32")
+    ap.add_argument("--bare", action="store_true", help="omit observation/robot/control_hz (synthetic data)")
+    a = ap.parse_args(argv)
+    try:
+        cfg = export_run(a.run, a.out, a.ckpt, a.robot, not a.raw_weights, a.dtype, not a.bare)
+    except (TrainError, ValueError, OSError) as e:
+        print(f"hdc-export: error: {e}", file=sys.stderr)
+        return 2
+    print(f"wrote {a.out}: {json.dumps(cfg['model'])}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,230 @@
+"""The training loop: it learns, resumes exactly, initialises post-training, exports, runs under torchrun."""
+import copy
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+from hdc_training import train as T
+from hdc_training.config import ConfigError, recipe_from_dict
+from hdc_training.export import load_safetensors
+from hdc_training.export_run import export_run
+from hdc_training.synthetic import synthetic_shards, write_dataset
+
+TRAINING_DIR = Path(__file__).resolve().parents[1]
+
+TINY = {
+    "model": {"obs_horizon": 2, "action_horizon": 4, "d_model": 32, "n_heads": 2, "n_enc_layers": 1,
+              "n_dec_layers": 1, "ffn_dim": 64, "prediction": "x0"},
+    "schedule": {"num_levels": 8, "beta_schedule": "squaredcos_cap_v2", "beta_start": 0.0001,
+                 "beta_end": 0.02, "clip_sample": 0.0},
+    "inference": {"evals_per_tick": 1, "primer": "zero"},
+    "train": {"batch_size": 64, "steps": 50, "lr": 2e-3, "warmup_steps": 10, "ema_decay": 0.9,
+              "val_every": 25, "val_batches": 4, "ckpt_every": 10, "log_every": 5, "seed": 1},
+    "posttrain": {"steps": 20, "warmup_steps": 2, "recompute_norm": False},
+}
+
+
+def recipe(**train):
+    d = copy.deepcopy(TINY)
+    d["train"].update(train)
+    return recipe_from_dict(d, "tiny")
+
+
+@pytest.fixture(scope="module")
+def data_dirs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("data")
+    pre = write_dataset(root / "pre", synthetic_shards(episodes=16, frames=100, shards=2, seed=0))
+    post = write_dataset(root / "post", synthetic_shards(episodes=8, frames=100, shards=1, seed=5, obs_noise=0.05),
+                         stage="posttrain")
+    return pre, post
+
+
+def trainer(rc, data, out, **kw):
+    return T.Trainer(rc, str(data), str(out), "3point", T.DistInfo("cpu"), progress=False, **kw)
+
+
+def test_loss_goes_down(data_dirs, tmp_path):
+    tr = trainer(recipe(steps=120, val_every=120, lr=3e-3), data_dirs[0], tmp_path / "run")
+    before = tr.validate()["val_loss"]
+    last = tr.run()
+    assert last["step"] == 120
+    assert last["val_loss"] < 0.25 * before, (before, last)
+    assert last["val_loss_stair"] < 0.5 * before
+    lines = [json.loads(x) for x in (tmp_path / "run" / "metrics.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in lines][:3] == [5, 10, 15]
+    assert lines[-1]["loss"] < lines[0]["loss"]
+    # warm-up then cosine: lr rises to the peak and decays to ~0 at the end
+    lrs = [r["lr"] for r in lines]
+    assert max(lrs) == pytest.approx(3e-3, rel=0.05) and lrs[-1] < 1e-5 and lrs[0] < lrs[1]
+    ck = T.load_checkpoint(tmp_path / "run" / "best.pt")
+    assert ck["best_val"] == pytest.approx(last["val_loss"])
+
+
+def test_epsilon_prediction_trains(data_dirs, tmp_path):
+    d = copy.deepcopy(TINY)
+    d["model"]["prediction"] = "epsilon"
+    d["train"].update(steps=60, val_every=60)
+    tr = trainer(recipe_from_dict(d), data_dirs[0], tmp_path / "run")
+    before = tr.validate()["val_loss"]
+    assert tr.run()["val_loss"] < before
+
+
+def _states_equal(a: dict, b: dict, path=""):
+    assert type(a) == type(b), path
+    if isinstance(a, dict):
+        assert a.keys() == b.keys(), path
+        for k in a:
+            _states_equal(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b)):
+            _states_equal(x, y, f"{path}[{i}]")
+    elif isinstance(a, torch.Tensor):
+        assert torch.equal(a, b), path
+    else:
+        assert a == b, path
+
+
+def test_resume_is_exact(data_dirs, tmp_path):
+    # 1400 training windows / 64 = 21 batches per epoch: the interruption at 30 is mid-epoch 2
+    rc = recipe(steps=50)
+    full = trainer(rc, data_dirs[0], tmp_path / "full")
+    assert full.batches_per_epoch < 30
+    full.run()
+    part = trainer(rc, data_dirs[0], tmp_path / "part")
+    part.run(until=30)
+    assert T.load_checkpoint(tmp_path / "part" / "last.pt")["step"] == 30
+    with pytest.raises(T.TrainError, match="--resume"):
+        trainer(rc, data_dirs[0], tmp_path / "part")
+    resumed = trainer(rc, data_dirs[0], tmp_path / "part", resume=True)
+    assert resumed.step == 30
+    resumed.run()
+    a = T.load_checkpoint(tmp_path / "full" / "last.pt")
+    b = T.load_checkpoint(tmp_path / "part" / "last.pt")
+    for key in ("step", "model", "ema", "optimizer", "scheduler", "noise_rng", "best_val"):
+        _states_equal(a[key], b[key], key)
+    # the logged losses after the resume point are the same numbers too
+    la = [json.loads(x) for x in (tmp_path / "full" / "metrics.jsonl").read_text().splitlines()]
+    lb = [json.loads(x) for x in (tmp_path / "part" / "metrics.jsonl").read_text().splitlines()]
+    assert [r["loss"] for r in la if r["step"] > 30] == [r["loss"] for r in lb if r["step"] > 30]
+
+
+def test_posttrain_initialises_from_pretrain(data_dirs, tmp_path):
+    pre = trainer(recipe(steps=20), data_dirs[0], tmp_path / "pre")
+    pre.run()
+    post = trainer(recipe(), data_dirs[1], tmp_path / "post", init=str(tmp_path / "pre" / "last.pt"))
+    assert post.stage == "posttrain" and post.tc.steps == 20  # the recipe's posttrain block applies
+    src = T.model_from_checkpoint(T.load_checkpoint(tmp_path / "pre" / "last.pt"))
+    for k, v in src.state_dict().items():  # EMA weights and normalization statistics carried over
+        assert torch.equal(v, post.model.state_dict()[k]), k
+    post.run()
+    ck = T.load_checkpoint(tmp_path / "post" / "last.pt")
+    assert ck["stage"] == "posttrain" and ck["init"].endswith("last.pt")
+    assert torch.equal(ck["model"]["norm.obs_std"], src.norm.obs_std)
+
+
+def test_init_rejects_other_architecture(data_dirs, tmp_path):
+    trainer(recipe(steps=10), data_dirs[0], tmp_path / "a").run()
+    d = copy.deepcopy(TINY)
+    d["model"]["d_model"] = 16
+    with pytest.raises(T.TrainError, match="differs"):
+        trainer(recipe_from_dict(d), data_dirs[1], tmp_path / "b", init=str(tmp_path / "a" / "last.pt"))
+
+
+def test_export_round_trip(data_dirs, tmp_path):
+    trainer(recipe(steps=20), data_dirs[0], tmp_path / "run").run()
+    spec = {"robot": "unitree_h1", "imu_body": "torso_link", "control_dt": 0.02,
+            "joints": [{"name": f"j{i}"} for i in range(19)],
+            "body_sets": {"3point": ["left_hand", "right_hand", "head"], "full": [f"b{i}" for i in range(23)]}}
+    (tmp_path / "robot.json").write_text(json.dumps(spec))
+    out = tmp_path / "w" / "m.safetensors"
+    cfg = export_run(tmp_path / "run", out, robot_spec=tmp_path / "robot.json")
+    model, cfg2 = load_safetensors(str(out))
+    assert cfg2 == cfg
+    assert cfg["observation"] == {"goal": "3point", "joints": [f"j{i}" for i in range(19)],
+                                  "bodies": ["left_hand", "right_hand", "head"], "imu_body": "torso_link"}
+    assert cfg["robot"] == "unitree_h1" and cfg["control_hz"] == 50
+    assert cfg["schedule"] == TINY["schedule"] and cfg["model"]["obs_dim"] == 71
+    ck = T.load_checkpoint(tmp_path / "run" / "best.pt")
+    ref = T.model_from_checkpoint(ck)
+    for k, v in ref.state_dict().items():
+        assert torch.equal(v, model.state_dict()[k]), k
+    # the repository's robot spec fits the 3-point model (the default --robot)
+    from hdc_training.export_run import DEFAULT_ROBOT
+    if DEFAULT_ROBOT.is_file():
+        cfg = export_run(tmp_path / "run", tmp_path / "h1.safetensors")
+        assert cfg["observation"]["bodies"] == ["left_hand", "right_hand", "head"]
+        assert cfg["observation"]["joints"][0] == "left_hip_yaw_joint" and len(cfg["observation"]["joints"]) == 19
+    spec["body_sets"]["3point"] = ["head"]  # 44 + 9 != 71
+    (tmp_path / "robot.json").write_text(json.dumps(spec))
+    with pytest.raises(T.TrainError, match="obs_dim"):
+        export_run(tmp_path / "run", out, robot_spec=tmp_path / "robot.json")
+
+
+def test_cli_errors_are_one_line(data_dirs, tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    d = copy.deepcopy(TINY)
+    d["train"]["lr_typo"] = 1
+    bad.write_text(json.dumps(d))
+    assert T.main(["--config", str(bad), "--data", str(data_dirs[0]), "--out", str(tmp_path / "r")]) == 2
+    assert "unknown key \"lr_typo\"" in capsys.readouterr().err
+    good = tmp_path / "good.json"
+    good.write_text(json.dumps(TINY))
+    assert T.main(["--config", str(good), "--data", str(tmp_path / "none"), "--out", str(tmp_path / "r")]) == 2
+    assert "manifest.json: file missing" in capsys.readouterr().err
+    assert T.main(["--config", str(good), "--data", str(data_dirs[0]), "--out", str(tmp_path / "r"),
+                   "--goal", "full", "--steps", "3", "--no-progress"]) == 0
+    assert T.load_checkpoint(tmp_path / "r" / "last.pt")["model_config"]["obs_dim"] == 251
+
+
+def test_shipped_recipes_load():
+    for name in ("cpu.json", "paper.json"):
+        r = T.load_recipe(TRAINING_DIR / "configs" / name)
+        assert r.train.lr == 1.5e-4 and r.train.betas == (0.95, 0.999) and r.train.weight_decay == 1e-5
+    paper = T.load_recipe(TRAINING_DIR / "configs" / "paper.json").model
+    assert (paper["d_model"], paper["n_heads"], paper["n_enc_layers"], paper["ffn_dim"]) == (256, 8, 4, 1024)
+    with pytest.raises(ConfigError, match="evals_per_tick"):
+        recipe_from_dict({**TINY, "inference": {"evals_per_tick": 3, "primer": "zero"}})
+
+
+def test_torchrun_two_processes(data_dirs, tmp_path):
+    cfg = tmp_path / "tiny.json"
+    cfg.write_text(json.dumps({**TINY, "train": {**TINY["train"], "batch_size": 32}}))
+    env = {**os.environ, "PYTHONPATH": str(TRAINING_DIR), "OMP_NUM_THREADS": "1"}
+    # "--redirects 1 --tee 2": Debian's torch 1.13 under Python 3.11 cannot parse the default "0"
+    # (enum.Flag iteration skips Std.NONE), see docs/training.md
+    cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", "2",
+           "--monitor_interval", "0.2",
+           "--redirects", "1", "--tee", "2", "--log_dir", str(tmp_path / "logs"),
+           "-m", "hdc_training.train", "--config", str(cfg), "--data", str(data_dirs[0]),
+           "--out", str(tmp_path / "ddp"), "--steps", "12", "--device", "cpu", "--no-progress"]
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0, p.stderr[-3000:]
+    ck = T.load_checkpoint(tmp_path / "ddp" / "last.pt")
+    assert ck["world_size"] == 2 and ck["step"] == 12 and len(ck["noise_rng"]) == 2
+    assert not torch.equal(ck["noise_rng"][0], ck["noise_rng"][1])  # each rank its own noise stream
+    assert len((tmp_path / "ddp" / "metrics.jsonl").read_text().splitlines()) >= 2  # rank 0 only writes
+
+
+def test_ema_tracks_with_warmup_decay():
+    from hdc_training.ema import EMA
+    m = torch.nn.Linear(3, 2)
+    ema = EMA(m, decay=0.99)
+    with torch.no_grad():
+        m.weight.fill_(1.0)
+    w_init = copy.deepcopy(ema.model.weight)
+    ema.update(m)  # first update: decay min(0.99, 1/10) = 0.1
+    assert torch.allclose(ema.model.weight, 0.1 * w_init + 0.9)
+    assert ema.num_updates == 1 and ema.current_decay() == pytest.approx(2 / 11)
+    w0 = copy.deepcopy(ema.model.weight)
+    ema.update(m)
+    assert torch.allclose(ema.model.weight, (2 / 11) * w0 + (9 / 11) * 1.0)
+    for _ in range(3000):
+        ema.update(m)
+    assert torch.allclose(ema.model.weight, torch.ones(2, 3), atol=1e-6)
+    assert not any(p.requires_grad for p in ema.model.parameters())
