@@ -183,9 +183,10 @@ def test_cli_errors_are_one_line(data_dirs, tmp_path, capsys):
 
 
 def test_shipped_recipes_load():
-    for name in ("cpu.json", "paper.json"):
+    for name in ("cpu.json", "paper.json", "tiny.json"):
         r = T.load_recipe(TRAINING_DIR / "configs" / name)
-        assert r.train.lr == 1.5e-4 and r.train.betas == (0.95, 0.999) and r.train.weight_decay == 1e-5
+        assert name == "tiny.json" or r.train.lr == 1.5e-4
+        assert r.train.betas == (0.95, 0.999) and r.train.weight_decay == 1e-5
     paper = T.load_recipe(TRAINING_DIR / "configs" / "paper.json").model
     assert (paper["d_model"], paper["n_heads"], paper["n_enc_layers"], paper["ffn_dim"]) == (256, 8, 4, 1024)
     with pytest.raises(ConfigError, match="evals_per_tick"):
