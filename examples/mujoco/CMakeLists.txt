@@ -23,6 +23,9 @@ if(HDC_MUJOCO_SOURCES)
   target_include_directories(hdc_mujoco PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib)
   target_link_libraries(hdc_mujoco PUBLIC hdc::hdc mujoco::mujoco)
   target_compile_definitions(hdc_mujoco PUBLIC HDC_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/robots")
+  # Offscreen video (lib/video.cpp): MuJoCo's renderer on a software OSMesa context.
+  find_library(HDC_OSMESA_LIB OSMesa REQUIRED)
+  target_link_libraries(hdc_mujoco PUBLIC ${HDC_OSMESA_LIB} nlohmann_json::nlohmann_json)
 
   file(GLOB HDC_MUJOCO_TOOLS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/hdc-*.cpp)
   foreach(src ${HDC_MUJOCO_TOOLS})

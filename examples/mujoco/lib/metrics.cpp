@@ -85,6 +85,10 @@ bool MotionScorer::add_frame(const Eigen::Ref<const Eigen::Matrix3Xd>& robot, co
   return true;
 }
 
+void MotionScorer::fail_now() noexcept {
+  if (!failed()) result_.fail_frame = count_ > 0 ? count_ - 1 : 0;
+}
+
 const MotionResult& MotionScorer::finish() {
   result_.success = !failed() && result_.frames == result_.total_frames && result_.total_frames > 0;
   return result_;

@@ -60,6 +60,8 @@ class MotionScorer {
   // frame (the frame is still scored) or had failed before (then it is ignored).
   bool add_frame(const Eigen::Ref<const Eigen::Matrix3Xd>& robot, const Eigen::Ref<const Eigen::Matrix3Xd>& ref);
   bool failed() const noexcept { return result_.fail_frame >= 0; }
+  // Marks a failure at the last scored frame (the policy gave up, e.g. a non-finite action).
+  void fail_now() noexcept;
   double last_mean_distance() const noexcept { return last_mean_distance_; }  // [m]
   // Finishes the motion: success = no failure and every reference frame scored.
   const MotionResult& finish();

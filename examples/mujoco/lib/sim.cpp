@@ -11,31 +11,22 @@ namespace hdc::sim {
 
 // ---------------------------------------------------------------- RobotConfig
 
-RobotConfig RobotConfig::h1() {
+RobotConfig RobotConfig::from_spec(const RobotSpec& spec) {
   RobotConfig r;
-  const char* legs[] = {"hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle"};
-  const char* arms[] = {"shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow"};
-  for (const char* side : {"left_", "right_"})
-    for (const char* j : legs) r.joint_names.push_back(std::string(side) + j + "_joint");
-  r.joint_names.push_back("torso_joint");
-  for (const char* side : {"left_", "right_"})
-    for (const char* j : arms) r.joint_names.push_back(std::string(side) + j + "_joint");
-  // Full body set: pelvis, the child link of each joint, hands, head (design.md, facts §4.1).
-  r.body_names.push_back("pelvis");
-  for (const auto& j : r.joint_names) r.body_names.push_back(j.substr(0, j.size() - 6) + "_link");
-  r.body_names.insert(r.body_names.end(), {"left_hand", "right_hand", "head"});
-  r.extended = {{"left_hand", "left_elbow_link", Eigen::Vector3d(0.3, 0, 0)},
-                {"right_hand", "right_elbow_link", Eigen::Vector3d(0.3, 0, 0)},
-                {"head", "pelvis", Eigen::Vector3d(0, 0, 0.75)}};
-  // facts §3.1 (H2H/OmniH2O gains) and §1.2 effort limits, URDF order.
-  r.kp.resize(19);
-  r.kd.resize(19);
-  r.effort.resize(19);
-  r.kp << 200, 200, 200, 300, 40, 200, 200, 200, 300, 40, 300, 100, 100, 100, 100, 100, 100, 100, 100;
-  r.kd << 5, 5, 5, 6, 2, 5, 5, 5, 6, 2, 6, 2, 2, 2, 2, 2, 2, 2, 2;
-  r.effort << 200, 200, 200, 300, 40, 200, 200, 200, 300, 40, 200, 40, 40, 18, 18, 40, 40, 18, 18;
+  const int nj = spec.num_joints();
+  for (const auto& j : spec.joints) r.joint_names.push_back(j.name);
+  r.body_names = spec.full;
+  for (const auto& e : spec.extended_bodies) r.extended.push_back({e.name, e.parent, e.offset});
+  r.root_body = spec.root_body;
+  r.imu_body = spec.imu_body;
+  r.kp = spec.kp();
+  r.kd = spec.kd();
+  r.effort = spec.effort_limit();
+  if (r.kp.size() != nj) throw Error(Status::Shape, "robot spec " + spec.source + ": gains do not match the joints");
   return r;
 }
+
+RobotConfig RobotConfig::h1() { return from_spec(RobotSpec::load(default_spec_path())); }
 
 void RobotConfig::validate() const {
   const auto nj = static_cast<Eigen::Index>(joint_names.size());
@@ -49,6 +40,7 @@ void RobotConfig::validate() const {
 }
 
 std::string default_scene_path() { return std::string(HDC_ROBOTS_DIR) + "/h1/h1.xml"; }
+std::string default_spec_path() { return std::string(HDC_ROBOTS_DIR) + "/h1/h1.json"; }
 
 // ---------------------------------------------------------------- SimModel
 

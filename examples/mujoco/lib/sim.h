@@ -18,6 +18,7 @@
 
 #include "domain_randomization.h"
 #include "hdc/rng.h"
+#include "hdc/robot.h"
 #include "hdc/robot_state.h"
 
 namespace hdc::sim {
@@ -35,13 +36,16 @@ struct RobotConfig {
   std::string imu_body = "torso_link";
   Eigen::VectorXd kp, kd, effort;  // nominal PD gains and effort limits, per joint
 
-  // The Unitree H1 of h1-facts.md (§1.2 limits, §3.1 gains, §4.1 bodies): 19 joints, 23 bodies.
+  // From a robot spec: joints, gains and limits, the full body set and its extended bodies.
+  static RobotConfig from_spec(const RobotSpec& spec);
+  // The Unitree H1 of robots/h1/h1.json: 19 joints, 23 bodies.
   static RobotConfig h1();
   void validate() const;  // throws hdc::Error(InvalidArgument/Shape)
 };
 
-// Path of the H1 scene that ships in robots/h1/.
+// Paths of the H1 scene and robot spec that ship in robots/h1/.
 std::string default_scene_path();
+std::string default_spec_path();
 
 class SimModel {
  public:

@@ -1,0 +1,151 @@
+#include "tool_support.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "hdc/error.h"
+#include "track.h"
+
+namespace hdc::sim {
+
+Args::Args(int argc, char** argv, const std::set<std::string>& options, const std::set<std::string>& flags) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--", 0) != 0) throw Error(Status::InvalidArgument, "unexpected argument '" + a + "'");
+    const std::string key = a.substr(2);
+    if (values_.count(key)) throw Error(Status::InvalidArgument, "option " + a + " given twice");
+    if (flags.count(key)) {
+      values_[key] = "1";
+    } else if (options.count(key)) {
+      if (i + 1 >= argc) throw Error(Status::InvalidArgument, "option " + a + " needs a value");
+      values_[key] = argv[++i];
+    } else {
+      throw Error(Status::InvalidArgument, "unknown option " + a);
+    }
+  }
+}
+
+const std::string& Args::get(const std::string& key) const {
+  const auto it = values_.find(key);
+  if (it == values_.end()) throw Error(Status::InvalidArgument, "missing --" + key);
+  return it->second;
+}
+
+std::string Args::get_or(const std::string& key, const std::string& fallback) const {
+  return has(key) ? get(key) : fallback;
+}
+
+uint64_t Args::get_u64(const std::string& key, uint64_t fallback) const {
+  if (!has(key)) return fallback;
+  const std::string& v = get(key);
+  size_t used = 0;
+  uint64_t out = 0;
+  try {
+    out = std::stoull(v, &used);
+  } catch (...) {
+    used = 0;
+  }
+  if (v.empty() || used != v.size() || v[0] == '-')
+    throw Error(Status::InvalidArgument, "--" + key + " needs a non-negative integer, got '" + v + "'");
+  return out;
+}
+
+std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of) {
+  (void)ctx;
+  if (spec == "reference_pd") return std::make_unique<ReferencePdPolicy>(shape_of);
+  throw Error(Status::InvalidArgument, "unknown policy '" + spec + "' (expected oracle, reference_pd or FILE.safetensors)");
+}
+
+std::vector<std::string> list_motions(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw Error(Status::IO, "motion folder '" + dir + "' does not exist");
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_regular_file() && e.path().extension() == ".csv") out.push_back(e.path().string());
+  if (ec) throw Error(Status::IO, "cannot read motion folder '" + dir + "': " + ec.message());
+  if (out.empty()) throw Error(Status::IO, "motion folder '" + dir + "' has no .csv files");
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string motion_name(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+namespace {
+// JSON has no NaN: metrics of an empty set are null.
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * static_cast<double>(v.size()))) - (p > 0 ? 1 : 0));
+  return v[i];
+}
+}  // namespace
+
+nlohmann::json report_json(const EvalReport& r) {
+  const PooledMetrics p = pool(r.motions);
+  nlohmann::json j;
+  j["policy"] = r.policy;
+  j["env"] = r.env;
+  j["seed"] = r.seed;
+  j["motions"] = p.motions;
+  j["success_rate"] = p.success_rate;
+  j["mpjpe_g_mm"] = num(p.all.mpjpe_g_mm());
+  j["mpjpe_mm"] = num(p.all.mpjpe_mm());
+  j["acc_mm"] = num(p.all.acc_mm());
+  j["vel_mm"] = num(p.all.vel_mm());
+  j["succ"] = {{"motions", p.successes},
+               {"mpjpe_g_mm", num(p.succ.mpjpe_g_mm())},
+               {"mpjpe_mm", num(p.succ.mpjpe_mm())},
+               {"acc_mm", num(p.succ.acc_mm())},
+               {"vel_mm", num(p.succ.vel_mm())}};
+  j["tick_ms_p50"] = num(1000.0 * median(r.tick_seconds));
+  j["tick_ms_p99"] = num(1000.0 * percentile(r.tick_seconds, 0.99));
+  j["ticks"] = r.tick_seconds.size();
+  nlohmann::json per = nlohmann::json::array();
+  for (const auto& m : r.motions)
+    per.push_back({{"name", m.name},
+                   {"success", m.success},
+                   {"frames", m.frames},
+                   {"total_frames", m.total_frames},
+                   {"fail_frame", m.fail_frame},
+                   {"mpjpe_g_mm", num(m.sums.mpjpe_g_mm())},
+                   {"mpjpe_mm", num(m.sums.mpjpe_mm())},
+                   {"acc_mm", num(m.sums.acc_mm())},
+                   {"vel_mm", num(m.sums.vel_mm())}});
+  j["per_motion"] = per;
+  return j;
+}
+
+std::string report_table(const EvalReport& r) {
+  const PooledMetrics p = pool(r.motions);
+  char line[512];
+  std::ostringstream os;
+  std::snprintf(line, sizeof line, "%-24s %-9s %7s %10s %9s %8s %8s %9s\n", "policy", "env", "Succ", "E_g-mpjpe",
+                "E_mpjpe", "E_acc", "E_vel", "tick");
+  os << line;
+  std::string name = r.policy.size() > 24 ? "…" + r.policy.substr(r.policy.size() - 22) : r.policy;
+  std::snprintf(line, sizeof line, "%-24s %-9s %6.1f%% %10.1f %9.1f %8.2f %8.2f %6.3f ms\n", name.c_str(), r.env.c_str(),
+                100.0 * p.success_rate, p.all.mpjpe_g_mm(), p.all.mpjpe_mm(), p.all.acc_mm(), p.all.vel_mm(),
+                1000.0 * median(r.tick_seconds));
+  os << line;
+  std::snprintf(line, sizeof line, "  (mm, mm/frame², mm/frame over all %d motions; successful %d: E_g-mpjpe %.1f, "
+                "E_mpjpe %.1f, E_acc %.2f, E_vel %.2f)\n", p.motions, p.successes, p.succ.mpjpe_g_mm(),
+                p.succ.mpjpe_mm(), p.succ.acc_mm(), p.succ.vel_mm());
+  os << line;
+  return os.str();
+}
+
+void write_json(const std::string& path, const nlohmann::json& j) {
+  std::ofstream f(path);
+  if (!f) throw Error(Status::IO, "cannot write JSON file '" + path + "'");
+  f << j.dump(2) << "\n";
+  if (!f) throw Error(Status::IO, "error writing JSON file '" + path + "'");
+}
+
+}  // namespace hdc::sim

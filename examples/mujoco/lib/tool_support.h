@@ -1,0 +1,66 @@
+// tool_support.h — shared parts of hdc-track and hdc-eval: command-line parsing, the policy
+// factory, motion discovery, the report (table row and JSON fields of design.md).
+#pragma once
+
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "hdc/kinematics.h"
+#include "metrics.h"
+#include "policy.h"
+#include "sim.h"
+
+namespace hdc::sim {
+
+// --key value options; `flags` take no value. Unknown options, a missing value, a repeated
+// option or a missing required one throw hdc::Error(InvalidArgument) with a one-line reason.
+class Args {
+ public:
+  Args(int argc, char** argv, const std::set<std::string>& options, const std::set<std::string>& flags = {});
+  bool has(const std::string& key) const { return values_.count(key) > 0; }
+  const std::string& get(const std::string& key) const;  // throws if absent ("missing --key")
+  std::string get_or(const std::string& key, const std::string& fallback) const;
+  uint64_t get_u64(const std::string& key, uint64_t fallback) const;  // throws on a non-number
+
+ private:
+  std::map<std::string, std::string> values_;
+};
+
+// What a policy needs to be built: the robot (FK for observations), the sim settings.
+struct PolicyContext {
+  std::shared_ptr<const RobotModel> robot;
+  std::shared_ptr<const SimModel> sim_model;
+  SimOptions options;
+};
+
+// "oracle" → the privileged oracle (oracle.h), "reference_pd" → ReferencePdPolicy, a path
+// ending in .safetensors → hdc::Controller + ObservationBuilder (controller_policy.h). The
+// reference motion gives the sample shapes. Throws hdc::Error naming the spec or the file.
+std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of);
+
+// The *.csv files of a directory, sorted by name; throws if it is missing or has none.
+std::vector<std::string> list_motions(const std::string& dir);
+std::string motion_name(const std::string& path);  // file name without folder and .csv
+
+struct EvalReport {
+  std::string policy, env;
+  uint64_t seed = 0;
+  std::vector<MotionResult> motions;
+  std::vector<double> tick_seconds;  // all policy ticks of all motions
+};
+
+// design.md's JSON: policy, env, motions, success_rate, mpjpe_g_mm, mpjpe_mm, acc_mm, vel_mm,
+// tick_ms_p50, per_motion[{name, success, frames, mpjpe_g_mm, mpjpe_mm}], plus the same
+// metrics over the successful motions ("succ") and a few extras (seed, tick_ms_p99).
+nlohmann::json report_json(const EvalReport& report);
+// The table: a header line and one row (Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel, tick).
+std::string report_table(const EvalReport& report);
+// Writes JSON to a file; throws hdc::Error(IO) naming it.
+void write_json(const std::string& path, const nlohmann::json& j);
+
+}  // namespace hdc::sim

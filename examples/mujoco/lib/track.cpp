@@ -1,0 +1,54 @@
+#include "track.h"
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+
+namespace hdc::sim {
+
+TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, const std::string& name,
+                         uint64_t episode, const FrameHook& hook) {
+  const int nb = sim.sim_model().num_bodies();
+  if (ref.frame(0).body_pos.cols() != nb)
+    throw Error(Status::Shape, "motion '" + name + "': reference has " + std::to_string(ref.frame(0).body_pos.cols()) +
+                                   " bodies, the sim " + std::to_string(nb));
+  if (std::abs(ref.dt() - sim.control_dt()) > 1e-9)
+    throw Error(Status::InvalidArgument, "motion '" + name + "': reference rate differs from the control rate");
+  const MotionSample& f0 = ref.frame(0);
+  sim.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, episode);
+  policy.reset(sim, ref);
+
+  TrackResult out;
+  MotionScorer scorer(nb);
+  const int T = ref.num_frames();
+  scorer.reset(name, T);
+  out.tick_seconds.reserve(static_cast<size_t>(T));
+  Eigen::VectorXd targets = sim.state().q;
+  for (int k = 0; k < T; ++k) {
+    const MotionSample& rk = ref.frame(k);
+    const bool ok = scorer.add_frame(sim.body_positions(), rk.body_pos);
+    if (hook) hook(sim, rk);
+    if (!ok || k == T - 1) break;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Status st = policy.act(sim, ref, k, targets);
+    out.tick_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (st != Status::Ok || !targets.allFinite()) {
+      scorer.fail_now();
+      break;
+    }
+    sim.set_targets(targets);
+    sim.step();
+  }
+  out.metrics = scorer.finish();
+  return out;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  if (v.size() % 2) return *mid;
+  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+}  // namespace hdc::sim

@@ -1,0 +1,33 @@
+// track.h — one reference motion tracked by a policy in the simulator, scored frame by frame.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hdc/motion.h"
+#include "metrics.h"
+#include "policy.h"
+#include "sim.h"
+
+namespace hdc::sim {
+
+// Called once per scored control frame k with the sim at time k·control_dt and the reference
+// frame k (e.g. to render a video frame).
+using FrameHook = std::function<void(Sim& sim, const MotionSample& ref)>;
+
+struct TrackResult {
+  MotionResult metrics;
+  std::vector<double> tick_seconds;  // wall time of each Policy::act call
+};
+
+// Resets the sim to the motion's first frame (episode `episode` of the sim's seed: its DR
+// sample), then for k = 0 .. num_frames − 1: scores the robot against reference frame k, stops
+// at a failure, and (except after the last frame) runs one policy tick and one control period.
+TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, const std::string& name,
+                         uint64_t episode = 0, const FrameHook& hook = {});
+
+// Median of a sample (NaN when empty).
+double median(std::vector<double> values);
+
+}  // namespace hdc::sim

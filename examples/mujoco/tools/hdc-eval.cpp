@@ -1,0 +1,74 @@
+// hdc-eval — a folder of reference motions tracked by a policy in MuJoCo: one table row
+// (Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel, policy tick latency) and optionally JSON.
+//
+//   hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR
+//            [--env clean|dr|dr_noise] [--seed S] [--json F]
+// Motion i of the (name-sorted) folder runs as episode i of the seed: its own DR sample.
+#include <cstdio>
+#include <memory>
+
+#include "hdc/error.h"
+#include "tool_support.h"
+#include "track.h"
+
+using namespace hdc::sim;
+
+static const char* kUsage =
+    "usage: hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR "
+    "[--env clean|dr|dr_noise] [--seed S] [--json F]";
+
+namespace {
+void progress(size_t done, size_t total, const std::string& what, int failures) {
+  const int width = 30;
+  const int fill = static_cast<int>(width * done / total);
+  std::fprintf(stderr, "\r[%.*s%*s] %zu/%zu  failed %d  %-32.32s", fill, "##############################",
+               width - fill, "", done, total, failures, what.c_str());
+  if (done == total) std::fputc('\n', stderr);
+  std::fflush(stderr);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    if (argc == 2 && std::string(argv[1]) == "--help") {
+      std::puts(kUsage);
+      return 0;
+    }
+    const Args args(argc, argv, {"policy", "motions", "env", "seed", "json"});
+    const std::string policy_spec = args.get("policy");
+    const Env env = parse_env(args.get_or("env", "clean"));
+    const uint64_t seed = args.get_u64("seed", 0);
+    const std::vector<std::string> files = list_motions(args.get("motions"));
+
+    const auto robot = hdc::RobotModel::load(default_spec_path());
+    // Load (and so validate) every motion before the first rollout.
+    std::vector<hdc::ReferenceMotion> motions;
+    motions.reserve(files.size());
+    for (const auto& f : files) {
+      motions.push_back(hdc::ReferenceMotion::load_csv(f, robot));
+      if (motions.back().num_frames() < 2)
+        throw hdc::Error(hdc::Status::Format, "motion '" + f + "' is shorter than two control frames");
+    }
+    const auto sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot->spec()));
+    const SimOptions options = SimOptions::for_env(env, seed);
+    Sim sim(sim_model, options);
+    const auto policy = make_policy(policy_spec, {robot, sim_model, options}, motions.front());
+
+    EvalReport report{policy->name(), env_name(env), seed, {}, {}};
+    int failures = 0;
+    for (size_t i = 0; i < motions.size(); ++i) {
+      progress(i, motions.size(), motion_name(files[i]), failures);
+      TrackResult r = track_motion(sim, *policy, motions[i], motion_name(files[i]), i);
+      failures += r.metrics.success ? 0 : 1;
+      report.motions.push_back(r.metrics);
+      report.tick_seconds.insert(report.tick_seconds.end(), r.tick_seconds.begin(), r.tick_seconds.end());
+    }
+    progress(motions.size(), motions.size(), "done", failures);
+    std::fputs(report_table(report).c_str(), stdout);
+    if (args.has("json")) write_json(args.get("json"), report_json(report));
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\nhdc-eval: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,68 @@
+// hdc-track — one reference motion tracked by a policy in MuJoCo; prints the PHC metrics,
+// optionally writes them as JSON and renders a video with the reference as ghost markers.
+//
+//   hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV
+//             [--env clean|dr|dr_noise] [--seed S] [--json F] [--video F.mp4]
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <optional>
+
+#include "hdc/error.h"
+#include "tool_support.h"
+#include "track.h"
+#include "video.h"
+
+using namespace hdc::sim;
+
+static const char* kUsage =
+    "usage: hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV "
+    "[--env clean|dr|dr_noise] [--seed S] [--json F] [--video F.mp4]";
+
+int main(int argc, char** argv) {
+  std::signal(SIGPIPE, SIG_IGN);  // a dying ffmpeg must give a write error, not kill us
+  try {
+    if (argc == 2 && std::string(argv[1]) == "--help") {
+      std::puts(kUsage);
+      return 0;
+    }
+    const Args args(argc, argv, {"policy", "motion", "env", "seed", "json", "video"});
+    const std::string policy_spec = args.get("policy");
+    const std::string motion_path = args.get("motion");
+    const Env env = parse_env(args.get_or("env", "clean"));
+    const uint64_t seed = args.get_u64("seed", 0);
+
+    const auto robot = hdc::RobotModel::load(default_spec_path());
+    const auto ref = hdc::ReferenceMotion::load_csv(motion_path, robot);
+    if (ref.num_frames() < 2) throw hdc::Error(hdc::Status::Format, "motion '" + motion_path + "' is shorter than two control frames");
+    const auto sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot->spec()));
+    const SimOptions options = SimOptions::for_env(env, seed);
+    Sim sim(sim_model, options);
+    const auto policy = make_policy(policy_spec, {robot, sim_model, options}, ref);
+
+    std::optional<VideoRecorder> video;
+    FrameHook hook;
+    if (args.has("video")) {
+      video.emplace(sim_model->model(), args.get("video"));
+      hook = [&](Sim& s, const hdc::MotionSample& r) {
+        char text[128];
+        std::snprintf(text, sizeof text, "%s  t = %.2f s", motion_name(motion_path).c_str(), s.time());
+        video->add_frame(s.model(), s.data(), r.body_pos, text);
+      };
+    }
+    const TrackResult result = track_motion(sim, *policy, ref, motion_name(motion_path), 0, hook);
+    if (video) video->close();
+
+    EvalReport report{policy->name(), env_name(env), seed, {result.metrics}, result.tick_seconds};
+    const MotionResult& m = result.metrics;
+    std::printf("%s: %s after %d of %d frames (%.2f s)\n", m.name.c_str(), m.success ? "tracked" : "FAILED", m.frames,
+                m.total_frames, (m.frames - 1) * sim.control_dt());
+    std::fputs(report_table(report).c_str(), stdout);
+    if (video) std::printf("video: %s (%d frames)\n", args.get("video").c_str(), video->frames());
+    if (args.has("json")) write_json(args.get("json"), report_json(report));
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hdc-track: %s\n", e.what());
+    return 1;
+  }
+}
