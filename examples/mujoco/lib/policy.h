@@ -24,7 +24,8 @@ class Policy {
   // Short name for tables and JSON ("oracle", a weights file name, ...).
   virtual std::string name() const = 0;
   // Starts an episode; called right after Sim::reset() placed the robot at ref.frame(0).
-  virtual void reset(Sim& sim, const ReferenceMotion& ref) = 0;
+  // A non-Ok status fails the motion at its first frame.
+  virtual Status reset(Sim& sim, const ReferenceMotion& ref) = 0;
   // One control tick: writes num_joints targets. Must not allocate. A non-Ok status (e.g. a
   // non-finite network output) ends the motion as a failure.
   virtual Status act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) = 0;
@@ -36,7 +37,7 @@ class ReferencePdPolicy final : public Policy {
  public:
   explicit ReferencePdPolicy(const ReferenceMotion& shape_of) : sample_(shape_of.make_sample()) {}
   std::string name() const override { return "reference_pd"; }
-  void reset(Sim&, const ReferenceMotion&) override {}
+  Status reset(Sim&, const ReferenceMotion&) override { return Status::Ok; }
   Status act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) override;
 
  private:

@@ -16,12 +16,16 @@ TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, c
     throw Error(Status::InvalidArgument, "motion '" + name + "': reference rate differs from the control rate");
   const MotionSample& f0 = ref.frame(0);
   sim.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, episode);
-  policy.reset(sim, ref);
-
   TrackResult out;
   MotionScorer scorer(nb);
   const int T = ref.num_frames();
   scorer.reset(name, T);
+  if (policy.reset(sim, ref) != Status::Ok) {
+    scorer.add_frame(sim.body_positions(), f0.body_pos);
+    scorer.fail_now();
+    out.metrics = scorer.finish();
+    return out;
+  }
   out.tick_seconds.reserve(static_cast<size_t>(T));
   Eigen::VectorXd targets = sim.state().q;
   for (int k = 0; k < T; ++k) {

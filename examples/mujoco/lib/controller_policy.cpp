@@ -1,0 +1,99 @@
+#include "controller_policy.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+namespace hdc::sim {
+
+BodySet check_model_observation(const Model& model, const std::string& source, const RobotSpec& spec) {
+  const HdcConfig& c = model.config();
+  const auto fail = [&](const std::string& what) {
+    throw Error(Status::Format, "weights '" + source + "': hdc.config " + what);
+  };
+  if (c.robot.empty()) fail("has no \"robot\" (needed to run it on a robot)");
+  if (c.robot != spec.robot) fail("\"robot\" is '" + c.robot + "', the robot spec is '" + spec.robot + "'");
+  if (!(std::abs(c.control_hz * spec.control_dt - 1.0) < 1e-6))
+    fail("\"control_hz\" is " + std::to_string(c.control_hz) + ", the robot runs at " + std::to_string(1.0 / spec.control_dt) + " Hz");
+  if (c.observation_json.empty()) fail("has no \"observation\" section");
+  nlohmann::json o;
+  try {
+    o = nlohmann::json::parse(c.observation_json);
+  } catch (const std::exception& e) {
+    fail(std::string("\"observation\" is not JSON: ") + e.what());
+  }
+  const auto str_list = [&](const char* key) {
+    if (!o.contains(key) || !o[key].is_array()) fail(std::string("\"observation.") + key + "\" is missing or not a list");
+    std::vector<std::string> v;
+    for (const auto& e : o[key]) {
+      if (!e.is_string()) fail(std::string("\"observation.") + key + "\" holds a non-string");
+      v.push_back(e.get<std::string>());
+    }
+    return v;
+  };
+  if (!o.contains("goal") || !o["goal"].is_string()) fail("\"observation.goal\" is missing");
+  const std::string goal = o["goal"].get<std::string>();
+  if (goal != "3point" && goal != "full") fail("\"observation.goal\" is '" + goal + "' (expected 3point or full)");
+  const BodySet set = goal == "3point" ? BodySet::ThreePoint : BodySet::Full;
+  const auto joints = str_list("joints");
+  if (static_cast<int>(joints.size()) != spec.num_joints()) fail("\"observation.joints\" has " + std::to_string(joints.size()) + " names, the robot " + std::to_string(spec.num_joints()));
+  for (int j = 0; j < spec.num_joints(); ++j)
+    if (joints[static_cast<size_t>(j)] != spec.joints[static_cast<size_t>(j)].name)
+      fail("\"observation.joints\"[" + std::to_string(j) + "] is '" + joints[static_cast<size_t>(j)] + "', the robot's is '" + spec.joints[static_cast<size_t>(j)].name + "'");
+  if (str_list("bodies") != spec.bodies(set)) fail("\"observation.bodies\" differ from the robot's " + goal + " body set");
+  if (!o.contains("imu_body") || o["imu_body"] != spec.imu_body) fail("\"observation.imu_body\" is not '" + spec.imu_body + "'");
+  const ObservationLayout l = ObservationLayout::make(spec.num_joints(), static_cast<int>(spec.bodies(set).size()));
+  if (model.model_config().obs_dim != l.dim)
+    fail("model.obs_dim is " + std::to_string(model.model_config().obs_dim) + ", the " + goal + " observation has " + std::to_string(l.dim));
+  if (model.model_config().action_dim != spec.num_joints())
+    fail("model.action_dim is " + std::to_string(model.model_config().action_dim) + ", the robot has " + std::to_string(spec.num_joints()) + " joints");
+  return set;
+}
+
+ControllerPolicy::ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot,
+                                   bool obs_noise, const ReferenceMotion& shape_of, uint64_t seed)
+    : ControllerPolicy(Model::load(weights_path), weights_path, std::move(robot), obs_noise, shape_of, seed) {}
+
+ControllerPolicy::ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source,
+                                   std::shared_ptr<const RobotModel> robot, bool obs_noise,
+                                   const ReferenceMotion& shape_of, uint64_t seed)
+    : name_(std::filesystem::path(source).filename().string()),
+      model_(std::move(model)),
+      builder_(robot, check_model_observation(*model_, source, robot->spec())),
+      controller_(model_, controller_params(seed)),
+      noise_(builder_.layout()),
+      obs_noise_(obs_noise),
+      sample_(shape_of.make_sample()),
+      obs_(static_cast<size_t>(builder_.dim())),
+      action_(static_cast<size_t>(model_->model_config().action_dim)) {}
+
+ControllerParams ControllerPolicy::controller_params(uint64_t seed) {
+  ControllerParams p;
+  p.seed = seed;
+  return p;
+}
+
+Status ControllerPolicy::observe(Sim& sim, const ReferenceMotion& ref, int tick) {
+  ref.sample((tick + 1) * sim.control_dt(), sample_);  // the reference when the action acts
+  const Status st = builder_.build(sim.state(), sample_, obs_.data());
+  if (st != Status::Ok) return st;
+  if (obs_noise_) noise_.apply(obs_.data(), sim.obs_noise_rng());
+  return Status::Ok;
+}
+
+Status ControllerPolicy::reset(Sim& sim, const ReferenceMotion& ref) {
+  const Status st = observe(sim, ref, 0);
+  return st == Status::Ok ? controller_.reset(obs_.data()) : st;
+}
+
+Status ControllerPolicy::act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) {
+  Status st = observe(sim, ref, tick);
+  if (st != Status::Ok) return st;
+  st = controller_.step(obs_.data(), action_.data());
+  if (st != Status::Ok) return st;
+  for (Eigen::Index j = 0; j < targets.size(); ++j) targets[j] = action_[static_cast<size_t>(j)];
+  return Status::Ok;
+}
+
+}  // namespace hdc::sim

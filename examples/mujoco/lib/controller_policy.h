@@ -1,0 +1,54 @@
+// controller_policy.h — an HDC weights file as a simulator policy: hdc::Controller (the
+// streaming DiT) fed by hdc::ObservationBuilder, exactly as a deployment runs it, plus the
+// paper's observation noise in the dr_noise setting (hdc::ObservationNoise).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hdc/controller.h"
+#include "hdc/kinematics.h"
+#include "hdc/model.h"
+#include "hdc/obs_noise.h"
+#include "hdc/observation.h"
+#include "policy.h"
+
+namespace hdc::sim {
+
+// Checks the weights file's "robot", "control_hz" and "observation" sections against the robot
+// spec (design.md: required by the tools that build observations) and returns the goal body
+// set. Throws hdc::Error(Format) naming the file and the first mismatching field.
+BodySet check_model_observation(const Model& model, const std::string& source, const RobotSpec& spec);
+
+class ControllerPolicy final : public Policy {
+ public:
+  // Loads the weights (throws hdc::Error naming the file), checks them against the robot and
+  // sizes the observation. obs_noise: add the paper's noise to every observation.
+  ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot, bool obs_noise,
+                   const ReferenceMotion& shape_of, uint64_t seed = 0);
+  std::string name() const override { return name_; }
+  Status reset(Sim& sim, const ReferenceMotion& ref) override;
+  Status act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) override;
+
+  const Controller& controller() const noexcept { return controller_; }
+  const ObservationBuilder& observation_builder() const noexcept { return builder_; }
+  const std::vector<float>& last_observation() const noexcept { return obs_; }
+
+ private:
+  ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
+                   bool obs_noise, const ReferenceMotion& shape_of, uint64_t seed);
+  static ControllerParams controller_params(uint64_t seed);
+  Status observe(Sim& sim, const ReferenceMotion& ref, int tick);
+
+  std::string name_;
+  std::shared_ptr<const Model> model_;
+  ObservationBuilder builder_;
+  Controller controller_;
+  ObservationNoise noise_;
+  bool obs_noise_;
+  MotionSample sample_;
+  std::vector<float> obs_, action_;
+};
+
+}  // namespace hdc::sim

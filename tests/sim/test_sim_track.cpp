@@ -1,0 +1,255 @@
+// Tracking loop, weights-file policy (hdc::Controller + ObservationBuilder) and the tools'
+// handling of bad input.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "controller_policy.h"
+#include "hdc/error.h"
+#include "hdc/safetensors.h"
+#include "tool_support.h"
+#include "track.h"
+
+using namespace hdc::sim;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::shared_ptr<const hdc::RobotModel> robot() {
+  static auto r = hdc::RobotModel::load(default_spec_path());
+  return r;
+}
+std::shared_ptr<const SimModel> sim_model() {
+  static auto m = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot()->spec()));
+  return m;
+}
+
+// Home pose with waving arms, pelvis still, 30 fps.
+hdc::MotionClip wave_clip(double seconds) {
+  hdc::MotionClip c;
+  const int n = static_cast<int>(seconds * 30) + 1;
+  c.q.resize(19, n);
+  const Eigen::VectorXd home = robot()->spec().home_q();
+  for (int i = 0; i < n; ++i) {
+    const double t = i / 30.0;
+    c.root_pos.emplace_back(0, 0, 0.98);
+    c.root_quat.emplace_back(1, 0, 0, 0);
+    Eigen::VectorXd q = home;
+    q[11] = -0.5 * std::sin(M_PI * t);
+    q[15] = 0.5 * std::sin(M_PI * t);
+    q[14] = q[18] = 0.8;
+    c.q.col(i) = q;
+  }
+  return c;
+}
+
+fs::path temp_dir() {
+  const fs::path d = fs::temp_directory_path() / ("hdc_sim_track_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+// A tiny random DiT with the design.md tensor names and an observation section for the H1.
+std::string write_tiny_model(const std::string& path, const std::string& goal, const std::string& robot_name = "unitree_h1") {
+  const int d = 16, ffn = 32, to = 2, ta = 2, ad = 19;
+  const auto& spec = robot()->spec();
+  const int J = goal == "3point" ? 3 : 23;
+  const int od = 44 + 9 * J;
+  hdc::Rng rng(5);
+  std::map<std::string, hdc::Tensor> t;
+  const auto add = [&](const std::string& name, std::vector<int64_t> shape, double scale, double offset = 0) {
+    hdc::Tensor x;
+    x.shape = shape;
+    int64_t n = 1;
+    for (auto s : shape) n *= s;
+    for (int64_t i = 0; i < n; ++i) x.data.push_back(static_cast<float>(offset + scale * rng.uniform(-1, 1)));
+    t[name] = x;
+  };
+  const auto attn = [&](const std::string& p) {
+    add(p + ".in_proj_weight", {3 * d, d}, 0.2);
+    add(p + ".in_proj_bias", {3 * d}, 0.01);
+    add(p + ".out_proj.weight", {d, d}, 0.2);
+    add(p + ".out_proj.bias", {d}, 0.01);
+  };
+  const auto ff_norms = [&](const std::string& p, int norms) {
+    add(p + ".linear1.weight", {ffn, d}, 0.2);
+    add(p + ".linear1.bias", {ffn}, 0.01);
+    add(p + ".linear2.weight", {d, ffn}, 0.2);
+    add(p + ".linear2.bias", {d}, 0.01);
+    for (int i = 1; i <= norms; ++i) {
+      add(p + ".norm" + std::to_string(i) + ".weight", {d}, 0.0, 1.0);
+      add(p + ".norm" + std::to_string(i) + ".bias", {d}, 0.0);
+    }
+  };
+  add("obs_emb.weight", {d, od}, 0.1);
+  add("obs_emb.bias", {d}, 0.01);
+  add("obs_pos_emb", {to, d}, 0.1);
+  add("enc_norm.weight", {d}, 0.0, 1.0);
+  add("enc_norm.bias", {d}, 0.0);
+  attn("encoder.layers.0.self_attn");
+  ff_norms("encoder.layers.0", 2);
+  add("act_emb.weight", {d, ad}, 0.1);
+  add("act_emb.bias", {d}, 0.01);
+  add("act_pos_emb", {ta, d}, 0.1);
+  add("time_mlp.0.weight", {4 * d, d}, 0.1);
+  add("time_mlp.0.bias", {4 * d}, 0.01);
+  add("time_mlp.2.weight", {d, 4 * d}, 0.1);
+  add("time_mlp.2.bias", {d}, 0.01);
+  attn("decoder.layers.0.self_attn");
+  attn("decoder.layers.0.multihead_attn");
+  ff_norms("decoder.layers.0", 3);
+  add("ln_f.weight", {d}, 0.0, 1.0);
+  add("ln_f.bias", {d}, 0.0);
+  add("head.weight", {ad, d}, 0.1);
+  add("head.bias", {ad}, 0.01);
+  add("norm.obs_mean", {od}, 0.0);
+  add("norm.obs_std", {od}, 0.0, 1.0);
+  add("norm.act_std", {ad}, 0.0, 0.02);
+  hdc::Tensor mean;  // actions around the home pose
+  mean.shape = {ad};
+  for (int j = 0; j < ad; ++j) mean.data.push_back(static_cast<float>(spec.joints[static_cast<size_t>(j)].home));
+  t["norm.act_mean"] = mean;
+
+  nlohmann::json obs = {{"goal", goal}, {"imu_body", "torso_link"}};
+  for (const auto& j : spec.joints) obs["joints"].push_back(j.name);
+  obs["bodies"] = goal == "3point" ? spec.three_point : spec.full;
+  const nlohmann::json cfg = {
+      {"model", {{"obs_dim", od}, {"action_dim", ad}, {"obs_horizon", to}, {"action_horizon", ta}, {"d_model", d},
+                 {"n_heads", 2}, {"n_enc_layers", 1}, {"n_dec_layers", 1}, {"ffn_dim", ffn}, {"prediction", "x0"}}},
+      {"schedule", {{"num_levels", 4}, {"beta_schedule", "squaredcos_cap_v2"}, {"beta_start", 0.0001},
+                    {"beta_end", 0.02}, {"clip_sample", 0.0}}},
+      {"inference", {{"evals_per_tick", 1}, {"primer", "zero"}}},
+      {"observation", obs},
+      {"robot", robot_name},
+      {"control_hz", 50}};
+  hdc::write_safetensors(path, t, {{"hdc.config", cfg.dump()}});
+  return path;
+}
+
+std::pair<int, std::string> run_tool(const std::string& tool, const std::string& args) {
+  const std::string cmd = std::string(HDC_BINARY_DIR) + "/examples/mujoco/" + tool + " " + args + " 2>&1";
+  std::FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int rc = pclose(p);
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
+}
+
+}  // namespace
+
+TEST_CASE("track: the robot starts on the reference and is scored at the control rate", "[sim][track]") {
+  const hdc::ReferenceMotion ref(wave_clip(0.5), robot(), 0.02);
+  Sim sim(sim_model(), SimOptions{});
+  ReferencePdPolicy pd(ref);
+  const TrackResult r = track_motion(sim, pd, ref, "wave");
+  CHECK(r.metrics.total_frames == ref.num_frames());
+  CHECK(r.metrics.frames == ref.num_frames());
+  CHECK(r.metrics.success);
+  CHECK(r.tick_seconds.size() == static_cast<size_t>(ref.num_frames() - 1));
+  CHECK(r.metrics.sums.mpjpe_g_mm() > 0.0);
+  CHECK(r.metrics.sums.mpjpe_g_mm() < 100.0);
+  // Frame 0: MuJoCo and the URDF FK of the reference agree on every body.
+  MotionScorer first(23);
+  sim.reset(ref.frame(0).root_pos, ref.frame(0).root_quat, ref.frame(0).q);
+  first.reset("f0", 1);
+  first.add_frame(sim.body_positions(), ref.frame(0).body_pos);
+  CHECK(first.result().sums.mpjpe_g_mm() < 0.01);
+}
+
+TEST_CASE("track: PD alone falls within a few seconds and the failure is recorded", "[sim][track]") {
+  const hdc::ReferenceMotion ref(wave_clip(4.0), robot(), 0.02);
+  Sim sim(sim_model(), SimOptions{});
+  ReferencePdPolicy pd(ref);
+  const TrackResult r = track_motion(sim, pd, ref, "wave");
+  CHECK_FALSE(r.metrics.success);
+  CHECK(r.metrics.fail_frame > 10);
+  CHECK(r.metrics.frames == r.metrics.fail_frame + 1);
+}
+
+TEST_CASE("track: weights-file policy runs through Controller and ObservationBuilder, seeded", "[sim][track]") {
+  const fs::path dir = temp_dir();
+  const std::string w = write_tiny_model((dir / "tiny_3point.safetensors").string(), "3point");
+  const hdc::ReferenceMotion ref(wave_clip(0.4), robot(), 0.02);
+  const auto run = [&](Env env, uint64_t seed) {
+    const SimOptions o = SimOptions::for_env(env, seed);
+    Sim sim(sim_model(), o);
+    ControllerPolicy p(w, robot(), o.obs_noise, ref, seed);
+    CHECK(p.observation_builder().dim() == 71);
+    const TrackResult r = track_motion(sim, p, ref, "wave", 2);
+    return std::make_pair(r.metrics, p.last_observation());
+  };
+  const auto a = run(Env::Dr, 4), b = run(Env::Dr, 4), n = run(Env::DrNoise, 4);
+  CHECK(a.first.frames == ref.num_frames());
+  CHECK(a.first.sums.mpjpe_g_mm() == b.first.sums.mpjpe_g_mm());
+  CHECK(a.second == b.second);
+  CHECK(a.second != n.second);  // dr_noise perturbs the observation
+  // The full-body observation (J = 23) also loads.
+  const std::string wf = write_tiny_model((dir / "tiny_full.safetensors").string(), "full");
+  CHECK(ControllerPolicy(wf, robot(), false, ref).observation_builder().dim() == 251);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("track: weights for another robot or observation are refused by name", "[sim][track]") {
+  const fs::path dir = temp_dir();
+  const hdc::ReferenceMotion ref(wave_clip(0.2), robot(), 0.02);
+  const std::string w = write_tiny_model((dir / "g1.safetensors").string(), "3point", "unitree_g1");
+  CHECK_THROWS_WITH(ControllerPolicy(w, robot(), false, ref), Catch::Contains("robot") && Catch::Contains("unitree_g1"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad input", "[sim][tools]") {
+  const fs::path dir = temp_dir();
+  fs::create_directories(dir / "motions");
+  hdc::write_motion_csv((dir / "motions" / "a.csv").string(), wave_clip(0.3));
+  hdc::write_motion_csv((dir / "motions" / "b.csv").string(), wave_clip(0.2));
+  const std::string json = (dir / "eval.json").string();
+  auto [rc, out] = run_tool("hdc-eval", "--policy reference_pd --motions " + (dir / "motions").string() +
+                                            " --env dr --seed 1 --json " + json);
+  INFO(out);
+  REQUIRE(rc == 0);
+  CHECK_THAT(out, Catch::Contains("E_g-mpjpe") && Catch::Contains("tick"));
+  std::ifstream f(json);
+  const nlohmann::json j = nlohmann::json::parse(f);
+  for (const char* key : {"policy", "env", "motions", "success_rate", "mpjpe_g_mm", "mpjpe_mm", "acc_mm", "vel_mm",
+                          "tick_ms_p50", "per_motion"})
+    CHECK(j.contains(key));
+  CHECK(j["motions"] == 2);
+  CHECK(j["env"] == "dr");
+  CHECK(j["per_motion"][0]["name"] == "a");
+  for (const char* key : {"name", "success", "frames", "mpjpe_g_mm", "mpjpe_mm"}) CHECK(j["per_motion"][1].contains(key));
+
+  std::tie(rc, out) = run_tool("hdc-track", "--policy reference_pd --motion " + (dir / "motions" / "a.csv").string());
+  CHECK(rc == 0);
+
+  // Bad input: non-zero exit, one line naming the problem.
+  const std::pair<std::string, std::string> bad[] = {
+      {"hdc-track --policy reference_pd", "--motion"},
+      {"hdc-track --policy reference_pd --motion /nonexistent.csv", "/nonexistent.csv"},
+      {"hdc-track --policy nope --motion " + (dir / "motions" / "a.csv").string(), "nope"},
+      {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() + " --env wet", "wet"},
+      {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() + " --seed x", "--seed"},
+      {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() + " --fast", "--fast"},
+      {"hdc-track --policy /nonexistent.safetensors --motion " + (dir / "motions" / "a.csv").string(), "/nonexistent.safetensors"},
+      {"hdc-eval --policy reference_pd --motions /nonexistent_dir", "/nonexistent_dir"},
+      {"hdc-eval --policy reference_pd --motions " + dir.string(), "no .csv"},
+  };
+  for (const auto& [cmd, needle] : bad) {
+    const auto sp = cmd.find(' ');
+    std::tie(rc, out) = run_tool(cmd.substr(0, sp), cmd.substr(sp + 1));
+    INFO(cmd << "\n" << out);
+    CHECK(rc != 0);
+    CHECK_THAT(out, Catch::Contains(needle));
+    CHECK(std::count(out.begin(), out.end(), '\n') <= 2);  // hdc-eval starts its line with '\n'
+  }
+  fs::remove_all(dir);
+}
