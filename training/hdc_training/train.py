@@ -378,6 +378,7 @@ class Trainer:
         batches = self._batches()
         t0, steps0, loss_acc, n_acc = time.perf_counter(), self.step, 0.0, 0
         step_time = 0.0  # time in training steps only (data, forward, backward, update, EMA)
+        cpu0 = time.process_time()  # CPU seconds of this process: a load-independent cost measure
         last = {}
         while self.step < stop:
             ts = time.perf_counter()
@@ -406,7 +407,8 @@ class Trainer:
                 sps = (self.step - steps0) / max(step_time, 1e-9)
                 last = {"step": self.step, "loss": loss_acc / n_acc, "lr": self.sched.get_last_lr()[0],
                         "grad_norm": float(grad_norm), "steps_per_s": sps,
-                        "samples_per_s": sps * tc.batch_size * self.di.world, "wall_s": dt}
+                        "samples_per_s": sps * tc.batch_size * self.di.world, "wall_s": dt,
+                        "cpu_s_per_step": (time.process_time() - cpu0) / (self.step - steps0)}
                 loss_acc, n_acc = 0.0, 0
                 if is_val and self.di.is_main:
                     last.update(self.validate())
