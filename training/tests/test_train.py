@@ -63,6 +63,12 @@ def test_loss_goes_down(data_dirs, tmp_path):
     assert max(lrs) == pytest.approx(3e-3, rel=0.05) and lrs[-1] < 1e-5 and lrs[0] < lrs[1]
     ck = T.load_checkpoint(tmp_path / "run" / "best.pt")
     assert ck["best_val"] == pytest.approx(last["val_loss"])
+    # run as the controller would (Algorithm 1) on held-out episodes: far better than the mean action
+    from hdc_training.evaluate import evaluate_open_loop
+    val_eps = T.split_episodes(tr.data.num_episodes, tr.tc.val_fraction, tr.tc.seed)[1]
+    res = evaluate_open_loop(T.model_from_checkpoint(ck), ck["recipe"], tr.data, val_eps, max_frames=200)
+    assert res["frames"] == 100 and len(res["per_joint_rmse_rad"]) == 19
+    assert res["action_rmse_rad"] < 0.5 * res["mean_action_rmse_rad"], res
 
 
 def test_epsilon_prediction_trains(data_dirs, tmp_path):
