@@ -166,6 +166,11 @@ def test_export_round_trip(data_dirs, tmp_path):
         cfg = export_run(tmp_path / "run", tmp_path / "h1.safetensors")
         assert cfg["observation"]["bodies"] == ["left_hand", "right_hand", "head"]
         assert cfg["observation"]["joints"][0] == "left_hip_yaw_joint" and len(cfg["observation"]["joints"]) == 19
+    # the model card reads the same files back
+    from hdc_training.model_card import write_card
+    card = write_card(out, [tmp_path / "run"], tmp_path / "card.md")
+    assert f"{sum(p.numel() for p in model.parameters()):,} parameters" in card
+    assert f"| pretrain | `{data_dirs[0]}` | 1600 | 16 |" in card and f"{ck['best_val']:.4g}" in card
     spec["body_sets"]["3point"] = ["head"]  # 44 + 9 != 71
     (tmp_path / "robot.json").write_text(json.dumps(spec))
     with pytest.raises(T.TrainError, match="obs_dim"):

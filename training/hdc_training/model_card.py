@@ -1,0 +1,145 @@
+"""Write a model card (docs/models/NAME.md) from what the pipeline measured: the exported file,
+its training runs (config.json, metrics.jsonl, checkpoints), the datasets' manifests, the
+open-loop check (hdc_training.evaluate --json) and closed-loop results (hdc-eval --json).
+
+    /usr/bin/python3 -m hdc_training.model_card --weights weights/h1-3point.safetensors \\
+        --run runs/h1-3point-pre --run runs/h1-3point-post --open-loop runs/h1-3point-post/open_loop.json \\
+        --eval results/hdc-3point-clean.json --eval results/hdc-3point-dr.json --notes notes.md \\
+        --out docs/models/h1-3point.md
+
+Every number in the card comes from one of those files; nothing is typed in by hand except the
+--notes text (limits, observations).
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+from pathlib import Path
+from typing import List, Optional, Sequence
+
+from .export import load_safetensors
+from .model import num_params
+from .train import TrainError
+
+
+def _run_summary(run: Path) -> dict:
+    cfg_path, met_path = run / "config.json", run / "metrics.jsonl"
+    if not cfg_path.is_file() or not met_path.is_file():
+        raise TrainError(f"{run}: not a training run (config.json / metrics.jsonl missing)")
+    cfg = json.loads(cfg_path.read_text())
+    recs = [json.loads(l) for l in met_path.read_text().splitlines() if l.strip()]
+    if not recs:
+        raise TrainError(f"{met_path}: empty")
+    # wall_s restarts with every invocation (--resume): add up each segment's last value
+    wall, prev = 0.0, 0.0
+    for r in recs:
+        if r["wall_s"] < prev:
+            wall += prev
+        prev = r["wall_s"]
+    wall += prev
+    vals = [r for r in recs if "val_loss" in r]
+    best = min(vals, key=lambda r: r["val_loss"]) if vals else None
+    manifest = {}
+    mpath = Path(cfg["data"]) / "manifest.json"
+    if mpath.is_file():
+        manifest = json.loads(mpath.read_text())
+    return {"run": str(run), "cfg": cfg, "last": recs[-1], "best": best, "wall_s": wall, "manifest": manifest,
+            "cpu_s_per_step": recs[-1].get("cpu_s_per_step")}
+
+
+def _fmt(v, nd=4):
+    return f"{v:.{nd}g}" if isinstance(v, float) else str(v)
+
+
+def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[Path] = None,
+               evals: Sequence[Path] = (), notes: Optional[Path] = None) -> str:
+    model, hcfg = load_safetensors(str(weights))
+    blob = weights.read_bytes()
+    L: List[str] = [f"# Model card: {weights.name}", ""]
+    obs = hcfg.get("observation", {})
+    m = hcfg["model"]
+    L += [f"- file: `{weights}` ({len(blob) / 1e6:.2f} MB, sha256 `{hashlib.sha256(blob).hexdigest()[:16]}…`)",
+          f"- robot: {hcfg.get('robot', '–')}, control rate {hcfg.get('control_hz', '–')} Hz, goal set "
+          f"**{obs.get('goal', '–')}** ({len(obs.get('bodies', []))} bodies: {', '.join(obs.get('bodies', []))})",
+          f"- network: DiT d {m['d_model']}, {m['n_heads']} heads, {m['n_enc_layers']} + {m['n_dec_layers']} layers, "
+          f"ffn {m['ffn_dim']}, T_o {m['obs_horizon']}, T_a {m['action_horizon']}, obs_dim {m['obs_dim']}, "
+          f"prediction {m['prediction']}; {num_params(model):,} parameters",
+          f"- schedule: N = {hcfg['schedule']['num_levels']}, {hcfg['schedule']['beta_schedule']}; inference: "
+          f"{hcfg['inference']['evals_per_tick']} denoiser call(s) per tick, primer {hcfg['inference']['primer']}", ""]
+    L += ["## Data and training", "",
+          "| stage | data | frames | episodes | hours | steps | batch | lr | wall time | CPU s/step | best val loss (EMA) | at step |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    summaries = [_run_summary(r) for r in runs]
+    for s in summaries:
+        c, t = s["cfg"], s["cfg"]["train"]
+        hz = s["manifest"].get("control_hz", hcfg.get("control_hz", 50)) or 50
+        best = s["best"] or {}
+        L.append(f"| {c['stage']} | `{c['data']}` | {c['frames']} | {c['episodes']} | {c['frames'] / hz / 3600:.2f} | "
+                 f"{s['last']['step']} | {t['batch_size']} x {c['world_size']} | {t['lr']:g} | {s['wall_s'] / 60:.1f} min | "
+                 f"{_fmt(s['cpu_s_per_step'], 3) if s['cpu_s_per_step'] else '–'} | {_fmt(best.get('val_loss', '–'))} | "
+                 f"{best.get('step', '–')} |")
+    L.append("")
+    for s in summaries:
+        if s["manifest"].get("collect"):
+            L += [f"Collection settings of `{s['cfg']['data']}` (manifest \"collect\"):", "", "```json",
+                  json.dumps(s["manifest"]["collect"], indent=2)[:4000], "```", ""]
+    L += [f"Recipe (docs/training.md): AdamW, warm-up + cosine LR, EMA weights, per-action noise levels "
+          f"(linear share below, the rest independent), {m['prediction']} loss. Per-stage settings:", ""]
+    for s in summaries:
+        t = s["cfg"]["train"]
+        keys = ("steps", "warmup_steps", "betas", "weight_decay", "ema_decay", "linear_fraction", "std_floor",
+                "recompute_norm", "val_fraction", "seed")
+        L.append(f"- {s['cfg']['stage']}: " + ", ".join(f"{k} {t[k]}" for k in keys)
+                 + (f", init `{s['cfg']['init']}`" if s["cfg"].get("init") else ""))
+    L.append("")
+    if open_loop is not None:
+        ol = json.loads(Path(open_loop).read_text())
+        L += ["## Open-loop check (hdc_training.evaluate)", "",
+              f"{ol['frames']} ticks of {ol['episodes']} held-out episodes of `{ol['data']}` replayed through the "
+              f"streaming controller ({'stochastic' if ol['stochastic'] else 'deterministic'}): action RMSE "
+              f"**{ol['action_rmse_rad']:.4f} rad**, against {ol['mean_action_rmse_rad']:.4f} rad for the mean action.", ""]
+    if evals:
+        L += ["## Closed loop (hdc-eval)", "",
+              "| policy | env | motions | Succ | E_g-mpjpe (mm) | E_mpjpe (mm) | E_acc (mm/frame²) | E_vel (mm/frame) | tick p50 (ms) |",
+              "|---|---|---|---|---|---|---|---|---|"]
+        for e in evals:
+            r = json.loads(Path(e).read_text())
+            L.append(f"| {r['policy']} | {r['env']} | {r['motions']} | {100 * r['success_rate']:.1f} % | "
+                     f"{r['mpjpe_g_mm']:.1f} | {r['mpjpe_mm']:.1f} | {r['acc_mm']:.2f} | {r['vel_mm']:.2f} | "
+                     f"{r.get('tick_ms_p50', float('nan')):.3f} |")
+        L.append("")
+    else:
+        L += ["## Closed loop", "", "No closed-loop results were given to this card (pass hdc-eval --json files).", ""]
+    L += ["## Limits and notes", ""]
+    L += [Path(notes).read_text().rstrip(), ""] if notes is not None else \
+         ["Trained and evaluated in simulation only (MuJoCo); see the tables above for what was measured.", ""]
+    text = "\n".join(L)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(text)
+    return text
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    ap = argparse.ArgumentParser(prog="hdc_training.model_card", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--weights", required=True)
+    ap.add_argument("--run", action="append", required=True, help="training run dir(s), in stage order")
+    ap.add_argument("--open-loop", help="hdc_training.evaluate --json output")
+    ap.add_argument("--eval", action="append", default=[], help="hdc-eval --json output (repeatable)")
+    ap.add_argument("--notes", help="markdown file for the 'Limits and notes' section")
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args(argv)
+    try:
+        write_card(Path(a.weights), [Path(r) for r in a.run], Path(a.out), Path(a.open_loop) if a.open_loop else None,
+                   [Path(e) for e in a.eval], Path(a.notes) if a.notes else None)
+    except (TrainError, ValueError, KeyError, OSError) as e:
+        print(f"hdc-model-card: error: {e!r}" if isinstance(e, KeyError) else f"hdc-model-card: error: {e}",
+              file=sys.stderr)
+        return 2
+    print(f"wrote {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
