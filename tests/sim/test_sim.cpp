@@ -156,4 +156,6 @@ TEST_CASE("sim: rough terrain adds a seeded heightfield", "[sim]") {
   CHECK(lo >= 0.0f);
   CHECK(hi <= static_cast<float>(o.dr.rough_height) + 1e-6f);
   CHECK(hi - lo > 0.005f);
+  // Rough settings need the heightfield model.
+  CHECK_THROWS_WITH(Sim(h1_model(), o), Catch::Contains("Terrain::Rough"));
 }

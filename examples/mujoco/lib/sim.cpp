@@ -178,6 +178,8 @@ Sim::Sim(std::shared_ptr<const SimModel> model, const SimOptions& options)
   if (!base_) throw Error(Status::InvalidArgument, "Sim: null SimModel");
   if (options_.decimation < 1) throw Error(Status::InvalidArgument, "Sim: decimation must be >= 1");
   options_.dr.validate();
+  if (options_.dr.terrain == Terrain::Rough && base_->terrain_hfield() < 0)
+    throw Error(Status::InvalidArgument, "Sim: rough terrain needs a SimModel built with Terrain::Rough");
   model_ = mj_copyModel(nullptr, base_->model());
   data_ = mj_makeData(model_);
   if (!model_ || !data_) throw Error(Status::Internal, "Sim: MuJoCo could not allocate the model/data");
@@ -219,10 +221,12 @@ void Sim::apply_dr() {
 }
 
 void Sim::fill_terrain() {
-  // Smooth random bumps (sum of a few random cosines), 0 … rough_height above the floor.
+  // Smooth random bumps (sum of a few random cosines), 0 … rough_height above the floor; a
+  // rough-terrain model run with flat settings keeps the heightfield at 0.
   const mjModel* b = base_->model();
   const int h = base_->terrain_hfield();
   const int nr = b->hfield_nrow[h], nc = b->hfield_ncol[h], adr = b->hfield_adr[h];
+  const double height = options_.dr.terrain == Terrain::Rough ? options_.dr.rough_height : 0.0;
   double ax[4], ay[4], ph[4];
   for (int k = 0; k < 4; ++k) {
     ax[k] = dr_rng_.uniform(2.0, 12.0);
@@ -235,7 +239,7 @@ void Sim::fill_terrain() {
       const double x = static_cast<double>(c) / (nc - 1), y = static_cast<double>(r) / (nr - 1);
       double v = 0;
       for (int k = 0; k < 4; ++k) v += 0.125 * (1 + std::cos(ax[k] * x * 2 * M_PI + ay[k] * y * 2 * M_PI + ph[k]));
-      model_->hfield_data[adr + r * nc + c] = static_cast<float>(options_.dr.rough_height * v);
+      model_->hfield_data[adr + r * nc + c] = static_cast<float>(height * v);
     }
 }
 
@@ -259,7 +263,7 @@ void Sim::reset(const Eigen::Vector3d& root_pos, const Eigen::Quaterniond& root_
   for (int i = 0; i < 3; ++i) qpos[i] = root_pos[i];
   qpos[3] = rq.w(), qpos[4] = rq.x(), qpos[5] = rq.y(), qpos[6] = rq.z();
   // Rough terrain: start above the highest bump, the robot settles in the first ticks.
-  if (base_->terrain_hfield() >= 0) qpos[2] += options_.dr.rough_height;
+  if (options_.dr.terrain == Terrain::Rough) qpos[2] += options_.dr.rough_height;
   for (int j = 0; j < nj; ++j) {
     data_->qpos[base_->joint_qpos_adr()[j]] = q[j];
     data_->qvel[base_->joint_dof_adr()[j]] = qd.size() ? qd[j] : 0.0;
