@@ -22,6 +22,8 @@ if(HDC_MUJOCO_SOURCES)
   add_library(hdc::mujoco ALIAS hdc_mujoco)
   target_include_directories(hdc_mujoco PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib)
   target_link_libraries(hdc_mujoco PUBLIC hdc::hdc mujoco::mujoco)
+  # Tools write JSON manifests and reports.
+  target_link_libraries(hdc_mujoco PUBLIC nlohmann_json::nlohmann_json)
   target_compile_definitions(hdc_mujoco PUBLIC HDC_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/robots")
   # Offscreen video (lib/video.cpp): MuJoCo's renderer on a software OSMesa context.
   find_library(HDC_OSMESA_LIB OSMesa REQUIRED)
