@@ -20,10 +20,14 @@ std::string where(const std::string& path, int line, int column) {
 }  // namespace
 
 MotionClip read_motion_csv(const std::string& path, int num_joints, double fps) {
-  if (!(fps > 0) || !std::isfinite(fps)) throw Error(Status::InvalidArgument, path + ": fps must be positive");
-  if (num_joints < 0) throw Error(Status::InvalidArgument, path + ": num_joints must be >= 0");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(Status::IO, path + ": cannot open motion file");
+  return parse_motion_csv(in, path, num_joints, fps);
+}
+
+MotionClip parse_motion_csv(std::istream& in, const std::string& path, int num_joints, double fps) {
+  if (!(fps > 0) || !std::isfinite(fps)) throw Error(Status::InvalidArgument, path + ": fps must be positive");
+  if (num_joints < 0) throw Error(Status::InvalidArgument, path + ": num_joints must be >= 0");
   const int cols = 7 + num_joints;
   MotionClip clip;
   clip.fps = fps;

@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <istream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +33,8 @@ struct MotionClip {
 // value that does not parse (Format), a non-finite value (NonFinite), a quaternion that is zero
 // or not unit within 1e-3 (Format; it is then normalized exactly). An empty file is an error.
 MotionClip read_motion_csv(const std::string& path, int num_joints, double fps = 30.0);
+// The same from a stream; `source` names it in messages (used by read_motion_csv and the fuzzer).
+MotionClip parse_motion_csv(std::istream& in, const std::string& source, int num_joints, double fps = 30.0);
 // Writes a clip in the same schema (x,y,z,w quaternion order), full double precision.
 void write_motion_csv(const std::string& path, const MotionClip& clip);
 

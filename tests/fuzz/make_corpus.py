@@ -1,0 +1,234 @@
+#!/usr/bin/env python3
+"""Writes the malformed-input corpus: one file per validation rule of each untrusted format
+(safetensors + model check, hdc.config, robot spec JSON, URDF, motion CSV), plus
+tests/fuzz/corpus/expected.tsv (kind, file, status, message fragment) that
+tests/unit/test_malformed_corpus.cpp checks. The same folders seed the libFuzzer targets.
+
+Standard library only. Usage: python3 tests/fuzz/make_corpus.py   (from the repository root)
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import shutil
+import struct
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+OUT = os.path.join(ROOT, "tests", "fuzz", "corpus")
+BASE_MODEL = os.path.join(ROOT, "tests", "data", "parity", "tiny_x0.safetensors")
+rows: list[tuple[str, str, str, str]] = []
+
+
+def put(kind: str, name: str, data: bytes, status: str, fragment: str) -> None:
+    os.makedirs(os.path.join(OUT, kind), exist_ok=True)
+    with open(os.path.join(OUT, kind, name), "wb") as f:
+        f.write(data)
+    rows.append((kind, name, status, fragment))
+
+
+# ---- safetensors ------------------------------------------------------------------------
+
+def split(blob: bytes) -> tuple[dict, bytes]:
+    (n,) = struct.unpack("<Q", blob[:8])
+    return json.loads(blob[8 : 8 + n]), blob[8 + n :]
+
+
+def join(header: dict | str, data: bytes) -> bytes:
+    h = header if isinstance(header, str) else json.dumps(header)
+    hb = h.encode()
+    return struct.pack("<Q", len(hb)) + hb + data
+
+
+def tensors_in_order(header: dict) -> list[str]:
+    names = [k for k in header if k != "__metadata__"]
+    return sorted(names, key=lambda k: header[k]["data_offsets"][0])
+
+
+def safetensors_cases() -> None:
+    blob = open(BASE_MODEL, "rb").read()
+    header, data = split(blob)
+    first = tensors_in_order(header)[0]
+    last = tensors_in_order(header)[-1]
+    K = "safetensors"
+    put(K, "valid.safetensors", blob, "ok", "")
+    put(K, "too_short.safetensors", b"\x01\x02\x03", "format", "too short for the 8-byte header length")
+    put(K, "header_over_limit.safetensors", struct.pack("<Q", 200 * 1024 * 1024) + b"{}", "format",
+        "exceeds the limit")
+    put(K, "header_past_eof.safetensors", struct.pack("<Q", 1000) + b"{}", "format", "header length 1000 exceeds")
+    put(K, "header_wraparound.safetensors", struct.pack("<Q", 2**64 - 4) + b"{}" * 8, "format", "exceeds the limit")
+    put(K, "header_not_brace.safetensors", join(" " + json.dumps(header), data), "format", "does not start with '{'")
+    put(K, "header_bad_json.safetensors", join("{\"a\": [1, 2", data), "format", "not valid JSON")
+    put(K, "header_duplicate_key.safetensors",
+        join(json.dumps(header)[:-1] + ", \"" + first + "\": " + json.dumps(header[first]) + "}", data),
+        "format", "duplicate key \"" + first + "\"")
+    h = dict(header); h["__metadata__"] = dict(header["__metadata__"]); h["__metadata__"]["n"] = 5
+    put(K, "metadata_not_string.safetensors", join(h, data), "format", "__metadata__[\"n\"] is not a string")
+    h = dict(header); h[first] = dict(header[first]); h[first]["extra"] = 1
+    put(K, "entry_unknown_field.safetensors", join(h, data), "format", "unknown field \"extra\"")
+    h = dict(header); h[first] = {k: v for k, v in header[first].items() if k != "shape"}
+    put(K, "entry_missing_shape.safetensors", join(h, data), "format", "missing field \"shape\"")
+    h = dict(header); h[first] = dict(header[first], dtype="F64")
+    put(K, "entry_bad_dtype.safetensors", join(h, data), "format", "unsupported dtype \"F64\"")
+    h = dict(header); h[first] = dict(header[first], shape=[-1, 4])
+    put(K, "entry_negative_shape.safetensors", join(h, data), "format", "is not an unsigned integer")
+    h = dict(header); h[first] = dict(header[first], shape=[2**40, 2**40])
+    put(K, "entry_shape_overflow.safetensors", join(h, data), "format", "overflows the element count")
+    h = dict(header); h[first] = dict(header[first], data_offsets=[0])
+    put(K, "entry_offsets_one_value.safetensors", join(h, data), "format", "data_offsets must be two unsigned integers")
+    b, e = header[first]["data_offsets"]
+    h = dict(header); h[first] = dict(header[first], data_offsets=[e, b])
+    put(K, "entry_offsets_reversed.safetensors", join(h, data), "format", "end before they begin")
+    h = dict(header); h[last] = dict(header[last], data_offsets=[header[last]["data_offsets"][0], len(data) + 4])
+    put(K, "entry_offsets_past_data.safetensors", join(h, data), "format", "exceed the data section")
+    h = dict(header); h[first] = dict(header[first], shape=[1])
+    put(K, "entry_shape_size_mismatch.safetensors", join(h, data), "format", "needs")
+    second = tensors_in_order(header)[1]
+    h = dict(header)
+    h[second] = dict(header[second], data_offsets=[header[second]["data_offsets"][0] - 4, header[second]["data_offsets"][1] - 4])
+    put(K, "entry_overlap.safetensors", join(h, data), "format", "overlaps")
+    put(K, "data_trailing_bytes.safetensors", join(header, data + b"\0\0\0\0"), "format", "bytes after the last tensor")
+    # Model check (valid container, invalid model).
+    h = {k: v for k, v in header.items() if k != "head.weight"}
+    dropped = header["head.weight"]["data_offsets"]
+    # Rebuild without the tensor's bytes so the container stays valid.
+    hh, chunks, pos = {"__metadata__": header["__metadata__"]}, [], 0
+    for name in tensors_in_order(header):
+        if name == "head.weight":
+            continue
+        bb, ee = header[name]["data_offsets"]
+        hh[name] = dict(header[name], data_offsets=[pos, pos + ee - bb])
+        chunks.append(data[bb:ee]); pos += ee - bb
+    put(K, "model_missing_tensor.safetensors", join(hh, b"".join(chunks)), "format", "missing tensor \"head.weight\"")
+    del dropped, h
+    hh = dict(header); hh["extra.weight"] = {"dtype": "F32", "shape": [1], "data_offsets": [len(data), len(data) + 4]}
+    put(K, "model_unexpected_tensor.safetensors", join(hh, data + struct.pack("<f", 1.0)), "format",
+        "unexpected tensor \"extra.weight\"")
+    bb, ee = header["ln_f.weight"]["data_offsets"]
+    bad = bytearray(data); bad[bb : bb + 4] = struct.pack("<f", math.nan)
+    put(K, "model_nan_value.safetensors", join(header, bytes(bad)), "nonfinite", "tensor \"ln_f.weight\" has a non-finite value")
+    n = header["ln_f.weight"]["shape"][0]
+    hh = dict(header); hh["ln_f.weight"] = dict(header["ln_f.weight"], shape=[n // 2, 2])
+    put(K, "model_wrong_shape.safetensors", join(hh, data), "shape", "ln_f.weight")
+    hh = dict(header); hh["__metadata__"] = {k: v for k, v in header["__metadata__"].items() if k != "hdc.config"}
+    put(K, "model_no_config.safetensors", join(hh, data), "format", "has no \"hdc.config\"")
+    cfg = json.loads(header["__metadata__"]["hdc.config"])
+    cfg["model"]["d_model"] = cfg["model"]["d_model"] * 2
+    hh = dict(header); hh["__metadata__"] = dict(header["__metadata__"], **{"hdc.config": json.dumps(cfg)})
+    put(K, "model_config_inconsistent.safetensors", join(hh, data), "shape", "obs_emb.weight")
+
+
+# ---- hdc.config -------------------------------------------------------------------------
+
+def config_cases() -> None:
+    header, _ = split(open(BASE_MODEL, "rb").read())
+    base = json.loads(header["__metadata__"]["hdc.config"])
+    K = "hdc_config"
+    put(K, "valid.json", json.dumps(base).encode(), "ok", "")
+
+    def case(name: str, mutate, status: str, fragment: str) -> None:
+        c = json.loads(json.dumps(base))
+        mutate(c)
+        put(K, name + ".json", json.dumps(c).encode(), status, fragment)
+
+    put(K, "not_json.json", b"{\"model\": ", "format", "not valid JSON")
+    put(K, "not_object.json", b"[1, 2]", "format", "must be a JSON object")
+    case("missing_section", lambda c: c.pop("schedule"), "format", "missing required section \"schedule\"")
+    case("unknown_key", lambda c: c["model"].update(dropout=0.1), "format", "unknown key \"model.dropout\"")
+    case("missing_key", lambda c: c["inference"].pop("primer"), "format", "missing key \"inference.primer\"")
+    case("not_integer", lambda c: c["model"].update(d_model=32.5), "format", "model.d_model must be an integer")
+    case("out_of_range", lambda c: c["model"].update(obs_dim=0), "format", "model.obs_dim")
+    case("heads_not_dividing", lambda c: c["model"].update(n_heads=3), "format", "not divisible by model.n_heads")
+    case("bad_prediction", lambda c: c["model"].update(prediction="v"), "format", "model.prediction must be")
+    case("bad_beta_schedule", lambda c: c["schedule"].update(beta_schedule="cosine"), "format", "schedule.beta_schedule")
+    case("levels_not_multiple", lambda c: c["schedule"].update(num_levels=c["model"]["action_horizon"] * 4 + 1),
+         "format", "is not a multiple of model.action_horizon")
+    case("evals_not_dividing", lambda c: c["inference"].update(evals_per_tick=3), "format", "inference.evals_per_tick")
+    case("bad_primer", lambda c: c["inference"].update(primer="ones"), "format", "inference.primer")
+
+
+# ---- robot spec + URDF ------------------------------------------------------------------
+
+def robot_cases() -> None:
+    spec_text = open(os.path.join(ROOT, "robots", "h1", "h1.json")).read()
+    base = json.loads(spec_text)
+    K = "robot_spec"
+    put(K, "valid.json", spec_text.encode(), "ok", "")
+
+    def case(name: str, mutate, fragment: str) -> None:
+        c = json.loads(spec_text)
+        mutate(c)
+        put(K, name + ".json", json.dumps(c, indent=1).encode(), "format", fragment)
+
+    put(K, "not_json.json", b"{\"robot\": \"h1\",", "format", "not valid JSON")
+    case("missing_joints", lambda c: c.pop("joints"), ".joints")
+    case("duplicate_joint", lambda c: c["joints"].__setitem__(1, dict(c["joints"][1], name=c["joints"][0]["name"])),
+         "duplicate joint")
+    case("limits_reversed", lambda c: c["joints"][0].update(lower=1.0, upper=-1.0), "lower must be below upper")
+    case("home_outside_limits", lambda c: c["joints"][3].update(home=5.0), ".home")
+    case("negative_gain", lambda c: c["joints"][0].update(kp=-1.0), "kp and kd must be >= 0")
+    case("nonfinite_effort", lambda c: c["joints"][0].update(effort="inf"), "expected a number")
+    case("sdk_motor_twice", lambda c: c["joints"][1].update(sdk_motor=c["joints"][0]["sdk_motor"]), "motor used twice")
+    case("home_quat_not_unit", lambda c: c.update(home_root_quat_wxyz=[1, 1, 0, 0]), "not a unit quaternion")
+    case("bad_rates", lambda c: c.update(sim_dt=0.05, control_dt=0.02), "need 0 < sim_dt <= control_dt")
+
+    urdf = open(os.path.join(ROOT, "robots", "h1", "h1.urdf")).read()
+    K = "urdf"
+    put(K, "valid.urdf", urdf.encode(), "ok", "")
+    put(K, "not_xml.urdf", b"<robot name='h1'><link", "format", "not a valid URDF")
+    # A joint the spec lists but the URDF lacks (renamed in the URDF).
+    put(K, "renamed_joint.urdf", urdf.replace('name="left_elbow_joint"', 'name="left_elbow2_joint"').encode(),
+        "format", "left_elbow2_joint")
+    m = re.search(r'(<joint name="left_knee_joint".*?<limit )([^/]*)/>', urdf, re.S)
+    limit_changed = urdf[: m.start(2)] + re.sub(r'upper="[^"]*"', 'upper="2.5"', m.group(2)) + urdf[m.end(2) :]
+    put(K, "limit_disagrees.urdf", limit_changed.encode(), "format", "left_knee_joint")
+    no_limit = urdf[: m.start(1) + len(m.group(1)) - len("<limit ")] + urdf[m.end(0) :]
+    put(K, "revolute_without_limit.urdf", no_limit.encode(), "format", "not a valid URDF")  # urdfdom itself rejects it
+    m2 = re.search(r'(<joint name="left_knee_joint".*?<axis xyz=")([^"]*)"', urdf, re.S)
+    bad_axis = urdf[: m2.start(2)] + "0 2 0" + urdf[m2.end(2) :]
+    put(K, "axis_not_unit.urdf", bad_axis.encode(), "format", "axis is not a unit vector")
+    del base
+
+
+# ---- motion CSV -------------------------------------------------------------------------
+
+def csv_cases() -> None:
+    K = "motion_csv"
+    home = [0, 0, -0.4, 0.8, -0.4] * 2 + [0] * 9
+    good = [0.0, 0.0, 0.98, 0.0, 0.0, 0.0, 1.0] + home
+
+    def line(vals) -> str:
+        return ",".join(repr(float(v)) if not isinstance(v, str) else v for v in vals)
+
+    ok = "\n".join(line(good) for _ in range(4)) + "\n"
+    put(K, "valid.csv", ok.encode(), "ok", "")
+    put(K, "empty.csv", b"", "format", "no frames")
+    put(K, "too_few_columns.csv", (ok + line(good[:-1]) + "\n").encode(), "shape", ":5: 25 columns, expected 26")
+    put(K, "too_many_columns.csv", (line(good + [0.0]) + "\n").encode(), "shape", ":1: 27 columns, expected 26")
+    put(K, "not_a_number.csv", (ok + line(good[:9] + ["abc"] + good[10:]) + "\n").encode(), "format",
+        ":5: column 10: 'abc' is not a number")
+    put(K, "nan.csv", (line(good[:12] + ["nan"] + good[13:]) + "\n").encode(), "nonfinite", ":1: column 13: non-finite")
+    put(K, "inf.csv", (ok + ok + line(good[:2] + ["inf"] + good[3:]) + "\n").encode(), "nonfinite", ":9: column 3")
+    put(K, "zero_quaternion.csv", (line(good[:3] + [0, 0, 0, 0] + good[7:]) + "\n").encode(), "format",
+        "zero quaternion")
+    put(K, "non_unit_quaternion.csv", (ok + line(good[:3] + [0, 0, 0, 2] + good[7:]) + "\n").encode(), "format",
+        ":5: column 4: quaternion norm")
+
+
+def main() -> None:
+    if os.path.isdir(OUT):
+        shutil.rmtree(OUT)
+    safetensors_cases()
+    config_cases()
+    robot_cases()
+    csv_cases()
+    with open(os.path.join(OUT, "expected.tsv"), "w") as f:
+        f.write("# kind\tfile\tstatus\tmessage fragment (written by tests/fuzz/make_corpus.py)\n")
+        for r in rows:
+            f.write("\t".join(r) + "\n")
+    print(f"wrote {len(rows)} corpus files to {os.path.relpath(OUT, ROOT)}")
+
+
+if __name__ == "__main__":
+    main()
