@@ -2,6 +2,7 @@
 import copy
 import json
 import os
+import socket
 import subprocess
 import sys
 from pathlib import Path
@@ -210,8 +211,13 @@ def test_torchrun_two_processes(data_dirs, tmp_path):
     env = {**os.environ, "PYTHONPATH": str(TRAINING_DIR), "OMP_NUM_THREADS": "1"}
     # "--redirects 1 --tee 2": Debian's torch 1.13 under Python 3.11 cannot parse the default "0"
     # (enum.Flag iteration skips Std.NONE), see docs/training.md
-    cmd = [sys.executable, "-m", "torch.distributed.run", "--standalone", "--nproc_per_node", "2",
-           "--monitor_interval", "0.2",
+    # static rendezvous on a free port: the c10d store of --standalone broke its pipe at exit
+    # under heavy load ("RendezvousConnectionError ... Broken pipe")
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    cmd = [sys.executable, "-m", "torch.distributed.run", "--nproc_per_node", "2", "--master_addr", "127.0.0.1",
+           "--master_port", str(port), "--monitor_interval", "0.2",
            "--redirects", "1", "--tee", "2", "--log_dir", str(tmp_path / "logs"),
            "-m", "hdc_training.train", "--config", str(cfg), "--data", str(data_dirs[0]),
            "--out", str(tmp_path / "ddp"), "--steps", "12", "--device", "cpu", "--no-progress"]
