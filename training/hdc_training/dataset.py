@@ -104,7 +104,7 @@ class HdcDataset:
         self.obs_dim = int(obs_dims[goal])
         shards = _require(m, "shards", list, where)
         if not shards:
-            raise DatasetError(f"{where}: field \"shards\" is empty")
+            raise DatasetError(f"{where}: field \"shards\" is empty (collection not finished yet?)")
         self.manifest = m
 
         self.shards: List[Shard] = []
