@@ -131,7 +131,7 @@ std::string report_table(const EvalReport& r) {
   std::snprintf(line, sizeof line, "%-24s %-9s %7s %10s %9s %8s %8s %9s\n", "policy", "env", "Succ", "E_g-mpjpe",
                 "E_mpjpe", "E_acc", "E_vel", "tick");
   os << line;
-  std::string name = r.policy.size() > 24 ? "…" + r.policy.substr(r.policy.size() - 22) : r.policy;
+  std::string name = r.policy.size() > 24 ? "..." + r.policy.substr(r.policy.size() - 21) : r.policy;
   std::snprintf(line, sizeof line, "%-24s %-9s %6.1f%% %10.1f %9.1f %8.2f %8.2f %6.3f ms\n", name.c_str(), r.env.c_str(),
                 100.0 * p.success_rate, p.all.mpjpe_g_mm(), p.all.mpjpe_mm(), p.all.acc_mm(), p.all.vel_mm(),
                 1000.0 * median(r.tick_seconds));
