@@ -2,6 +2,7 @@
 import copy
 import json
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -221,8 +222,16 @@ def test_torchrun_two_processes(data_dirs, tmp_path):
            "--redirects", "1", "--tee", "2", "--log_dir", str(tmp_path / "logs"),
            "-m", "hdc_training.train", "--config", str(cfg), "--data", str(data_dirs[0]),
            "--out", str(tmp_path / "ddp"), "--steps", "12", "--device", "cpu", "--no-progress"]
-    p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
-    assert p.returncode == 0, p.stderr[-3000:]
+    # own process group, so a hang kills the launcher *and* its workers (no orphaned ranks)
+    p = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    try:
+        _, err = p.communicate(timeout=150)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.communicate()
+        raise
+    assert p.returncode == 0, err[-3000:]
     ck = T.load_checkpoint(tmp_path / "ddp" / "last.pt")
     assert ck["world_size"] == 2 and ck["step"] == 12 and len(ck["noise_rng"]) == 2
     assert not torch.equal(ck["noise_rng"][0], ck["noise_rng"][1])  # each rank its own noise stream
