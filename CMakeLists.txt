@@ -62,6 +62,9 @@ target_link_libraries(hdc_capi PRIVATE hdc_core nlohmann_json::nlohmann_json)
 target_link_options(hdc_capi PRIVATE "LINKER:--exclude-libs,ALL" "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/capi/hdc.map")
 set_target_properties(hdc_capi PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/capi/hdc.map)
 
+# Installation: the CMake package hdc (hdc::hdc, hdc::capi) and pkg-config files.
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/install.cmake)
+
 if(HDC_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "hdc/error.h"
+#include "hdc/robot.h"
 
 namespace hdc {
 
@@ -71,6 +72,28 @@ size_t safety_flags_str(uint32_t flags, char* buf, size_t size) noexcept {
   }
   if (size > 0) buf[std::min(len, size - 1)] = '\0';
   return len;
+}
+
+SafetyLimits safety_limits(const RobotSpec& spec) {
+  const Eigen::Index n = spec.num_joints();
+  SafetyLimits l;
+  l.q_min.resize(n);
+  l.q_max.resize(n);
+  l.rate_max.resize(n);
+  l.tau_max.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const JointSpec& j = spec.joints[static_cast<size_t>(i)];
+    l.q_min[i] = j.lower;
+    l.q_max[i] = j.upper;
+    l.rate_max[i] = j.velocity;
+    l.tau_max[i] = j.effort;
+  }
+  try {
+    SafetyMonitor check(l);
+  } catch (const Error& e) {
+    throw Error(e.status(), "robot spec " + spec.source + ": " + e.what());
+  }
+  return l;
 }
 
 SafetyMonitor::SafetyMonitor(SafetyLimits limits) : limits_(std::move(limits)) {

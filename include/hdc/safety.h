@@ -53,6 +53,8 @@ const char* safety_flag_name(uint32_t flag) noexcept;
 // truncated if too small). Returns the length the full string needs (like snprintf).
 size_t safety_flags_str(uint32_t flags, char* buf, size_t size) noexcept;
 
+struct RobotSpec;  // hdc/robot.h
+
 struct SafetyLimits {
   Eigen::VectorXd q_min, q_max;  // joint position limits [rad] (URDF order)
   Eigen::VectorXd rate_max;      // largest target speed [rad/s]; empty = no rate clamp
@@ -61,6 +63,11 @@ struct SafetyLimits {
   double tilt_max = 0.8;         // largest angle between measured gravity and IMU −z [rad]
   double stale_timeout = 0.1;    // largest age of the input (now − stamp) [s]
 };
+
+// Limits of a robot spec: q_min/q_max = the joints' lower/upper, rate_max = velocity limits,
+// tau_max = effort limits (other fields keep their defaults). Throws hdc::Error if they are
+// inconsistent (as the SafetyMonitor constructor would).
+SafetyLimits safety_limits(const RobotSpec& spec);
 
 // What the adapter measured, in the layout of RobotState (views; no copies).
 struct SafetyInput {

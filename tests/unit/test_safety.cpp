@@ -87,7 +87,7 @@ TEST_CASE("safety limits are validated and the error names the field", "[safety]
   CHECK_NOTHROW(hdc::SafetyMonitor(l));
 }
 
-TEST_CASE("a new monitor is latched until armed; arm seeds the rate clamp", "[safety]") {
+TEST_CASE("a new monitor is latched until armed, and arm() seeds the rate clamp", "[safety]") {
   hdc::SafetyMonitor m(three_joint_limits());
   CHECK(m.latched());
   CHECK(m.cause() == hdc::kSafetyNotArmed);

@@ -1,0 +1,165 @@
+// hdc-h1-deploy — runs the H1 deployment phases in a real-time loop.
+//
+//   hdc-h1-deploy --dry-run SECONDS [options]      against the built-in fake robot (no SDK)
+//   hdc-h1-deploy --net IFACE [options]            on the robot (needs -DHDC_WITH_UNITREE_SDK2=ON)
+// Options: --policy FILE.safetensors --motion CSV (the HDC controller tracking a reference motion;
+//          without them the control phase holds the pose), --seed N,
+//          --spec FILE (robot spec, default robots/h1/h1.json), --period S (loop period, 0.02),
+//          --zero-torque S (1.0), --blend S (3.0), --manual-start (wait for Enter before the blend)
+// Phases: zero torque → blend to the home pose → control → damping on any fault. Ctrl-C: e-stop (damping) for 0.5 s, then exit.
+// Prints phase changes and safety flags as they happen, then the loop statistics.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "h1_adapter.h"
+#include "hdc_policy.h"
+#include "hdc/model.h"
+#include "hdc/motion.h"
+#include "hdc/error.h"
+#include "rt_loop.h"
+#include "transport.h"
+#ifdef HDC_WITH_UNITREE_SDK2
+#include "unitree_transport.h"
+#endif
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+void on_signal(int) { g_interrupted = true; }
+
+[[noreturn]] void die(const std::string& msg) {
+  std::fprintf(stderr, "hdc-h1-deploy: %s\n", msg.c_str());
+  std::exit(2);
+}
+
+double parse_seconds(const char* flag, const char* text) {
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !(v >= 0.0) || v > 1e6) die(std::string(flag) + ": not a duration: '" + text + "'");
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string spec_path = std::string(HDC_ROBOTS_DIR) + "/h1/h1.json", net, policy_path, motion_path;
+  uint64_t seed = 0;
+  double dry_run = -1.0;
+  bool manual = false;
+  hdc::h1::AdapterConfig config;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> const char* {
+      if (i + 1 >= argc) die(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--spec") spec_path = value();
+    else if (a == "--policy") policy_path = value();
+    else if (a == "--motion") motion_path = value();
+    else if (a == "--seed") seed = std::strtoull(value(), nullptr, 10);
+    else if (a == "--net") net = value();
+    else if (a == "--dry-run") dry_run = parse_seconds("--dry-run", value());
+    else if (a == "--period") config.dt = parse_seconds("--period", value());
+    else if (a == "--zero-torque") config.zero_torque_s = parse_seconds("--zero-torque", value());
+    else if (a == "--blend") config.blend_s = parse_seconds("--blend", value());
+    else if (a == "--manual-start") manual = true;
+    else if (a == "-h" || a == "--help") {
+      std::printf("usage: hdc-h1-deploy (--dry-run SECONDS | --net IFACE) [--policy FILE --motion CSV] "
+                  "[--seed N] [--spec FILE] [--period S] [--zero-torque S] [--blend S] [--manual-start]\n");
+      return 0;
+    } else die("unknown argument '" + a + "' (try --help)");
+  }
+  if ((dry_run >= 0.0) == !net.empty()) die("give exactly one of --dry-run SECONDS and --net IFACE");
+  if (policy_path.empty() != motion_path.empty()) die("--policy and --motion go together");
+  config.auto_start = !manual;
+
+  try {
+    const auto model = hdc::RobotModel::load(spec_path);
+    hdc::h1::HoldPosePolicy hold;
+    std::unique_ptr<hdc::h1::HdcPolicy> hdc_policy;
+    if (!policy_path.empty()) {
+      hdc::ControllerParams params;
+      params.seed = seed;
+      hdc_policy = std::make_unique<hdc::h1::HdcPolicy>(hdc::Model::load(policy_path), model,
+                                                         hdc::ReferenceMotion::load_csv(motion_path, model), params);
+    }
+    hdc::h1::Policy& policy = hdc_policy ? static_cast<hdc::h1::Policy&>(*hdc_policy) : hold;
+    hdc::h1::H1Adapter adapter(model, policy, config);
+    std::unique_ptr<hdc::h1::Transport> transport;
+    hdc::h1::FakeRobot* fake = nullptr;
+    if (dry_run >= 0.0) {
+      auto f = std::make_unique<hdc::h1::FakeRobot>();
+      f->advance(0.0, hdc::h1::monotonic_now());
+      fake = f.get();
+      transport = std::move(f);
+    } else {
+#ifdef HDC_WITH_UNITREE_SDK2
+      transport = std::make_unique<hdc::h1::UnitreeTransport>(net);
+#else
+      die("built without the Unitree SDK2: reconfigure with -DHDC_WITH_UNITREE_SDK2=ON, or use --dry-run");
+#endif
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    std::thread starter;
+    if (manual) {
+      std::printf("zero torque; press Enter to blend to the home pose\n");
+      starter = std::thread([&adapter] {
+        std::getchar();
+        adapter.request_start();
+      });
+      starter.detach();
+    }
+    std::string why;
+    if (!hdc::h1::make_realtime(80, &why)) std::printf("note: not real-time (%s)\n", why.c_str());
+
+    hdc::h1::RtLoop loop(config.dt);
+    std::atomic<bool> stop{false};
+    hdc::h1::LowState state{};
+    hdc::h1::LowCmd cmd{};
+    hdc::h1::Phase last_phase = adapter.phase();
+    uint32_t last_flags = 0;
+    double start = -1.0, stop_at = -1.0;
+    uint64_t no_state_ticks = 0;
+    loop.run(
+        [&](double now, uint64_t) {
+          if (start < 0.0) start = now;
+          if (g_interrupted && stop_at < 0.0) {
+            adapter.request_estop();
+            stop_at = now + 0.5;  // keep sending damping for a moment
+          }
+          if (dry_run >= 0.0 && stop_at < 0.0 && now - start >= dry_run) stop_at = now;
+          hdc::h1::TickReport r;
+          if (!hdc::h1::step_once(*transport, adapter, now, state, cmd, r)) {
+            ++no_state_ticks;
+          } else if (r.phase != last_phase || (r.safety & ~hdc::kSafetyEstopLatched) != last_flags) {
+            char flags[160];
+            hdc::safety_flags_str(r.safety, flags, sizeof flags);
+            std::printf("t=%8.3f  %-11s  %s\n", now - start, hdc::h1::phase_name(r.phase), flags);
+            last_phase = r.phase;
+            last_flags = r.safety & ~hdc::kSafetyEstopLatched;
+          }
+          if (fake) fake->advance(config.dt, now + config.dt);
+          return stop_at < 0.0 || now < stop_at;
+        },
+        stop);
+    const hdc::h1::RtStats& s = loop.stats();
+    std::printf("ticks %llu  overruns %llu  missed %llu  max tick %.3f ms  max wake-up delay %.3f ms  "
+                "no-state ticks %llu\n",
+                static_cast<unsigned long long>(s.ticks), static_cast<unsigned long long>(s.overruns),
+                static_cast<unsigned long long>(s.missed_periods), s.max_tick_s * 1e3, s.max_wake_late_s * 1e3,
+                static_cast<unsigned long long>(no_state_ticks));
+    const uint64_t* pt = adapter.phase_ticks();
+    std::printf("ticks per phase: zero_torque %llu  blend %llu  control %llu  damping %llu\n",
+                static_cast<unsigned long long>(pt[0]), static_cast<unsigned long long>(pt[1]),
+                static_cast<unsigned long long>(pt[2]), static_cast<unsigned long long>(pt[3]));
+  } catch (const hdc::Error& e) {
+    die(e.what());
+  }
+  return 0;
+}

@@ -1,0 +1,60 @@
+// The HDC controller behind the adapter's Policy interface (hdc_policy.h).
+#include "hdc_policy.h"
+
+#include <string>
+
+#include "hdc/error.h"
+
+namespace hdc::h1 {
+
+namespace {
+
+BodySet goal_for(const Model& model, const RobotModel& robot) {
+  const int od = model.model_config().obs_dim;
+  for (BodySet s : {BodySet::ThreePoint, BodySet::Full})
+    if (ObservationLayout::make(robot.num_joints(), robot.num_bodies(s)).dim == od) return s;
+  throw Error(Status::Shape, "hdc policy: model obs_dim " + std::to_string(od) +
+                                 " matches neither goal set of robot " + robot.spec().robot);
+}
+
+}  // namespace
+
+HdcPolicy::HdcPolicy(std::shared_ptr<const Model> model, std::shared_ptr<const RobotModel> robot,
+                     ReferenceMotion motion, const ControllerParams& params)
+    : controller_(model, params),
+      motion_(std::move(motion)),
+      builder_(robot, goal_for(*model, *robot)),
+      ref_(motion_.make_sample()),
+      obs_(static_cast<size_t>(builder_.dim())),
+      action_(static_cast<size_t>(controller_.action_dim())),
+      dt_(motion_.dt()) {
+  if (controller_.action_dim() != robot->num_joints())
+    throw Error(Status::Shape, "hdc policy: model action_dim " + std::to_string(controller_.action_dim()) +
+                                   " != the robot's " + std::to_string(robot->num_joints()) + " joints");
+}
+
+bool HdcPolicy::observe(const RobotState& state, double t) noexcept {
+  motion_.sample(t + dt_, ref_);  // the reference at the time the action will act
+  last_ = builder_.build(state, ref_, obs_.data());
+  return last_ == Status::Ok;
+}
+
+bool HdcPolicy::reset(const RobotState& state) {
+  if (!observe(state, 0.0)) return false;
+  last_ = controller_.reset(obs_.data());
+  return last_ == Status::Ok;
+}
+
+bool HdcPolicy::step(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> target) {
+  if (target.size() != controller_.action_dim()) {
+    last_ = Status::Shape;
+    return false;
+  }
+  if (!observe(state, t)) return false;
+  last_ = controller_.step(obs_.data(), action_.data());
+  if (last_ != Status::Ok) return false;
+  for (int j = 0; j < controller_.action_dim(); ++j) target[j] = action_[static_cast<size_t>(j)];
+  return true;
+}
+
+}  // namespace hdc::h1

@@ -1,0 +1,25 @@
+# H1 SDK adapter tests: tests/h1_sdk/test_*.cpp → hdc_h1_sdk_tests (label "unit"; no SDK needed).
+# The adapter library lives in examples/h1_sdk; it is added here when the examples are off so the
+# sanitizer build covers it too.
+if(NOT TARGET hdc_h1_sdk)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/examples/h1_sdk ${PROJECT_BINARY_DIR}/examples/h1_sdk)
+endif()
+file(GLOB HDC_H1_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/h1_sdk/test_*.cpp)
+add_executable(hdc_h1_sdk_tests ${CMAKE_CURRENT_LIST_DIR}/main.cpp ${CMAKE_CURRENT_LIST_DIR}/alloc_counter.cpp
+                                ${HDC_H1_TESTS})
+target_link_libraries(hdc_h1_sdk_tests PRIVATE hdc_h1_sdk Catch2::Catch2)
+target_compile_definitions(hdc_h1_sdk_tests PRIVATE
+  HDC_TEST_DATA_DIR="${CMAKE_CURRENT_LIST_DIR}/data"
+  HDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  HDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+catch_discover_tests(hdc_h1_sdk_tests TEST_PREFIX "h1_sdk: " PROPERTIES LABELS unit)
+
+# The adapter in a loop against MuJoCo (label "sim"): needs the MuJoCo adapter of examples/mujoco.
+if(TARGET hdc_mujoco)
+  file(GLOB HDC_H1_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/h1_sdk_sim/test_*.cpp)
+  add_executable(hdc_h1_sim_tests ${CMAKE_CURRENT_LIST_DIR}/main.cpp ${CMAKE_CURRENT_LIST_DIR}/h1_sdk_sim/mujoco_robot.cpp
+                                  ${HDC_H1_SIM_TESTS})
+  target_include_directories(hdc_h1_sim_tests PRIVATE ${CMAKE_CURRENT_LIST_DIR}/h1_sdk_sim)
+  target_link_libraries(hdc_h1_sim_tests PRIVATE hdc_h1_sdk hdc_mujoco Catch2::Catch2)
+  catch_discover_tests(hdc_h1_sim_tests TEST_PREFIX "sim: " PROPERTIES LABELS sim)
+endif()

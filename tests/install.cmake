@@ -1,0 +1,17 @@
+# Packaging test: installs this build into a temporary prefix, then configures and builds an
+# out-of-tree consumer (C++ via hdc::hdc, C via hdc::capi, and C again via pkg-config) against
+# it and runs the programs. Label "install". Not in sanitizer builds (the installed static
+# library would need the sanitizer runtime in every consumer).
+if(HDC_SANITIZE)
+  return()
+endif()
+add_test(NAME "install: find_package(hdc) and pkg-config consumers"
+  COMMAND ${CMAKE_COMMAND}
+    -DHDC_BINARY_DIR=${PROJECT_BINARY_DIR}
+    -DHDC_CONSUMER_SOURCE=${CMAKE_CURRENT_LIST_DIR}/install/consumer
+    -DWORK_DIR=${PROJECT_BINARY_DIR}/install-test
+    -DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}
+    -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -DCMAKE_GENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_LIST_DIR}/install/run_consumer_test.cmake)
+set_tests_properties("install: find_package(hdc) and pkg-config consumers" PROPERTIES LABELS install TIMEOUT 300)
