@@ -18,7 +18,7 @@ struct hdc_obs_builder {
 
 namespace {
 
-bool body_set(hdc_body_set s, hdc::BodySet& out) {
+bool body_set(const hdc_body_set& s, hdc::BodySet& out) {  // by reference: see enum_value
   const int v = hdc::capi::enum_value(s);
   if (v != HDC_BODIES_3POINT && v != HDC_BODIES_FULL) return false;
   out = v == HDC_BODIES_3POINT ? hdc::BodySet::ThreePoint : hdc::BodySet::Full;

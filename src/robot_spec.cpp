@@ -119,6 +119,15 @@ RobotSpec RobotSpec::parse(const std::string& text, const std::string& source, c
 
   if (doc.contains("sdk")) s.sdk_num_motors = r.integer(doc["sdk"], ".sdk", "num_motors");
   if (s.sdk_num_motors < 0) r.fail(".sdk.num_motors", "negative");
+  if (doc.contains("sdk") && doc["sdk"].contains("unused_motors")) {
+    const json& u = doc["sdk"]["unused_motors"];
+    if (!u.is_array()) r.fail(".sdk.unused_motors", "expected an array of motor indices");
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      if (!u[i].is_number_integer() || u[i].get<int>() < 0 || u[i].get<int>() >= s.sdk_num_motors)
+        r.fail(".sdk.unused_motors[" + std::to_string(i) + "]", "expected a motor index in [0, sdk.num_motors)");
+      s.sdk_unused_motors.push_back(u[i].get<int>());
+    }
+  }
 
   const json& joints = r.member(doc, "", "joints");
   if (!joints.is_array() || joints.empty()) r.fail(".joints", "expected a non-empty array");
@@ -146,6 +155,8 @@ RobotSpec RobotSpec::parse(const std::string& text, const std::string& source, c
       if (js.sdk_motor < 0 || js.sdk_motor >= s.sdk_num_motors)
         r.fail(f + ".sdk_motor", "outside [0, sdk.num_motors = " + std::to_string(s.sdk_num_motors) + ")");
       if (!motors.insert(js.sdk_motor).second) r.fail(f + ".sdk_motor", "motor used twice");
+      for (int u : s.sdk_unused_motors)
+        if (u == js.sdk_motor) r.fail(f + ".sdk_motor", "motor " + std::to_string(u) + " is listed in sdk.unused_motors");
     }
     if (j.contains("weak_motor")) js.weak_motor = r.boolean(j, f, "weak_motor");
     s.joints.push_back(js);

@@ -51,6 +51,7 @@ struct RobotSpec {
   std::vector<std::string> three_point;   // body set "3point"
   std::vector<std::string> full;          // body set "full"
   int sdk_num_motors = 0;                 // length of the SDK motor arrays (0: no SDK map)
+  std::vector<int> sdk_unused_motors;     // SDK slots no joint drives (H1: 9)
 
   // Reads and validates a spec file; throws hdc::Error (IO, Format) naming file and field.
   static RobotSpec load(const std::string& path);

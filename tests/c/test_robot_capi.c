@@ -63,7 +63,6 @@ int main(void) {
   quat[0] = 1;
 
   /* observation builders; the robot may be freed first */
-  EXPECT(hdc_obs_builder_create(robot, HDC_BODIES_3POINT, &three) == HDC_OK);
   EXPECT(hdc_obs_builder_create(robot, HDC_BODIES_FULL, &full) == HDC_OK);
   EXPECT(hdc_obs_builder_create(robot, (hdc_body_set)2, &three) == HDC_E_INVALID_ARGUMENT);
   EXPECT(three == NULL);

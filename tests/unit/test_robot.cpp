@@ -52,6 +52,7 @@ TEST_CASE("robot spec: h1.json holds the facts' joints, gains, home pose and SDK
     CHECK(s.joints[static_cast<std::size_t>(j)].weak_motor == (motor[static_cast<std::size_t>(j)] >= 10));
   }
   CHECK(s.sdk_num_motors == 20);
+  CHECK(s.sdk_unused_motors == std::vector<int>{9});
   Eigen::VectorXd home = Eigen::VectorXd::Zero(19);
   home << 0, 0, -0.4, 0.8, -0.4, 0, 0, -0.4, 0.8, -0.4, 0, 0, 0, 0, 0, 0, 0, 0, 0;
   CHECK(s.home_q() == home);
@@ -74,6 +75,9 @@ TEST_CASE("robot spec: bad files and fields are named", "[robot]") {
   doc = h1_json();
   doc["joints"][5]["sdk_motor"] = 7;
   CHECK(contains(model_error(doc), ".joints[5].sdk_motor: motor used twice"));
+  doc = h1_json();
+  doc["joints"][5]["sdk_motor"] = 9;
+  CHECK(contains(model_error(doc), ".joints[5].sdk_motor: motor 9 is listed in sdk.unused_motors"));
   doc = h1_json();
   doc["body_sets"]["3point"][1] = "left_hand";
   CHECK(contains(model_error(doc), ".body_sets.3point[1]: duplicate name 'left_hand'"));
