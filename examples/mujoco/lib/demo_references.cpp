@@ -1,6 +1,7 @@
 // demo_references.cpp — see demo_references.h.
 #include "demo_references.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace hdc::sim {
@@ -80,6 +81,21 @@ void demo_reference(DemoMotion m, double t, MotionSample& ref) {
   ref.root_lin_vel = Eigen::Vector3d(0, 0, (zp - zm) / span);
   ref.root_ang_vel.setZero();
   ref.time = t;
+}
+
+MotionClip demo_clip(DemoMotion m, double seconds, double fps) {
+  MotionClip c;
+  c.fps = fps;
+  const int n = static_cast<int>(std::floor(seconds * fps)) + 1;
+  c.q.resize(19, n);
+  MotionSample s;
+  for (int i = 0; i < n; ++i) {
+    demo_reference(m, i / fps, s);
+    c.root_pos.push_back(s.root_pos);
+    c.root_quat.push_back(s.root_quat);
+    c.q.col(i) = s.q;
+  }
+  return c;
 }
 
 }  // namespace hdc::sim

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "oracle.h"
+#include "hdc/motion.h"
 
 namespace hdc::sim {
 
@@ -16,5 +16,8 @@ const char* demo_motion_name(DemoMotion m) noexcept;
 // Fills the pose, velocities and joint trajectory of `ref` (q, qd resized to 19; body_pos and
 // body_vel are left alone) with the reference at time t [s]. No allocation once sized.
 void demo_reference(DemoMotion m, double t, MotionSample& ref);
+
+// The same motion as a clip in the motion-file schema (for ReferenceMotion / track_motion).
+MotionClip demo_clip(DemoMotion m, double seconds, double fps = 30.0);
 
 }  // namespace hdc::sim

@@ -9,6 +9,7 @@
 
 #include "hdc/error.h"
 #include "controller_policy.h"
+#include "oracle_policy.h"
 #include "track.h"
 
 namespace hdc::sim {
@@ -56,6 +57,7 @@ uint64_t Args::get_u64(const std::string& key, uint64_t fallback) const {
 }
 
 std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of) {
+  if (spec == "oracle") return std::make_unique<OraclePolicy>(ctx.sim_model, shape_of);
   if (spec == "reference_pd") return std::make_unique<ReferencePdPolicy>(shape_of);
   if (spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0)
     return std::make_unique<ControllerPolicy>(spec, ctx.robot, ctx.options.obs_noise, shape_of, ctx.options.seed);

@@ -1,0 +1,37 @@
+// oracle_policy.cpp — see oracle_policy.h.
+#include "oracle_policy.h"
+
+namespace hdc::sim {
+
+OracleConfig oracle_config_for(const SimModel& sim_model) {
+  OracleConfig c = OracleConfig::h1();
+  const RobotConfig& r = sim_model.robot();
+  if (static_cast<Eigen::Index>(r.joint_names.size()) != c.home_q.size())
+    throw Error(Status::Shape, "oracle: the sim robot has " + std::to_string(r.joint_names.size()) +
+                                   " joints, the oracle's H1 configuration 19");
+  c.joint_names = r.joint_names;
+  c.kp = r.kp;
+  c.kd = r.kd;
+  c.root_body = r.root_body;
+  c.decimation = SimOptions{}.decimation;
+  return c;
+}
+
+OraclePolicy::OraclePolicy(std::shared_ptr<const SimModel> sim_model, const ReferenceMotion& shape_of,
+                           const OracleConfig& config)
+    : sim_model_(std::move(sim_model)), oracle_(sim_model_->model(), config), sample_(shape_of.make_sample()) {}
+
+Status OraclePolicy::reset(Sim& sim, const ReferenceMotion&) {
+  if (sim.options().decimation != oracle_.config().decimation) return Status::InvalidArgument;
+  if (sim.dr().latency_steps > oracle_.config().max_latency_steps) return Status::InvalidArgument;
+  oracle_.reset(sim.data(), sim.dr().latency_steps);
+  return Status::Ok;
+}
+
+Status OraclePolicy::act(Sim& sim, const ReferenceMotion& ref, int, Eigen::Ref<Eigen::VectorXd> targets) {
+  if (targets.size() != oracle_.num_joints()) return Status::Shape;
+  ref.sample(sim.time() + oracle_.lookahead(), sample_);
+  return oracle_.act(sim.model(), sim.data(), sample_, targets.data());
+}
+
+}  // namespace hdc::sim

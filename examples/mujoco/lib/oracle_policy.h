@@ -1,0 +1,42 @@
+// oracle_policy.h — the privileged oracle (oracle.h) as a Policy for hdc-track / hdc-eval /
+// hdc-collect ("--policy oracle").
+//
+// Privileged inputs: the full MuJoCo state of the sim and the episode's control latency
+// (Sim::dr().latency_steps), so that the oracle's predictor matches the sim's latency queue.
+// Everything else it is not told (masses, COM offset, kp/kd scales, friction, torque noise):
+// its disturbance observer absorbs those. It still acts only through the 19 targets.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "oracle.h"
+#include "policy.h"
+
+namespace hdc::sim {
+
+// The oracle configuration for a sim robot: OracleConfig::h1() with the joint names and the
+// nominal kp/kd of the sim's RobotConfig (which come from the robot spec).
+OracleConfig oracle_config_for(const SimModel& sim_model);
+
+class OraclePolicy final : public Policy {
+ public:
+  // Builds the oracle on the sim's nominal model (linearization + Riccati, ~0.1–0.5 s).
+  OraclePolicy(std::shared_ptr<const SimModel> sim_model, const ReferenceMotion& shape_of,
+               const OracleConfig& config);
+  OraclePolicy(std::shared_ptr<const SimModel> sim_model, const ReferenceMotion& shape_of)
+      : OraclePolicy(sim_model, shape_of, oracle_config_for(*sim_model)) {}
+
+  std::string name() const override { return "oracle"; }
+  Status reset(Sim& sim, const ReferenceMotion& ref) override;
+  Status act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) override;
+
+  const Oracle& oracle() const noexcept { return oracle_; }
+
+ private:
+  std::shared_ptr<const SimModel> sim_model_;
+  Oracle oracle_;
+  MotionSample sample_;
+};
+
+}  // namespace hdc::sim
