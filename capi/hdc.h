@@ -77,6 +77,49 @@ HDC_API hdc_status hdc_schedule_alpha_bar(const hdc_schedule_params* params, int
 HDC_API hdc_status hdc_schedule_posterior(const hdc_schedule_params* params, int32_t from, int32_t to,
                                           double* c_x0, double* c_xt, double* sigma);
 
+/* ---- model and streaming controller ----------------------------------------------- */
+
+/* A loaded HDC model (.safetensors with hdc.config, DESIGN.md). Immutable: share one across
+ * threads and controllers. Loading checks the file completely (HDC_E_IO, HDC_E_FORMAT,
+ * HDC_E_SHAPE, HDC_E_NONFINITE with a message naming the tensor or field). */
+typedef struct hdc_model hdc_model;
+
+typedef struct {
+  int32_t obs_dim, action_dim, obs_horizon, action_horizon, num_levels, evals_per_tick;
+  int64_t num_params;
+} hdc_model_info;
+
+HDC_API hdc_status hdc_model_load(const char* path, hdc_model** out);
+HDC_API void hdc_model_free(hdc_model* model); /* NULL is fine; controllers keep their model alive */
+HDC_API hdc_status hdc_model_info_get(const hdc_model* model, hdc_model_info* out);
+/* The raw network in normalized space: obs [T_o*obs_dim] (oldest first), noisy
+ * [T_a*action_dim], levels [T_a] each in [0, num_levels]; writes the prediction (x0 or
+ * epsilon, as the model was trained) to out [T_a*action_dim]. Thread-safe; the first call on
+ * a thread allocates that thread's workspace. HDC_E_NONFINITE for a non-finite input. */
+HDC_API hdc_status hdc_model_forward(const hdc_model* model, const float* obs, const float* noisy,
+                                     const int32_t* levels, float* out);
+
+/* One robot's streaming state (observation history, rolling action buffer, workspace).
+ * Not shared between threads; any number may use one model. */
+typedef struct hdc_controller hdc_controller;
+
+typedef struct {
+  uint64_t seed;          /* sampling noise seed (the buffer is re-seeded at every reset) */
+  int32_t evals_per_tick; /* E; 0 = the model's inference.evals_per_tick */
+} hdc_controller_params;
+
+HDC_API void hdc_controller_default_params(hdc_controller_params* params);
+/* params may be NULL (defaults). */
+HDC_API hdc_status hdc_controller_create(const hdc_model* model, const hdc_controller_params* params,
+                                         hdc_controller** out);
+HDC_API void hdc_controller_free(hdc_controller* controller); /* NULL is fine */
+/* Fills the observation history with obs (raw, obs_dim floats) and primes the action buffer. */
+HDC_API hdc_status hdc_controller_reset(hdc_controller* controller, const float* obs);
+/* One control tick: raw obs (obs_dim) in, raw joint targets (action_dim) out. No heap
+ * allocation, locking or I/O on success. HDC_E_NONFINITE for a non-finite obs (state
+ * unchanged), HDC_E_STATE before the first reset. */
+HDC_API hdc_status hdc_controller_step(hdc_controller* controller, const float* obs, float* action);
+
 /* ---- robot: spec + URDF kinematics + observation ------------------------------------ */
 
 /* A robot loaded from its spec json (robots/h1/h1.json), which names its URDF. Immutable:

@@ -1,0 +1,92 @@
+// C API: model loading, info and the raw network forward.
+#include <atomic>
+#include <cmath>
+#include <memory>
+
+#include "capi_internal.h"
+#include "hdc/model.h"
+#include "hdc_model_internal.h"
+
+namespace {
+
+std::atomic<uint64_t> g_next_serial{1};
+
+// hdc_model_forward runs on a shared model from any thread: each thread keeps one workspace,
+// rebuilt only when it sees a different model (serials are never reused, addresses may be).
+struct ThreadWorkspace {
+  uint64_t serial = 0;
+  std::unique_ptr<hdc::DiTWorkspace> ws;
+};
+thread_local ThreadWorkspace t_ws;
+
+}  // namespace
+
+extern "C" {
+
+hdc_status hdc_model_load(const char* path, hdc_model** out) {
+  static const char* fn = "hdc_model_load";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(path, fn, "path is NULL");
+  return hdc::capi::guarded(fn, [&] {
+    auto m = std::make_unique<hdc_model>();
+    m->model = hdc::Model::load(path);
+    m->serial = g_next_serial.fetch_add(1);
+    *out = m.release();
+    return HDC_OK;
+  });
+}
+
+void hdc_model_free(hdc_model* model) { delete model; }
+
+hdc_status hdc_model_info_get(const hdc_model* model, hdc_model_info* out) {
+  static const char* fn = "hdc_model_info_get";
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  const hdc::HdcConfig& c = model->model->config();
+  out->obs_dim = c.model.obs_dim;
+  out->action_dim = c.model.action_dim;
+  out->obs_horizon = c.model.obs_horizon;
+  out->action_horizon = c.model.action_horizon;
+  out->num_levels = c.schedule.num_levels;
+  out->evals_per_tick = c.inference.evals_per_tick;
+  out->num_params = model->model->num_params();
+  return HDC_OK;
+}
+
+hdc_status hdc_model_forward(const hdc_model* model, const float* obs, const float* noisy, const int32_t* levels,
+                             float* out) {
+  static const char* fn = "hdc_model_forward";
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  HDC_CHECK_ARG(obs && noisy && levels && out, fn, "an input or output pointer is NULL");
+  return hdc::capi::guarded(fn, [&] {
+    const hdc::Model& m = *model->model;
+    const hdc::ModelConfig& c = m.model_config();
+    const int n = m.schedule().num_levels();
+    int lv[hdc::kMaxCapiHorizon];
+    if (c.action_horizon > hdc::kMaxCapiHorizon)
+      return hdc::capi::fail(HDC_E_INTERNAL, std::string(fn) + ": action_horizon too large for the C API");
+    for (int i = 0; i < c.action_horizon; ++i) {
+      if (levels[i] < 0 || levels[i] > n)
+        return hdc::capi::fail(HDC_E_INVALID_ARGUMENT, std::string(fn) + ": levels[" + std::to_string(i) + "] = " +
+                                                           std::to_string(levels[i]) + " is outside [0, " +
+                                                           std::to_string(n) + "]");
+      lv[i] = levels[i];
+    }
+    const int no = c.obs_horizon * c.obs_dim, na = c.action_horizon * c.action_dim;
+    for (int i = 0; i < no; ++i)
+      if (!std::isfinite(obs[i]))
+        return hdc::capi::fail(HDC_E_NONFINITE, std::string(fn) + ": obs[" + std::to_string(i) + "] is not finite");
+    for (int i = 0; i < na; ++i)
+      if (!std::isfinite(noisy[i]))
+        return hdc::capi::fail(HDC_E_NONFINITE, std::string(fn) + ": noisy[" + std::to_string(i) + "] is not finite");
+    if (t_ws.serial != model->serial || !t_ws.ws) {
+      t_ws.ws = std::make_unique<hdc::DiTWorkspace>(m.dit());
+      t_ws.serial = model->serial;
+    }
+    m.dit().forward(obs, noisy, lv, out, *t_ws.ws);
+    return HDC_OK;
+  });
+}
+
+}  // extern "C"

@@ -1,0 +1,109 @@
+/* The model / controller C API compiled as C99, on the committed tiny fixture. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "hdc.h"
+
+static int failures = 0;
+#define EXPECT(cond)                                                              \
+  do {                                                                            \
+    if (!(cond)) {                                                                \
+      fprintf(stderr, "%s:%d: EXPECT(%s) failed\n", __FILE__, __LINE__, #cond); \
+      ++failures;                                                                 \
+    }                                                                             \
+  } while (0)
+
+#define MODEL HDC_TEST_DATA_DIR "/parity/tiny_x0.safetensors"
+
+static void fill(float* x, int n, float base) {
+  int i;
+  for (i = 0; i < n; ++i) x[i] = base + 0.1f * (float)((i * 7) % 11) - 0.5f;
+}
+
+int main(void) {
+  hdc_model* m = NULL;
+  hdc_model_info info;
+  hdc_controller *a = NULL, *b = NULL, *c = NULL;
+  hdc_controller_params p;
+  float obs[2 * 7], noisy[4 * 3], out1[4 * 3], out2[4 * 3], act_a[3], act_b[3], frame[7];
+  int32_t levels[4] = {2, 4, 6, 8};
+  int i, t, same;
+
+  /* Loading errors carry a status and a message naming the file. */
+  EXPECT(hdc_model_load("/nonexistent/m.safetensors", &m) == HDC_E_IO);
+  EXPECT(m == NULL);
+  EXPECT(strstr(hdc_last_error(), "/nonexistent/m.safetensors") != NULL);
+  EXPECT(hdc_model_load(HDC_TEST_DATA_DIR "/parity/tiny_x0.cases.safetensors", &m) == HDC_E_FORMAT);
+  EXPECT(strstr(hdc_last_error(), "hdc.config") != NULL);
+  EXPECT(hdc_model_load(NULL, &m) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_model_load(MODEL, NULL) == HDC_E_INVALID_ARGUMENT);
+
+  EXPECT(hdc_model_load(MODEL, &m) == HDC_OK);
+  if (!m) return 1;
+  EXPECT(hdc_model_info_get(m, &info) == HDC_OK);
+  EXPECT(info.obs_dim == 7 && info.action_dim == 3 && info.obs_horizon == 2 && info.action_horizon == 4);
+  EXPECT(info.num_levels == 8 && info.evals_per_tick == 1 && info.num_params > 1000);
+  EXPECT(hdc_model_info_get(NULL, &info) == HDC_E_INVALID_ARGUMENT);
+
+  /* Raw forward: deterministic, finite; bad levels and non-finite inputs refused. */
+  fill(obs, 14, 0.0f);
+  fill(noisy, 12, 0.3f);
+  EXPECT(hdc_model_forward(m, obs, noisy, levels, out1) == HDC_OK);
+  EXPECT(hdc_model_forward(m, obs, noisy, levels, out2) == HDC_OK);
+  EXPECT(memcmp(out1, out2, sizeof out1) == 0);
+  for (i = 0; i < 12; ++i) EXPECT(isfinite(out1[i]));
+  levels[3] = 9;
+  EXPECT(hdc_model_forward(m, obs, noisy, levels, out2) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "levels[3] = 9") != NULL);
+  levels[3] = 8;
+  obs[5] = NAN;
+  EXPECT(hdc_model_forward(m, obs, noisy, levels, out2) == HDC_E_NONFINITE);
+  obs[5] = 0.0f;
+  EXPECT(hdc_model_forward(m, obs, NULL, levels, out2) == HDC_E_INVALID_ARGUMENT);
+
+  /* Controllers. */
+  hdc_controller_default_params(&p);
+  EXPECT(p.seed == 0 && p.evals_per_tick == 0);
+  p.evals_per_tick = 3; /* must divide N/T_a = 2 */
+  EXPECT(hdc_controller_create(m, &p, &a) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(a == NULL);
+  p.evals_per_tick = 0;
+  p.seed = 42;
+  EXPECT(hdc_controller_create(m, &p, &a) == HDC_OK);
+  EXPECT(hdc_controller_create(m, &p, &b) == HDC_OK);
+  EXPECT(hdc_controller_create(NULL, &p, &c) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(c == NULL);
+  hdc_model_free(m); /* the controllers keep the model alive */
+  m = NULL;
+  fill(frame, 7, 0.0f);
+  EXPECT(hdc_controller_step(a, frame, act_a) == HDC_E_STATE);
+  EXPECT(hdc_controller_reset(a, frame) == HDC_OK);
+  EXPECT(hdc_controller_reset(b, frame) == HDC_OK);
+  same = 1;
+  for (t = 0; t < 20; ++t) {
+    fill(frame, 7, 0.05f * (float)t);
+    if (t == 7) { /* a rejects a NaN frame and must be exactly where b is */
+      frame[3] = NAN;
+      EXPECT(hdc_controller_step(a, frame, act_a) == HDC_E_NONFINITE);
+      EXPECT(strstr(hdc_last_error(), "non-finite") != NULL);
+      frame[3] = 0.0f;
+      fill(frame, 7, 0.05f * (float)t);
+    }
+    EXPECT(hdc_controller_step(a, frame, act_a) == HDC_OK);
+    EXPECT(hdc_controller_step(b, frame, act_b) == HDC_OK);
+    for (i = 0; i < 3; ++i) {
+      EXPECT(isfinite(act_a[i]));
+      if (act_a[i] != act_b[i]) same = 0;
+    }
+  }
+  EXPECT(same);
+  EXPECT(hdc_controller_step(a, NULL, act_a) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_controller_reset(NULL, frame) == HDC_E_INVALID_ARGUMENT);
+  hdc_controller_free(a);
+  hdc_controller_free(b);
+  hdc_controller_free(NULL);
+  hdc_model_free(NULL);
+  if (failures) fprintf(stderr, "%d failure(s)\n", failures);
+  return failures ? 1 : 0;
+}

@@ -1,0 +1,23 @@
+# The model / controller C API seen from C99 (tests/c/test_model_capi.c).
+add_executable(hdc_c_model_api_test ${CMAKE_CURRENT_SOURCE_DIR}/c/test_model_capi.c)
+set_target_properties(hdc_c_model_api_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(hdc_c_model_api_test PRIVATE -Werror)
+target_link_libraries(hdc_c_model_api_test PRIVATE hdc::capi m)
+target_compile_definitions(hdc_c_model_api_test PRIVATE HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+add_test(NAME "c: model capi" COMMAND hdc_c_model_api_test)
+set_tests_properties("c: model capi" PROPERTIES LABELS unit)
+
+# Allocation-free hot path, proved with both the counting operator new (alloc_counter) and
+# Eigen's own malloc guard. EIGEN_RUNTIME_NO_MALLOC changes Eigen's inline functions, so every
+# TU of this executable — including the model sources, compiled again here rather than taken
+# from hdc_core — sees the same definition (no ODR mix). eigen_guard.h turns Eigen's assert
+# into an exception so the test can also show the guard is live.
+file(GLOB HDC_MODEL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/model_*.cpp)
+add_executable(hdc_nomalloc_tests main.cpp alloc_counter.cpp nomalloc/test_nomalloc.cpp
+  ${PROJECT_SOURCE_DIR}/src/safetensors.cpp ${HDC_MODEL_SOURCES})
+target_include_directories(hdc_nomalloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(hdc_nomalloc_tests PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json Catch2::Catch2)
+target_compile_definitions(hdc_nomalloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
+  HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_compile_options(hdc_nomalloc_tests PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/nomalloc/eigen_guard.h)
+catch_discover_tests(hdc_nomalloc_tests TEST_PREFIX "nomalloc: " PROPERTIES LABELS unit)
