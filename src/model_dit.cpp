@@ -163,6 +163,26 @@ DiT::DiT(const ModelConfig& config, int num_levels, const std::map<std::string, 
   }
 }
 
+namespace {
+size_t lin_bytes(int out, int ld) { return (static_cast<size_t>(out) * ld + static_cast<size_t>(out)) * sizeof(float); }
+}  // namespace
+
+size_t DiT::encode_bytes() const noexcept {
+  const int d = config_.d_model;
+  size_t b = lin_bytes(d, obs_emb_.ld);
+  b += enc_.size() * (lin_bytes(3 * d, ld_d_) + lin_bytes(d, ld_d_) + lin_bytes(config_.ffn_dim, ld_d_) + lin_bytes(d, ld_f_));
+  b += dec_.size() * lin_bytes(2 * d, ld_d_);  // cross-attention K/V of the memory
+  return b;
+}
+
+size_t DiT::decode_bytes() const noexcept {
+  const int d = config_.d_model;
+  size_t b = lin_bytes(d, act_emb_.ld) + lin_bytes(config_.action_dim, ld_d_);
+  b += dec_.size() * (lin_bytes(3 * d, ld_d_) + 3 * lin_bytes(d, ld_d_) + lin_bytes(config_.ffn_dim, ld_d_) +
+                      lin_bytes(d, ld_f_));  // self in/out, cross Q/out, FFN
+  return b;
+}
+
 DiTWorkspace::DiTWorkspace(const DiT& dit) {
   const ModelConfig& c = dit.config_;
   const size_t to = static_cast<size_t>(c.obs_horizon), ta = static_cast<size_t>(c.action_horizon);

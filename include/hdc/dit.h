@@ -93,6 +93,10 @@ class DiT {
   Kernel kernel() const noexcept { return kernel_; }
   int64_t num_params() const noexcept { return num_params_; }  // network parameters (not norm.*)
   size_t weight_bytes() const noexcept { return arena_.size * sizeof(float); }  // arena incl. padding + level table
+  // Weight bytes (padded rows and biases) that encode() and one decode() stream through:
+  // a tick reads encode_bytes() + E × decode_bytes() — the memory-bandwidth bound.
+  size_t encode_bytes() const noexcept;
+  size_t decode_bytes() const noexcept;
 
   // Normalization statistics (norm.obs_mean, ...), unpadded.
   const float* obs_mean() const noexcept { return norm_[0]; }
