@@ -1,0 +1,375 @@
+// hdc-bench — control-tick latency of hdc::Controller (one thread) for the tiny and the
+// paper-size model with E = 1 and E = 2, beside PyTorch eager on the same weights
+// (bench/torch_eager.py, torch.set_num_threads(1), no_grad), plus model/controller memory and
+// the memory-bandwidth bound (weight bytes streamed per tick / measured one-core read bandwidth).
+//
+//   hdc-bench [--ticks N] [--warmup N] [--torch-ticks N] [--model FILE]... [--no-torch]
+//             [--python PATH] [--kernel auto|generic|avx2] [--json FILE] [--keep DIR]
+//
+// Without --model it writes two random models (the same weights go to PyTorch) to a temporary
+// directory: "tiny" (d 64, 4 heads, 2 + 2 layers, ffn 256) and "paper" (d 256, 8 heads,
+// 4 + 4 layers, ffn 1024), both obs_dim 71, action_dim 19, T_o = T_a = 4, N = 16.
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "hdc/controller.h"
+#include "hdc/rng.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define HDC_BENCH_AVX2 1
+#endif
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using nlohmann::json;
+
+[[noreturn]] void die(const std::string& msg) {
+  std::fprintf(stderr, "hdc-bench: %s\n", msg.c_str());
+  std::exit(2);
+}
+
+struct Stats {
+  double p50 = 0, p99 = 0, p999 = 0, max = 0, mean = 0;
+  size_t n = 0;
+};
+
+Stats stats(std::vector<double> ms) {
+  Stats s;
+  s.n = ms.size();
+  if (ms.empty()) return s;
+  std::sort(ms.begin(), ms.end());
+  auto q = [&](double p) { return ms[std::min(ms.size() - 1, static_cast<size_t>(std::ceil(p * ms.size())) - 1)]; };
+  s.p50 = q(0.5);
+  s.p99 = q(0.99);
+  s.p999 = q(0.999);
+  s.max = ms.back();
+  double sum = 0;
+  for (double v : ms) sum += v;
+  s.mean = sum / ms.size();
+  return s;
+}
+
+// ---- one-core read bandwidth --------------------------------------------------------
+#ifdef HDC_BENCH_AVX2
+__attribute__((target("avx2"))) float read_avx2(const float* p, size_t n) {
+  __m256 a0 = _mm256_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
+  for (size_t i = 0; i + 32 <= n; i += 32) {
+    a0 = _mm256_add_ps(a0, _mm256_load_ps(p + i));
+    a1 = _mm256_add_ps(a1, _mm256_load_ps(p + i + 8));
+    a2 = _mm256_add_ps(a2, _mm256_load_ps(p + i + 16));
+    a3 = _mm256_add_ps(a3, _mm256_load_ps(p + i + 24));
+  }
+  alignas(32) float o[8];
+  _mm256_store_ps(o, _mm256_add_ps(_mm256_add_ps(a0, a1), _mm256_add_ps(a2, a3)));
+  return o[0] + o[1] + o[2] + o[3] + o[4] + o[5] + o[6] + o[7];
+}
+#endif
+float read_plain(const float* p, size_t n) {
+  float a[8] = {0};
+  for (size_t i = 0; i + 8 <= n; i += 8)
+    for (int j = 0; j < 8; ++j) a[j] += p[i + j];
+  return a[0] + a[1] + a[2] + a[3] + a[4] + a[5] + a[6] + a[7];
+}
+
+// Best-of-`reps` GB/s reading a buffer of `bytes` (sequential, one thread).
+double read_bandwidth(size_t bytes, int reps) {
+  const size_t n = bytes / sizeof(float) / 32 * 32;
+  float* p = static_cast<float*>(std::aligned_alloc(64, n * sizeof(float)));
+  if (!p) die("out of memory for the bandwidth buffer");
+  for (size_t i = 0; i < n; ++i) p[i] = static_cast<float>(i & 7);
+  const bool avx2 = hdc::kernel_supported(hdc::Kernel::Avx2);
+  volatile float sink = 0;
+  double best = 1e30;
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = Clock::now();
+#ifdef HDC_BENCH_AVX2
+    sink = sink + (avx2 ? read_avx2(p, n) : read_plain(p, n));
+#else
+    (void)avx2;
+    sink = sink + read_plain(p, n);
+#endif
+    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+  std::free(p);
+  return n * sizeof(float) / best / 1e9;
+}
+
+// ---- models ----------------------------------------------------------------------------
+hdc::HdcConfig bench_config(bool paper) {
+  hdc::HdcConfig c;
+  c.model.obs_dim = 71;
+  c.model.action_dim = 19;
+  c.model.obs_horizon = 4;
+  c.model.action_horizon = 4;
+  c.model.d_model = paper ? 256 : 64;
+  c.model.n_heads = paper ? 8 : 4;
+  c.model.n_enc_layers = paper ? 4 : 2;
+  c.model.n_dec_layers = paper ? 4 : 2;
+  c.model.ffn_dim = paper ? 1024 : 256;
+  c.schedule.num_levels = 16;
+  c.inference.evals_per_tick = 1;
+  return c;
+}
+
+// PyTorch-default-like scales (uniform ±1/√fan_in), unit LayerNorm gains, realistic stats.
+void write_random_model(const hdc::HdcConfig& c, const std::string& path, uint64_t seed) {
+  hdc::Rng rng(seed);
+  std::map<std::string, hdc::Tensor> t;
+  for (const auto& s : hdc::expected_tensors(c.model)) {
+    hdc::Tensor x;
+    x.shape = s.shape;
+    int64_t n = 1;
+    for (int64_t d : s.shape) n *= d;
+    x.data.resize(static_cast<size_t>(n));
+    const bool norm_gain = s.name.find("norm") != std::string::npos && s.name.find("weight") != std::string::npos;
+    const bool is_std = s.name.find("_std") != std::string::npos;
+    const double fan_in = s.shape.size() == 2 ? static_cast<double>(s.shape[1]) : static_cast<double>(c.model.d_model);
+    for (auto& v : x.data) {
+      if (is_std)
+        v = static_cast<float>(0.5 + rng.uniform());
+      else if (norm_gain || s.name == "ln_f.weight")
+        v = 1.0f;
+      else
+        v = static_cast<float>(rng.uniform(-1.0, 1.0) / std::sqrt(fan_in));
+    }
+    t[s.name] = std::move(x);
+  }
+  hdc::write_safetensors(path, t, {{"hdc.config", hdc::to_json(c)}});
+}
+
+struct Row {
+  std::string model;
+  int evals = 1;
+  Stats cpp, torch_tick, torch_net;
+  bool has_torch = false;
+  size_t model_bytes = 0, controller_bytes = 0, weight_bytes_per_tick = 0;
+  int64_t params = 0;
+  std::string kernel;
+};
+
+Stats time_controller(const std::shared_ptr<const hdc::Model>& m, int e, int warmup, int ticks, size_t* ctrl_bytes) {
+  hdc::ControllerParams p;
+  p.evals_per_tick = e;
+  p.seed = 1;
+  hdc::Controller c(m, p);
+  const int od = c.obs_dim();
+  // 64 distinct, slowly varying raw frames around the normalization statistics.
+  std::vector<float> frames(static_cast<size_t>(64) * od);
+  for (int f = 0; f < 64; ++f)
+    for (int i = 0; i < od; ++i)
+      frames[static_cast<size_t>(f) * od + i] =
+          m->dit().obs_mean()[i] + m->dit().obs_std()[i] * std::sin(0.1f * f + static_cast<float>(i));
+  std::vector<float> action(static_cast<size_t>(c.action_dim()));
+  if (c.reset(frames.data()) != hdc::Status::Ok) die("controller reset failed");
+  for (int t = 0; t < warmup; ++t) c.step(&frames[static_cast<size_t>(t % 64) * od], action.data());
+  std::vector<double> ms(static_cast<size_t>(ticks));
+  for (int t = 0; t < ticks; ++t) {
+    const auto t0 = Clock::now();
+    const hdc::Status s = c.step(&frames[static_cast<size_t>(t % 64) * od], action.data());
+    ms[t] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    if (s != hdc::Status::Ok) die("controller step failed");
+  }
+  *ctrl_bytes = c.memory_bytes();
+  return stats(ms);
+}
+
+Stats from_json(const json& j) {
+  Stats s;
+  s.p50 = j.at("p50");
+  s.p99 = j.at("p99");
+  s.p999 = j.at("p999");
+  s.max = j.at("max");
+  s.mean = j.at("mean");
+  s.n = j.at("n");
+  return s;
+}
+
+std::string loadavg() {
+  std::ifstream f("/proc/loadavg");
+  std::string a, b, c;
+  f >> a >> b >> c;
+  return f ? a + " " + b + " " + c : "n/a";
+}
+
+json stats_json(const Stats& s) {
+  return {{"p50_ms", s.p50}, {"p99_ms", s.p99}, {"p999_ms", s.p999}, {"max_ms", s.max}, {"mean_ms", s.mean}, {"ticks", s.n}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int ticks = 5000, warmup = 500, torch_ticks = 1000;
+  std::vector<std::string> models;
+  bool torch = true;
+  std::string python = "/usr/bin/python3", json_out, keep, kernel_s = "auto";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) die("option " + a + " needs a value");
+      return argv[++i];
+    };
+    auto next_int = [&](int lo) {
+      const std::string v = next();
+      char* end = nullptr;
+      const long x = std::strtol(v.c_str(), &end, 10);
+      if (!end || *end || x < lo || x > 100000000) die("option " + a + ": bad value \"" + v + "\"");
+      return static_cast<int>(x);
+    };
+    if (a == "--ticks") ticks = next_int(1);
+    else if (a == "--warmup") warmup = next_int(0);
+    else if (a == "--torch-ticks") torch_ticks = next_int(1);
+    else if (a == "--model") models.push_back(next());
+    else if (a == "--no-torch") torch = false;
+    else if (a == "--python") python = next();
+    else if (a == "--json") json_out = next();
+    else if (a == "--keep") keep = next();
+    else if (a == "--kernel") kernel_s = next();
+    else if (a == "-h" || a == "--help") {
+      std::puts("usage: hdc-bench [--ticks N] [--warmup N] [--torch-ticks N] [--model FILE]... [--no-torch]\n"
+                "                 [--python PATH] [--kernel auto|generic|avx2] [--json FILE] [--keep DIR]");
+      return 0;
+    } else die("unknown option \"" + a + "\" (see --help)");
+  }
+  hdc::Kernel kernel = hdc::Kernel::Auto;
+  if (kernel_s == "generic") kernel = hdc::Kernel::Generic;
+  else if (kernel_s == "avx2") kernel = hdc::Kernel::Avx2;
+  else if (kernel_s != "auto") die("--kernel must be auto, generic or avx2, got \"" + kernel_s + "\"");
+  if (!hdc::kernel_supported(kernel)) die("--kernel " + kernel_s + " is not supported on this CPU");
+
+  namespace fs = std::filesystem;
+  fs::path dir;
+  if (models.empty()) {
+    dir = keep.empty() ? fs::temp_directory_path() / ("hdc-bench-" + std::to_string(getpid())) : fs::path(keep);
+    fs::create_directories(dir);
+    for (bool paper : {false, true}) {
+      const std::string p = (dir / (paper ? "paper.safetensors" : "tiny.safetensors")).string();
+      write_random_model(bench_config(paper), p, paper ? 2 : 1);
+      models.push_back(p);
+    }
+  }
+  const std::string load0 = loadavg();
+  std::fprintf(stderr, "hdc-bench: load average %s; measuring read bandwidth...\n", load0.c_str());
+  const double bw_dram = read_bandwidth(size_t(512) << 20, 5);
+
+  const fs::path script = fs::path(HDC_SOURCE_DIR) / "bench" / "torch_eager.py";
+  std::vector<Row> rows;
+  std::vector<double> bw_at_size;
+  for (const std::string& path : models) {
+    std::shared_ptr<const hdc::Model> m;
+    try {
+      m = hdc::Model::load(path, kernel);
+    } catch (const hdc::Error& e) {
+      die(e.what());
+    }
+    const int n_per = m->schedule().num_levels() / m->model_config().action_horizon;
+    // Read bandwidth of a buffer as large as this model's arena (cache effects included).
+    const double bw_model = read_bandwidth(std::max<size_t>(m->dit().weight_bytes(), size_t(1) << 20), 20);
+    for (int e : {1, 2}) {
+      if (n_per % e != 0) continue;
+      Row r;
+      r.model = fs::path(path).stem().string();
+      r.evals = e;
+      r.params = m->num_params();
+      r.kernel = hdc::kernel_name(m->dit().kernel() == hdc::Kernel::Auto && hdc::kernel_supported(hdc::Kernel::Avx2)
+                                      ? hdc::Kernel::Avx2
+                                      : (m->dit().kernel() == hdc::Kernel::Auto ? hdc::Kernel::Generic : m->dit().kernel()));
+      std::fprintf(stderr, "hdc-bench: %s E=%d: %d C++ ticks...\n", r.model.c_str(), e, ticks);
+      r.cpp = time_controller(m, e, warmup, ticks, &r.controller_bytes);
+      r.model_bytes = m->memory_bytes();
+      r.weight_bytes_per_tick = m->dit().encode_bytes() + e * m->dit().decode_bytes();
+      if (torch) {
+        std::fprintf(stderr, "hdc-bench: %s E=%d: %d PyTorch eager ticks...\n", r.model.c_str(), e, torch_ticks);
+        const std::string cmd = python + " " + script.string() + " --model '" + path + "' --evals " +
+                                std::to_string(e) + " --ticks " + std::to_string(torch_ticks) + " --warmup " +
+                                std::to_string(std::min(warmup, 100));
+        FILE* pipe = popen(cmd.c_str(), "r");
+        std::string out;
+        if (pipe) {
+          char buf[4096];
+          size_t k;
+          while ((k = std::fread(buf, 1, sizeof buf, pipe)) > 0) out.append(buf, k);
+          const int rc = pclose(pipe);
+          if (rc == 0) {
+            try {
+              const json j = json::parse(out);
+              r.torch_tick = from_json(j.at("tick"));
+              r.torch_net = from_json(j.at("network"));
+              r.has_torch = true;
+            } catch (const std::exception& ex) {
+              std::fprintf(stderr, "hdc-bench: cannot read the PyTorch result (%s); continuing without it\n", ex.what());
+            }
+          } else {
+            std::fprintf(stderr, "hdc-bench: %s failed (exit %d); continuing without PyTorch\n", cmd.c_str(), rc);
+          }
+        }
+      }
+      rows.push_back(r);
+      bw_at_size.push_back(bw_model);
+    }
+  }
+  const std::string load1 = loadavg();
+
+  std::printf("hdc-bench: %d ticks after %d warm-up, one thread, kernel %s; load average %s -> %s\n", ticks, warmup,
+              kernel_s.c_str(), load0.c_str(), load1.c_str());
+  std::printf("read bandwidth, one core: %.1f GB/s (512 MB buffer)\n\n", bw_dram);
+  std::printf("%-6s %2s %9s | %8s %8s %8s %8s | %10s %10s %7s | %9s %9s %9s | %8s %8s\n", "model", "E", "params",
+              "p50 ms", "p99 ms", "p99.9 ms", "max ms", "torch net", "torch tick", "ratio", "MB/tick", "bound DRAM",
+              "bound@size", "model MB", "ctrl KB");
+  json jrows = json::array();
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Row& r = rows[i];
+    const double mb = r.weight_bytes_per_tick / 1e6;
+    const double bound_dram = r.weight_bytes_per_tick / (bw_dram * 1e9) * 1e3;
+    const double bound_size = r.weight_bytes_per_tick / (bw_at_size[i] * 1e9) * 1e3;
+    char tn[32] = "-", tt[32] = "-", ratio[32] = "-";
+    if (r.has_torch) {
+      std::snprintf(tn, sizeof tn, "%.3f", r.torch_net.p50);
+      std::snprintf(tt, sizeof tt, "%.3f", r.torch_tick.p50);
+      std::snprintf(ratio, sizeof ratio, "%.1fx", r.torch_net.p50 / r.cpp.p50);
+    }
+    std::printf("%-6s %2d %9lld | %8.3f %8.3f %8.3f %8.3f | %10s %10s %7s | %9.2f %9.3f %9.3f | %8.2f %8.1f\n",
+                r.model.c_str(), r.evals, static_cast<long long>(r.params), r.cpp.p50, r.cpp.p99, r.cpp.p999, r.cpp.max,
+                tn, tt, ratio, mb, bound_dram, bound_size, r.model_bytes / 1e6, r.controller_bytes / 1e3);
+    json jr = {{"model", r.model}, {"evals_per_tick", r.evals}, {"num_params", r.params}, {"kernel", r.kernel},
+               {"cpp", stats_json(r.cpp)}, {"weight_bytes_per_tick", r.weight_bytes_per_tick},
+               {"bound_ms_dram", bound_dram}, {"bound_ms_at_model_size", bound_size},
+               {"read_bandwidth_gbs_at_model_size", bw_at_size[i]}, {"model_bytes", r.model_bytes},
+               {"controller_bytes", r.controller_bytes}};
+    if (r.has_torch) {
+      jr["torch_network"] = stats_json(r.torch_net);
+      jr["torch_tick"] = stats_json(r.torch_tick);
+      jr["speedup_p50_vs_torch_network"] = r.torch_net.p50 / r.cpp.p50;
+    }
+    jrows.push_back(jr);
+  }
+  std::printf("\ntorch net = PyTorch eager encode + E decodes (no_grad, 1 thread), p50 over %d ticks; torch tick = "
+              "the full reference streaming tick (hdc_training.streaming); ratio = torch net p50 / C++ p50.\n"
+              "bound = weight bytes streamed per tick / one-core read bandwidth (DRAM: 512 MB buffer; @size: a "
+              "buffer the size of the model's arena, i.e. what the caches give).\n",
+              torch_ticks);
+  if (!json_out.empty()) {
+    json j = {{"ticks", ticks}, {"warmup", warmup}, {"torch_ticks", torch_ticks}, {"load_average_start", load0},
+              {"load_average_end", load1}, {"read_bandwidth_gbs_dram", bw_dram}, {"rows", jrows}};
+    std::ofstream f(json_out);
+    f << j.dump(2) << "\n";
+    if (!f) die("cannot write " + json_out);
+  }
+  if (!dir.empty() && keep.empty()) fs::remove_all(dir);
+  return 0;
+}
