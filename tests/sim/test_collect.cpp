@@ -1,0 +1,184 @@
+// hdc-collect: a tiny oracle rollout dataset (2 short episodes), its .npy files and manifest,
+// determinism, resume, and the .npy writer/reader.
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "collect.h"
+#include "hdc/error.h"
+
+namespace fs = std::filesystem;
+using namespace hdc::sim;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::path(HDC_BINARY_DIR) / "test_collect" / name;
+  fs::remove_all(p);
+  fs::create_directories(p.parent_path());
+  return p;
+}
+
+std::vector<std::string> demo_motions() {
+  const std::string d = std::string(HDC_SOURCE_DIR) + "/examples/motions/";
+  return {d + "train_00000_punch.csv", d + "train_00001_squat.csv"};
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+}
+
+template <class T>
+std::vector<T> read_npy(const fs::path& p, const NpyHeader& h) {
+  const std::string all = slurp(p);
+  std::vector<T> v((all.size() - h.data_offset) / sizeof(T));
+  std::memcpy(v.data(), all.data() + h.data_offset, v.size() * sizeof(T));
+  return v;
+}
+
+CollectOptions tiny(CollectStage stage) {
+  CollectOptions o;
+  o.stage = stage;
+  o.seed = 4;
+  o.max_seconds = 1.0;  // 50 control ticks per episode
+  o.episodes_per_shard = 1;
+  o.jobs = 2;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("collect: npy writer and header parser agree", "[collect]") {
+  const fs::path dir = scratch("npy");
+  fs::create_directories(dir);
+  const std::vector<float> a = {1, 2, 3, 4, 5, 6};
+  write_npy((dir / "a.npy").string(), "<f4", {2, 3}, a.data(), a.size() * sizeof(float));
+  const auto h = read_npy_header((dir / "a.npy").string());
+  CHECK(h.descr == "<f4");
+  CHECK_FALSE(h.fortran_order);
+  CHECK(h.shape == std::vector<long>{2, 3});
+  CHECK(h.data_offset % 64 == 0);
+  CHECK(read_npy<float>(dir / "a.npy", h) == a);
+  const std::vector<int64_t> e = {7};
+  write_npy((dir / "e.npy").string(), "<i8", {1}, e.data(), sizeof(int64_t));
+  const auto he = read_npy_header((dir / "e.npy").string());
+  CHECK(he.shape == std::vector<long>{1});
+  CHECK(slurp(dir / "e.npy").substr(10, he.data_offset - 10).find("'shape': (1,)") != std::string::npos);
+  std::ofstream(dir / "bad.npy") << "not numpy";
+  CHECK_THROWS_AS(read_npy_header((dir / "bad.npy").string()), hdc::Error);
+  CHECK_THROWS_AS(read_npy_header((dir / "missing.npy").string()), hdc::Error);
+}
+
+TEST_CASE("collect: a tiny pre-training run writes the hdc-dataset-v1 layout", "[collect]") {
+  const fs::path out = scratch("pre");
+  const auto r = collect_dataset(demo_motions(), out.string(), tiny(CollectStage::Pretrain));
+  REQUIRE(r.shards.size() == 2);
+  std::ifstream mf(out / "manifest.json");
+  const auto m = nlohmann::json::parse(mf);
+  CHECK(m.at("format") == "hdc-dataset-v1");
+  CHECK(m.at("stage") == "pretrain");
+  CHECK(m.at("control_hz") == 50);
+  CHECK(m.at("action_dim") == 19);
+  CHECK(m.at("obs_dims").at("3point") == 71);
+  CHECK(m.at("obs_dims").at("full") == 251);
+  CHECK(m.at("collect").at("frames_per_s").get<double>() > 0);
+  long total = 0;
+  for (const auto& s : m.at("shards")) {
+    const fs::path d = out / s.at("name").get<std::string>();
+    const long n = s.at("frames"), eps = s.at("episodes");
+    total += n;
+    CHECK(eps == 1);
+    CHECK(n == 50);  // the oracle keeps the robot up for a second of a demo motion
+    const auto h3 = read_npy_header((d / "obs_3point.npy").string());
+    const auto hf = read_npy_header((d / "obs_full.npy").string());
+    const auto ha = read_npy_header((d / "action.npy").string());
+    const auto he = read_npy_header((d / "episode_ends.npy").string());
+    CHECK(h3.descr == "<f4");
+    CHECK(h3.shape == std::vector<long>{n, 71});
+    CHECK(hf.shape == std::vector<long>{n, 251});
+    CHECK(ha.shape == std::vector<long>{n, 19});
+    CHECK(he.descr == "<i8");
+    CHECK(he.shape == std::vector<long>{eps});
+    CHECK(fs::file_size(d / "obs_full.npy") == hf.data_offset + static_cast<std::size_t>(n) * 251 * 4);
+    const auto ends = read_npy<int64_t>(d / "episode_ends.npy", he);
+    CHECK(ends.back() == n);
+    // Both goal sets share s_t (44 values: q, q̇, ω, gravity) — no observation noise here.
+    const auto o3 = read_npy<float>(d / "obs_3point.npy", h3);
+    const auto of = read_npy<float>(d / "obs_full.npy", hf);
+    for (int i = 0; i < 44; ++i) CHECK(o3[static_cast<std::size_t>(i)] == of[static_cast<std::size_t>(i)]);
+    // At t = 0 the robot stands at home: gravity in the IMU frame is (0, 0, -1).
+    CHECK(o3[43] == Approx(-1.0).margin(1e-3));
+  }
+  CHECK(total == r.frames);
+
+  // Same settings again: everything resumes, nothing is recollected.
+  const auto again = collect_dataset(demo_motions(), out.string(), tiny(CollectStage::Pretrain));
+  CHECK(again.frames_this_run == 0);
+  CHECK(again.frames == r.frames);
+  for (const auto& s : again.shards) CHECK(s.resumed);
+  // Other settings into the same folder: refused.
+  auto other = tiny(CollectStage::Pretrain);
+  other.seed = 5;
+  CHECK_THROWS_AS(collect_dataset(demo_motions(), out.string(), other), hdc::Error);
+
+  // Deterministic: a fresh run with one job gives the same bytes.
+  const fs::path out2 = scratch("pre2");
+  auto one = tiny(CollectStage::Pretrain);
+  one.jobs = 1;
+  collect_dataset(demo_motions(), out2.string(), one);
+  CHECK(slurp(out / "shard-00001" / "action.npy") == slurp(out2 / "shard-00001" / "action.npy"));
+  CHECK(slurp(out / "shard-00000" / "obs_full.npy") == slurp(out2 / "shard-00000" / "obs_full.npy"));
+
+  // numpy reads it (when this machine has numpy).
+  if (std::system("python3 -c 'import numpy' > /dev/null 2>&1") == 0) {
+    const std::string cmd = "python3 -c \"import numpy as np, json, sys; d='" + out.string() +
+                            "'; m=json.load(open(d+'/manifest.json')); s=m['shards'][0]; p=d+'/'+s['name']+'/'; "
+                            "a=np.load(p+'obs_3point.npy'); b=np.load(p+'obs_full.npy'); c=np.load(p+'action.npy'); "
+                            "e=np.load(p+'episode_ends.npy'); "
+                            "sys.exit(0 if a.shape==(s['frames'],71) and b.shape==(s['frames'],251) and "
+                            "c.shape==(s['frames'],19) and e.dtype==np.int64 and e[-1]==s['frames'] and "
+                            "a.dtype==np.float32 else 1)\"";
+    CHECK(std::system(cmd.c_str()) == 0);
+  }
+}
+
+TEST_CASE("collect: post-training adds observation noise to the recorded observations only", "[collect]") {
+  const fs::path pre = scratch("pre_nodr"), post = scratch("post_nodr");
+  auto a = tiny(CollectStage::Pretrain);
+  a.domain_randomization = false;
+  a.action_noise_max = 0;
+  a.max_episodes = 1;
+  auto b = a;
+  b.stage = CollectStage::Posttrain;
+  collect_dataset(demo_motions(), pre.string(), a);
+  collect_dataset(demo_motions(), post.string(), b);
+  const auto h = read_npy_header((pre / "shard-00000" / "obs_3point.npy").string());
+  const auto o_pre = read_npy<float>(pre / "shard-00000" / "obs_3point.npy", h);
+  const auto o_post = read_npy<float>(post / "shard-00000" / "obs_3point.npy", h);
+  REQUIRE(o_pre.size() == o_post.size());
+  // q noise is U(-0.01, 0.01): different, but close.
+  double max_dq = 0;
+  for (int i = 0; i < 19; ++i) max_dq = std::max(max_dq, static_cast<double>(std::abs(o_pre[i] - o_post[i])));
+  CHECK(max_dq > 0);
+  CHECK(max_dq <= 0.0100001);
+  // The robot, the oracle and its labels are unaffected by the observation noise.
+  CHECK(slurp(pre / "shard-00000" / "action.npy") == slurp(post / "shard-00000" / "action.npy"));
+}
+
+TEST_CASE("collect: bad input is reported", "[collect]") {
+  CHECK_THROWS_AS(collect_dataset({}, scratch("none").string(), tiny(CollectStage::Pretrain)), hdc::Error);
+  CHECK_THROWS_AS(collect_dataset({"/nonexistent.csv"}, scratch("none").string(), tiny(CollectStage::Pretrain)),
+                  hdc::Error);
+  auto bad = tiny(CollectStage::Pretrain);
+  bad.jobs = 0;
+  CHECK_THROWS_AS(bad.validate(), hdc::Error);
+  CHECK_THROWS_AS(parse_collect_stage("finetune"), hdc::Error);
+}
