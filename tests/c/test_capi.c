@@ -5,14 +5,7 @@
 
 #include "hdc.h"
 
-static int failures = 0;
-#define EXPECT(cond)                                                 \
-  do {                                                               \
-    if (!(cond)) {                                                   \
-      fprintf(stderr, "%s:%d: EXPECT(%s) failed\n", __FILE__, __LINE__, #cond); \
-      ++failures;                                                    \
-    }                                                                \
-  } while (0)
+#include "expect.h"
 
 static int log_calls = 0;
 static char log_last[HDC_ERROR_MAX];

@@ -5,14 +5,7 @@
 
 #include "hdc.h"
 
-static int failures = 0;
-#define EXPECT(cond)                                                              \
-  do {                                                                            \
-    if (!(cond)) {                                                                \
-      fprintf(stderr, "%s:%d: EXPECT(%s) failed\n", __FILE__, __LINE__, #cond); \
-      ++failures;                                                                 \
-    }                                                                             \
-  } while (0)
+#include "expect.h"
 
 #define MODEL HDC_TEST_DATA_DIR "/parity/tiny_x0.safetensors"
 
