@@ -7,11 +7,16 @@ DIR/NAME.cases.safetensors with F32 tensors
   stream_obs [ticks + 1, obs_dim] (raw; the first resets), stream_actions [ticks, action_dim]
   (raw actions of StreamingPolicy with stochastic=False and the model's evals_per_tick).
 
-Usage: python3 -m hdc_training.fixtures --out DIR [--set tiny|paper|all]
+Set "h1" instead writes one small random model shaped for the H1 (3-point goals: obs 71,
+19 actions, hdc.config "observation" from robots/h1/h1.json, action statistics = the home pose)
+and no cases: tests/data/h1_tiny_3point.safetensors, the model the C and Python examples run on.
+
+Usage: python3 -m hdc_training.fixtures --out DIR [--set tiny|paper|h1|all]
 """
 from __future__ import annotations
 
 import argparse
+import json
 import os
 from typing import Dict, List
 
@@ -51,7 +56,32 @@ SETS: Dict[str, List[dict]] = {
                            clip_sample=0.0),
              inference=dict(evals_per_tick=2, primer="zero")),
     ],
+    "h1": [
+        dict(name="h1_tiny_3point", seed=31, cases=False, h1_goal="3point",
+             model=DiTConfig(obs_dim=71, action_dim=19, obs_horizon=2, action_horizon=4, d_model=16, n_heads=2,
+                             n_enc_layers=1, n_dec_layers=1, ffn_dim=32, prediction="x0"),
+             schedule=dict(num_levels=8, beta_schedule="squaredcos_cap_v2", beta_start=1e-4, beta_end=0.02,
+                           clip_sample=0.0),
+             inference=dict(evals_per_tick=1, primer="zero")),
+    ],
 }
+
+H1_SPEC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "robots", "h1", "h1.json")
+
+
+def h1_metadata(goal: str) -> dict:
+    """hdc.config's optional sections for an H1 model, taken from the robot spec."""
+    with open(H1_SPEC) as f:
+        spec = json.load(f)
+    return {"observation": {"goal": goal, "joints": [j["name"] for j in spec["joints"]],
+                            "bodies": spec["body_sets"][goal], "imu_body": spec["imu_body"]},
+            "robot": spec["robot"], "control_hz": round(1.0 / spec["control_dt"])}
+
+
+def h1_home() -> torch.Tensor:
+    """The 19 home joint angles of the robot spec."""
+    with open(H1_SPEC) as f:
+        return torch.tensor([j["home"] for j in json.load(f)["joints"]])
 
 
 def random_model(config: DiTConfig, seed: int) -> DiT:
@@ -78,7 +108,14 @@ def write_fixture(spec: dict, out_dir: str, batch: int = 6, ticks: int = 50) -> 
     cfg: DiTConfig = spec["model"]
     m = random_model(cfg, spec["seed"])
     path = os.path.join(out_dir, spec["name"] + ".safetensors")
-    hdc_config = export_safetensors(m, path, spec["schedule"], spec["inference"])
+    extra = None
+    if "h1_goal" in spec:  # actions near the home pose, so that its targets look like a robot's
+        m.norm.act_mean.copy_(h1_home())
+        m.norm.act_std.fill_(0.05)
+        extra = h1_metadata(spec["h1_goal"])
+    hdc_config = export_safetensors(m, path, spec["schedule"], spec["inference"], extra)
+    if not spec.get("cases", True):
+        return
     g = torch.Generator().manual_seed(spec["seed"] + 1000)
     n = spec["schedule"]["num_levels"]
     obs = torch.randn(batch, cfg.obs_horizon, cfg.obs_dim, generator=g)
@@ -105,7 +142,7 @@ def write_fixture(spec: dict, out_dir: str, batch: int = 6, ticks: int = 50) -> 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", required=True, help="output directory")
-    ap.add_argument("--set", choices=["tiny", "paper", "all"], default="all")
+    ap.add_argument("--set", choices=["tiny", "paper", "h1", "all"], default="all")
     args = ap.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
     torch.set_num_threads(1)

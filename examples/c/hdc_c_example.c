@@ -1,0 +1,263 @@
+/* hdc-c-example — a C99 control loop on libhdc's C API.
+ *
+ * Loads a model and the robot spec, builds observations for the model's goal set (by obs_dim:
+ * 71 = 3-point, 251 = full body) and runs the streaming controller for N ticks at 50 Hz on a
+ * kinematic stand-in for the robot: the state is held at the home pose (no simulator) while
+ * the goal moves both hands around a circle. Prints the tick latency (observation + controller
+ * step) p50 / max and the last action. Every call's status is checked; a failure prints one line
+ * with hdc_last_error() and exits 1.
+ *
+ *   hdc-c-example MODEL.safetensors [--robot robots/h1/h1.json] [--ticks N] [--seed S] [--realtime]
+ *
+ * --realtime sleeps to absolute 20 ms deadlines (clock_nanosleep, TIMER_ABSTIME) like a robot
+ * loop and counts overruns; without it the ticks run back to back.
+ */
+#define _POSIX_C_SOURCE 200112L /* clock_gettime, clock_nanosleep */
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "hdc.h"
+
+#define PERIOD_S 0.02  /* 50 Hz, DESIGN.md's default policy rate */
+#define CIRCLE_R 0.10  /* m, radius of the hands' circle */
+#define CIRCLE_HZ 0.5  /* revolutions per second */
+#define H1_JOINTS 19
+
+static const char* prog = "hdc-c-example";
+
+/* One line with the status and the library's message (it names the function and the file,
+ * tensor or argument at fault), then exit 1. */
+static void die(hdc_status s) {
+  fprintf(stderr, "%s: %s: %s\n", prog, hdc_status_str(s), hdc_last_error());
+  exit(1);
+}
+
+#define CHECK(call)                \
+  do {                             \
+    hdc_status st_ = (call);       \
+    if (st_ != HDC_OK) die(st_);   \
+  } while (0)
+
+static void* xcalloc(size_t n, size_t size) {
+  void* p = calloc(n, size);
+  if (!p) {
+    fprintf(stderr, "%s: out of memory\n", prog);
+    exit(1);
+  }
+  return p;
+}
+
+static double ts_s(const struct timespec* ts) { return (double)ts->tv_sec + 1e-9 * (double)ts->tv_nsec; }
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts_s(&ts);
+}
+
+static void advance(struct timespec* ts) {
+  ts->tv_nsec += (long)(PERIOD_S * 1e9);
+  while (ts->tv_nsec >= 1000000000L) {
+    ts->tv_nsec -= 1000000000L;
+    ++ts->tv_sec;
+  }
+}
+
+static int cmp_double(const void* a, const void* b) {
+  const double x = *(const double*)a, y = *(const double*)b;
+  return x < y ? -1 : x > y;
+}
+
+static void usage(void) {
+  fprintf(stderr, "usage: %s MODEL.safetensors [--robot SPEC.json] [--ticks N] [--seed S] [--realtime]\n", prog);
+  exit(2);
+}
+
+/* The goal at time t: every body at its home position except the hands, which circle in the
+ * pelvis' y-z plane (opposite phases). Velocities are the analytic derivatives. Indices of the
+ * hands in DESIGN.md's body orders: 3-point 0, 1; full 20, 21. */
+static void goal_at(double t, const double* home_xyz, int num_bodies, int hand0, double* pos, double* vel) {
+  int b, k;
+  for (b = 0; b < num_bodies; ++b) {
+    for (k = 0; k < 3; ++k) {
+      pos[3 * b + k] = home_xyz[3 * b + k];
+      vel[3 * b + k] = 0.0;
+    }
+  }
+  for (b = 0; b < 2; ++b) {
+    const double w = 2.0 * 3.14159265358979323846 * CIRCLE_HZ;
+    const double phase = w * t + (b == 0 ? 0.0 : 3.14159265358979323846);
+    const int i = 3 * (hand0 + b);
+    pos[i + 1] = home_xyz[i + 1] + CIRCLE_R * cos(phase);
+    pos[i + 2] = home_xyz[i + 2] + CIRCLE_R * sin(phase);
+    vel[i + 1] = -CIRCLE_R * w * sin(phase);
+    vel[i + 2] = CIRCLE_R * w * cos(phase);
+  }
+}
+
+int main(int argc, char** argv) {
+  const char* model_path = NULL;
+  const char* robot_path = "robots/h1/h1.json";
+  long ticks = 100;
+  unsigned long long seed = 1;
+  int realtime = 0, i;
+  hdc_model* model = NULL;
+  hdc_model_info info;
+  hdc_robot* robot = NULL;
+  hdc_obs_builder* builder = NULL;
+  hdc_controller* controller = NULL;
+  hdc_controller_params params;
+  hdc_body_set goal_set;
+  int num_joints, num_bodies, hand0;
+  /* The home pose (DESIGN.md "Conventions"; values of robots/h1/h1.json): pelvis upright at
+   * z = 0.98 with hip_pitch -0.4, knee 0.8, ankle -0.4. The torso joint is 0, so the IMU body
+   * (torso_link) has the pelvis' orientation. */
+  double root_pos[3] = {0.0, 0.0, 0.98}, root_quat[4] = {1.0, 0.0, 0.0, 0.0};
+  double q[H1_JOINTS] = {0.0}, qd[H1_JOINTS] = {0.0}, gyro[3] = {0.0, 0.0, 0.0};
+  double *home_xyz, *ref_pos, *ref_vel, *latency;
+  float *obs, *action;
+  hdc_robot_state state;
+  struct timespec deadline;
+  long overruns = 0;
+
+  for (i = 1; i < argc; ++i) {
+    const char* a = argv[i];
+    char* end = NULL;
+    if (strcmp(a, "--realtime") == 0) {
+      realtime = 1;
+    } else if (strcmp(a, "--robot") == 0 && i + 1 < argc) {
+      robot_path = argv[++i];
+    } else if (strcmp(a, "--ticks") == 0 && i + 1 < argc) {
+      errno = 0;
+      ticks = strtol(argv[++i], &end, 10);
+      if (errno || *end || ticks < 1 || ticks > 10000000L) {
+        fprintf(stderr, "%s: --ticks wants an integer in [1, 1e7], got '%s'\n", prog, argv[i]);
+        return 2;
+      }
+    } else if (strcmp(a, "--seed") == 0 && i + 1 < argc) {
+      errno = 0;
+      seed = strtoull(argv[++i], &end, 10);
+      if (errno || *end || argv[i][0] == '-') {
+        fprintf(stderr, "%s: --seed wants a non-negative integer, got '%s'\n", prog, argv[i]);
+        return 2;
+      }
+    } else if (a[0] == '-' || model_path) {
+      usage();
+    } else {
+      model_path = a;
+    }
+  }
+  if (!model_path) usage();
+
+  CHECK(hdc_model_load(model_path, &model));
+  CHECK(hdc_model_info_get(model, &info));
+  CHECK(hdc_robot_load(robot_path, &robot));
+
+  if (info.obs_dim == 71) {
+    goal_set = HDC_BODIES_3POINT;
+    hand0 = 0;
+  } else if (info.obs_dim == 251) {
+    goal_set = HDC_BODIES_FULL;
+    hand0 = 20;
+  } else {
+    fprintf(stderr, "%s: %s has obs_dim %d; this example builds 71 (3-point) or 251 (full) observations\n", prog,
+            model_path, (int)info.obs_dim);
+    return 1;
+  }
+  num_joints = hdc_robot_num_joints(robot);
+  num_bodies = hdc_robot_num_bodies(robot, goal_set);
+  if (num_joints != H1_JOINTS) {
+    fprintf(stderr, "%s: %s has %d joints; this example knows the home pose of the H1 (19) only\n", prog,
+            robot_path, num_joints);
+    return 1;
+  }
+  if (info.action_dim != num_joints) {
+    fprintf(stderr, "%s: %s has %d actions but %s has %d joints\n", prog, model_path, (int)info.action_dim,
+            robot_path, num_joints);
+    return 1;
+  }
+  CHECK(hdc_obs_builder_create(robot, goal_set, &builder));
+  if (hdc_obs_builder_dim(builder) != info.obs_dim) {
+    fprintf(stderr, "%s: the observation has %d values, the model wants %d\n", prog, (int)hdc_obs_builder_dim(builder),
+            (int)info.obs_dim);
+    return 1;
+  }
+
+  hdc_controller_default_params(&params); /* the documented way: future fields get defaults */
+  params.seed = (uint64_t)seed;
+  CHECK(hdc_controller_create(model, &params, &controller));
+
+  /* Home joint angles in DESIGN.md's joint order: each leg is hip_yaw, hip_roll, hip_pitch,
+   * knee, ankle (left 0-4, right 5-9); torso and arms 0. */
+  q[2] = q[7] = -0.4;
+  q[3] = q[8] = 0.8;
+  q[4] = q[9] = -0.4;
+  state.root_pos = root_pos;
+  state.root_quat_wxyz = root_quat;
+  state.q = q;
+  state.qd = qd;
+  state.imu_gyro = gyro;
+  state.imu_quat_wxyz = root_quat;
+
+  home_xyz = xcalloc((size_t)(3 * num_bodies), sizeof(double));
+  ref_pos = xcalloc((size_t)(3 * num_bodies), sizeof(double));
+  ref_vel = xcalloc((size_t)(3 * num_bodies), sizeof(double));
+  latency = xcalloc((size_t)ticks, sizeof(double));
+  obs = xcalloc((size_t)info.obs_dim, sizeof(float));
+  action = xcalloc((size_t)info.action_dim, sizeof(float));
+  CHECK(hdc_robot_body_positions(robot, goal_set, root_pos, root_quat, q, home_xyz));
+
+  clock_gettime(CLOCK_MONOTONIC, &deadline);
+  for (i = 0; i < ticks; ++i) {
+    const double t = PERIOD_S * i, t0 = now_s();
+    /* the goal for the time the action will act: one control period ahead */
+    goal_at(t + PERIOD_S, home_xyz, num_bodies, hand0, ref_pos, ref_vel);
+    CHECK(hdc_obs_builder_build(builder, &state, ref_pos, ref_vel, obs));
+    if (i == 0) CHECK(hdc_controller_reset(controller, obs));
+    CHECK(hdc_controller_step(controller, obs, action));
+    latency[i] = now_s() - t0;
+    if (realtime) {
+      advance(&deadline);
+      if (now_s() > ts_s(&deadline)) {
+        /* late: the next deadline still on the 20 ms grid that is in the future (no catch-up burst) */
+        ++overruns;
+        while (now_s() > ts_s(&deadline)) advance(&deadline);
+      }
+      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, NULL) == EINTR) {
+      }
+    }
+  }
+
+  qsort(latency, (size_t)ticks, sizeof(double), cmp_double);
+  printf("model %s: obs_dim %d, action_dim %d, %lld parameters\n", model_path, (int)info.obs_dim,
+         (int)info.action_dim, (long long)info.num_params);
+  printf("ticks %ld%s, tick latency p50 %.1f us, max %.1f us", ticks, realtime ? " (realtime 50 Hz)" : "",
+         1e6 * latency[ticks / 2], 1e6 * latency[ticks - 1]);
+  if (realtime) printf(", overruns %ld", overruns);
+  printf("\nlast action:");
+  for (i = 0; i < info.action_dim; ++i) printf(" %.9g", (double)action[i]); /* %.9g round-trips a float */
+  printf("\n");
+  for (i = 0; i < info.action_dim; ++i) {
+    if (!isfinite(action[i])) {
+      fprintf(stderr, "%s: action %d is not finite\n", prog, i);
+      return 1;
+    }
+  }
+
+  free(action);
+  free(obs);
+  free(latency);
+  free(ref_vel);
+  free(ref_pos);
+  free(home_xyz);
+  hdc_controller_free(controller);
+  hdc_obs_builder_free(builder);
+  hdc_robot_free(robot);
+  hdc_model_free(model);
+  return 0;
+}
