@@ -1,10 +1,12 @@
 // hdc-track — one reference motion tracked by a policy in MuJoCo; prints the PHC metrics,
-// optionally writes them as JSON and renders a video with the reference as ghost markers.
+// optionally writes them as JSON, the joint trajectories as CSV (robot vs reference, for plots)
+// and renders a video with the reference as ghost markers.
 //
 //   hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV
-//             [--env clean|dr|dr_noise] [--seed S] [--json F] [--video F.mp4]
+//             [--env clean|dr|dr_noise] [--seed S] [--json F] [--trajectory F.csv] [--video F.mp4]
 #include <csignal>
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <optional>
 
@@ -17,7 +19,7 @@ using namespace hdc::sim;
 
 static const char* kUsage =
     "usage: hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV "
-    "[--env clean|dr|dr_noise] [--seed S] [--json F] [--video F.mp4]";
+    "[--env clean|dr|dr_noise] [--seed S] [--json F] [--trajectory F.csv] [--video F.mp4]";
 
 int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);  // a dying ffmpeg must give a write error, not kill us
@@ -26,7 +28,7 @@ int main(int argc, char** argv) {
       std::puts(kUsage);
       return 0;
     }
-    const Args args(argc, argv, {"policy", "motion", "env", "seed", "json", "video"});
+    const Args args(argc, argv, {"policy", "motion", "env", "seed", "json", "trajectory", "video"});
     const std::string policy_spec = args.get("policy");
     const std::string motion_path = args.get("motion");
     const Env env = parse_env(args.get_or("env", "clean"));
@@ -41,17 +43,39 @@ int main(int argc, char** argv) {
     const auto policy = make_policy(policy_spec, {robot, sim_model, options}, ref);
 
     std::optional<VideoRecorder> video;
+    if (args.has("video")) video.emplace(sim_model->model(), args.get("video"));
+    // One row per scored frame: time, the robot's q, the reference q (spec joint order).
+    std::ofstream traj;
+    if (args.has("trajectory")) {
+      traj.open(args.get("trajectory"));
+      if (!traj) throw hdc::Error(hdc::Status::IO, "cannot write trajectory file '" + args.get("trajectory") + "'");
+      traj << "t";
+      for (const auto& j : robot->spec().joints) traj << ",q_" << j.name;
+      for (const auto& j : robot->spec().joints) traj << ",ref_" << j.name;
+      traj << "\n";
+    }
     FrameHook hook;
-    if (args.has("video")) {
-      video.emplace(sim_model->model(), args.get("video"));
+    if (video || traj.is_open()) {
       hook = [&](Sim& s, const hdc::MotionSample& r) {
-        char text[128];
-        std::snprintf(text, sizeof text, "%s  t = %.2f s", motion_name(motion_path).c_str(), s.time());
-        video->add_frame(s.model(), s.data(), r.body_pos, text);
+        if (video) {
+          char text[128];
+          std::snprintf(text, sizeof text, "%s  t = %.2f s", motion_name(motion_path).c_str(), s.time());
+          video->add_frame(s.model(), s.data(), r.body_pos, text);
+        }
+        if (traj.is_open()) {
+          char cell[32];
+          std::snprintf(cell, sizeof cell, "%.4f", r.time);
+          traj << cell;
+          for (int i = 0; i < s.state().q.size(); ++i) traj << ',' << s.state().q[i];
+          for (int i = 0; i < r.q.size(); ++i) traj << ',' << r.q[i];
+          traj << '\n';
+        }
       };
     }
     const TrackResult result = track_motion(sim, *policy, ref, motion_name(motion_path), 0, hook);
     if (video) video->close();
+    if (traj.is_open() && !traj.flush())
+      throw hdc::Error(hdc::Status::IO, "write error on trajectory file '" + args.get("trajectory") + "'");
 
     EvalReport report{policy->name(), env_name(env), seed, {result.metrics}, result.tick_seconds};
     const MotionResult& m = result.metrics;

@@ -1,0 +1,92 @@
+"""Renders `hdc-eval --json` files into the Table-1 layout of docs/results.md.
+
+    python3 -m hdc_training.results --dir results [--policies oracle,h1-3point,h1-full]
+        [--splits val,holdout] [--envs clean,dr,dr_noise] [--reference oracle] [--out F.md]
+
+Files are named LABEL-SPLIT-ENV.json (scripts/eval-matrix.sh). One table per split: a row per
+policy and setting with Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel (mm, mm/frame², mm/frame, pooled
+over all motions, as hdc-eval prints them) and the policy tick p50; plus the ratios to the
+reference policy (success ratio, E_mpjpe ratio) that the issue's targets are stated in.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence
+
+COLUMNS = ("success_rate", "mpjpe_g_mm", "mpjpe_mm", "acc_mm", "vel_mm", "tick_ms_p50")
+
+
+def load(dir_: Path, label: str, split: str, env: str) -> Optional[dict]:
+    f = dir_ / f"{label}-{split}-{env}.json"
+    if not f.exists():
+        return None
+    try:
+        d = json.loads(f.read_text())
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{f}: not JSON ({e})") from e
+    for k in COLUMNS + ("motions",):
+        if k not in d:
+            raise ValueError(f"{f}: missing field '{k}' (not an hdc-eval --json file?)")
+    return d
+
+
+def _f(v: Optional[float], nd: int) -> str:
+    return "–" if v is None else f"{v:.{nd}f}"
+
+
+def table(dir_: Path, policies: List[str], split: str, envs: List[str], reference: str) -> str:
+    rows = ["| policy | setting | motions | Succ | E_g-mpjpe | E_mpjpe | E_acc | E_vel | tick p50 (ms) | Succ / ref | E_mpjpe / ref |",
+            "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for env in envs:
+        ref = load(dir_, reference, split, env)
+        for p in policies:
+            d = load(dir_, p, split, env)
+            if d is None:
+                rows.append(f"| {p} | {env} | not run | | | | | | | | |")
+                continue
+            succ_ratio = mpjpe_ratio = None
+            if ref is not None and p != reference:
+                if ref["success_rate"] > 0:
+                    succ_ratio = d["success_rate"] / ref["success_rate"]
+                if ref["mpjpe_mm"] and d["mpjpe_mm"] is not None:
+                    mpjpe_ratio = d["mpjpe_mm"] / ref["mpjpe_mm"]
+            rows.append(
+                f"| {p} | {env} | {d['motions']} | {100 * d['success_rate']:.1f}% | {_f(d['mpjpe_g_mm'], 1)} | "
+                f"{_f(d['mpjpe_mm'], 1)} | {_f(d['acc_mm'], 2)} | {_f(d['vel_mm'], 2)} | {_f(d['tick_ms_p50'], 3)} | "
+                f"{_f(succ_ratio, 2)} | {_f(mpjpe_ratio, 2)} |")
+    return "\n".join(rows)
+
+
+def render(dir_: Path, policies: List[str], splits: List[str], envs: List[str], reference: str) -> str:
+    out: List[str] = []
+    for s in splits:
+        out.append(f"### {s}\n\n" + table(dir_, policies, s, envs, reference) + "\n")
+    return "\n".join(out)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    ap = argparse.ArgumentParser(prog="hdc_training.results", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--dir", required=True, type=Path)
+    ap.add_argument("--policies", default="oracle,h1-3point,h1-full")
+    ap.add_argument("--splits", default="val,holdout")
+    ap.add_argument("--envs", default="clean,dr,dr_noise")
+    ap.add_argument("--reference", default="oracle")
+    ap.add_argument("--out", type=Path)
+    a = ap.parse_args(argv)
+    try:
+        text = render(a.dir, a.policies.split(","), a.splits.split(","), a.envs.split(","), a.reference)
+    except ValueError as e:
+        print(f"hdc-results: error: {e}", file=sys.stderr)
+        return 2
+    if a.out:
+        a.out.write_text(text)
+    else:
+        print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

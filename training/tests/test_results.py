@@ -1,0 +1,41 @@
+"""docs/results.md tooling: the Table-1 renderer and the trajectory plot."""
+import json
+from pathlib import Path
+
+import pytest
+
+from hdc_training import plot_tracking, results
+
+
+def _eval(dir_: Path, label: str, split: str, env: str, succ: float, mpjpe: float) -> None:
+    d = {"policy": label, "env": env, "motions": 4, "success_rate": succ, "mpjpe_g_mm": 2 * mpjpe,
+         "mpjpe_mm": mpjpe, "acc_mm": 0.5, "vel_mm": 0.7, "tick_ms_p50": 0.25}
+    (dir_ / f"{label}-{split}-{env}.json").write_text(json.dumps(d))
+
+
+def test_table_has_ratios_to_reference(tmp_path: Path) -> None:
+    _eval(tmp_path, "oracle", "val", "dr", 1.0, 10.0)
+    _eval(tmp_path, "h1-full", "val", "dr", 0.75, 15.0)
+    text = results.render(tmp_path, ["oracle", "h1-full"], ["val"], ["dr", "clean"], "oracle")
+    row = next(line for line in text.splitlines() if line.startswith("| h1-full | dr"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[3] == "75.0%" and cells[5] == "15.0"
+    assert cells[-2] == "0.75" and cells[-1] == "1.50"
+    assert "| oracle | clean | not run |" in text
+
+
+def test_bad_file_names_the_file(tmp_path: Path, capsys) -> None:
+    (tmp_path / "oracle-val-dr.json").write_text('{"policy": "oracle"}')
+    assert results.main(["--dir", str(tmp_path), "--policies", "oracle", "--splits", "val", "--envs", "dr"]) == 2
+    err = capsys.readouterr().err
+    assert "oracle-val-dr.json" in err and "success_rate" in err
+
+
+def test_plot_reads_track_csv_and_rejects_unknown_joint(tmp_path: Path) -> None:
+    csv = tmp_path / "t.csv"
+    csv.write_text("t,q_a_joint,ref_a_joint\n0.0,0.1,0.0\n0.02,0.2,0.1\n0.04,0.3,0.2\n")
+    out = tmp_path / "p.png"
+    assert plot_tracking.main(["--trajectory", f"x={csv}", "--joints", "a_joint", "--out", str(out)]) == 0
+    assert out.stat().st_size > 1000
+    assert plot_tracking.main(["--trajectory", f"x={csv}", "--joints", "b_joint", "--out", str(out)]) == 2
+    assert plot_tracking.main(["--trajectory", str(csv), "--out", str(out)]) == 2
