@@ -1,6 +1,7 @@
-# The C example (examples/c) run for a few ticks on the small H1-shaped test model
-# (tests/data/h1_tiny_3point.safetensors, written by `python3 -m hdc_training.fixtures --set h1`),
-# and its one-line failures on bad input. Only when the examples are built.
+# The C example (examples/c) and the Python binding (examples/python), run for a few ticks on
+# the small H1-shaped test model (tests/data/h1_tiny_3point.safetensors, written by
+# `python3 -m hdc_training.fixtures --set h1`), and their failures on bad input. Only when the
+# examples are built.
 if(NOT TARGET hdc-c-example)
   return()
 endif()
@@ -25,3 +26,23 @@ add_test(NAME "examples: c wrong model shape"
     -DEXPECT_ERR=obs_dim -P ${_run})
 set_tests_properties("examples: c loop" "examples: c loop realtime" "examples: c bad model path"
   "examples: c bad robot path" "examples: c wrong model shape" PROPERTIES LABELS examples)
+
+# The ctypes binding (examples/python) with pytest, label "python": needs numpy and pytest.
+set(HDC_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with torch for the reference and parity tests")
+if(NOT DEFINED HDC_PYTHON_HAS_NUMPY)
+  execute_process(COMMAND ${HDC_PYTHON} -c "import numpy, pytest" RESULT_VARIABLE _hdc_np_rc OUTPUT_QUIET ERROR_QUIET)
+  if(_hdc_np_rc EQUAL 0)
+    set(HDC_PYTHON_HAS_NUMPY ON CACHE BOOL "HDC_PYTHON imports numpy and pytest")
+  else()
+    set(HDC_PYTHON_HAS_NUMPY OFF CACHE BOOL "HDC_PYTHON imports numpy and pytest")
+  endif()
+endif()
+if(HDC_PYTHON_HAS_NUMPY AND NOT HDC_SANITIZE)  # a sanitized libhdc.so cannot be dlopen'ed by python
+  add_test(NAME "examples: python binding"
+    COMMAND ${HDC_PYTHON} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/examples/python/test_hdc.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/examples/python)
+  set_tests_properties("examples: python binding" PROPERTIES LABELS "examples;python" TIMEOUT 120
+    ENVIRONMENT "HDC_LIBRARY=$<TARGET_FILE:hdc_capi>;HDC_C_EXAMPLE=$<TARGET_FILE:hdc-c-example>;HDC_PROJECT_VERSION=${PROJECT_VERSION}")
+else()
+  message(STATUS "hdc: ${HDC_PYTHON} cannot import numpy and pytest; the Python binding test is skipped")
+endif()

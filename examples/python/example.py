@@ -1,0 +1,97 @@
+"""A control loop from Python through the ctypes binding: the same loop as examples/c.
+
+The robot is a kinematic stand-in held at the home pose (no simulator) while the goal moves both
+hands around a circle; the model's obs_dim picks the goal set (71 = 3-point, 251 = full body).
+
+    HDC_LIBRARY=build/libhdc.so /usr/bin/python3 examples/python/example.py MODEL.safetensors \\
+        [--robot robots/h1/h1.json] [--ticks N] [--seed S]
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import hdc  # noqa: E402
+
+PERIOD_S = 0.02  # 50 Hz
+CIRCLE_R = 0.10  # m
+CIRCLE_HZ = 0.5
+# DESIGN.md's home pose: pelvis at z = 0.98, upright; hip_pitch -0.4, knee 0.8, ankle -0.4.
+HOME_ROOT_POS = np.array([0.0, 0.0, 0.98])
+HOME_QUAT = np.array([1.0, 0.0, 0.0, 0.0])
+HOME_Q = np.zeros(19)
+HOME_Q[[2, 7]] = -0.4
+HOME_Q[[3, 8]] = 0.8
+HOME_Q[[4, 9]] = -0.4
+
+
+def goal_at(t: float, home_xyz: np.ndarray, hand0: int) -> tuple:
+    """Reference body positions and velocities at time t (the hands circle in the y-z plane).
+    Computed with math.sin / math.cos (the C library's) so that the values equal the C example's."""
+    pos, vel = home_xyz.copy(), np.zeros_like(home_xyz)
+    w = 2.0 * math.pi * CIRCLE_HZ
+    for b in range(2):
+        phase = w * t + (0.0 if b == 0 else math.pi)
+        i = hand0 + b
+        pos[i, 1] = home_xyz[i, 1] + CIRCLE_R * math.cos(phase)
+        pos[i, 2] = home_xyz[i, 2] + CIRCLE_R * math.sin(phase)
+        vel[i, 1] = -CIRCLE_R * w * math.sin(phase)
+        vel[i, 2] = CIRCLE_R * w * math.cos(phase)
+    return pos, vel
+
+
+def run(model_path: str, robot_path: str, ticks: int, seed: int) -> tuple:
+    """Runs the loop; returns (actions [ticks, action_dim] float32, per-tick latencies in s, model info)."""
+    with hdc.Model(model_path) as model, hdc.Robot(robot_path) as robot:
+        info = model.info
+        goal, hand0 = {71: ("3point", 0), 251: ("full", 20)}.get(info.obs_dim, (None, 0))
+        if goal is None:
+            raise ValueError(f"{model_path} has obs_dim {info.obs_dim}; this example builds 71 (3-point) or 251 (full)")
+        if robot.num_joints != len(HOME_Q) or info.action_dim != robot.num_joints:
+            raise ValueError(f"{model_path} has {info.action_dim} actions, {robot_path} {robot.num_joints} joints; "
+                             "this example knows the H1's home pose (19 joints) only")
+        with hdc.ObsBuilder(robot, goal) as builder, hdc.Controller(model, seed=seed) as ctl:
+            home_xyz = robot.body_positions(goal, HOME_ROOT_POS, HOME_QUAT, HOME_Q)
+            qd, gyro = np.zeros(19), np.zeros(3)
+            actions = np.empty((ticks, info.action_dim), np.float32)
+            latency = np.empty(ticks)
+            for i in range(ticks):
+                t = PERIOD_S * i
+                ref_pos, ref_vel = goal_at(t + PERIOD_S, home_xyz, hand0)  # for when the action acts
+                t0 = time.perf_counter()
+                # The torso joint is 0 at home: the IMU body has the pelvis' orientation.
+                obs = builder.build(HOME_ROOT_POS, HOME_QUAT, HOME_Q, qd, gyro, HOME_QUAT, ref_pos, ref_vel)
+                if i == 0:
+                    ctl.reset(obs)
+                ctl.step(obs, out=actions[i])
+                latency[i] = time.perf_counter() - t0
+            return actions, latency, info
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("model")
+    ap.add_argument("--robot", default="robots/h1/h1.json")
+    ap.add_argument("--ticks", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args(argv)
+    try:
+        actions, latency, info = run(args.model, args.robot, args.ticks, args.seed)
+    except (hdc.Error, ValueError) as e:
+        print(f"example.py: {e}", file=sys.stderr)
+        return 1
+    print(f"libhdc {hdc.version()}, model {args.model}: {info}")
+    print(f"ticks {args.ticks}, tick latency p50 {1e6 * np.median(latency):.1f} us, max {1e6 * latency.max():.1f} us "
+          "(Python + ctypes)")
+    print("last action:", " ".join(f"{v:.9g}" for v in actions[-1]))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,174 @@
+"""Tests of the ctypes binding (examples/python/hdc.py) against the built libhdc.so.
+
+Run by ctest ("examples: python binding") with HDC_LIBRARY (libhdc.so), HDC_C_EXAMPLE (the C
+example, for the bit-identity check) and HDC_PROJECT_VERSION (CMake's project version) set.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import struct
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import example  # noqa: E402
+import hdc  # noqa: E402
+
+ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
+MODEL = os.path.join(ROOT, "tests", "data", "h1_tiny_3point.safetensors")
+TINY = os.path.join(ROOT, "tests", "data", "parity", "tiny_x0.safetensors")  # obs 7, actions 3, T_o 2, T_a 4, N 8
+SPEC = os.path.join(ROOT, "robots", "h1", "h1.json")
+
+
+def test_version():
+    v = hdc.version()
+    assert re.fullmatch(r"\d+\.\d+\.\d+", v)
+    if "HDC_PROJECT_VERSION" in os.environ:
+        assert v == os.environ["HDC_PROJECT_VERSION"]
+
+
+def test_model_info():
+    with hdc.Model(MODEL) as m:
+        i = m.info
+        assert (i.obs_dim, i.action_dim, i.obs_horizon, i.action_horizon, i.num_levels, i.evals_per_tick) == \
+            (71, 19, 2, 4, 8, 1)
+    # num_params counts the network's tensors, not the norm.* statistics: count them from the header.
+    with open(MODEL, "rb") as f:
+        n = struct.unpack("<Q", f.read(8))[0]
+        header = json.loads(f.read(n))
+    header.pop("__metadata__")
+    assert i.num_params == sum(math.prod(t["shape"]) for k, t in header.items() if not k.startswith("norm."))
+
+
+def c_example_last_action(ticks: int, seed: int) -> np.ndarray:
+    exe = os.environ.get("HDC_C_EXAMPLE")
+    if not exe:
+        pytest.skip("HDC_C_EXAMPLE (the built hdc-c-example) is not set")
+    r = subprocess.run([exe, MODEL, "--robot", SPEC, "--ticks", str(ticks), "--seed", str(seed)],
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 0, r.stderr
+    line = [s for s in r.stdout.splitlines() if s.startswith("last action:")][0]
+    return np.array([float(v) for v in line.split(":")[1].split()], np.float32)  # %.9g round-trips float32
+
+
+def test_controller_loop_bit_identical_to_c():
+    actions, latency, _ = example.run(MODEL, SPEC, ticks=20, seed=3)
+    assert actions.shape == (20, 19) and np.isfinite(actions).all()
+    assert np.abs(actions - example.HOME_Q).max() < 1.0  # the test model's actions sit near home
+    again, _, _ = example.run(MODEL, SPEC, ticks=20, seed=3)
+    assert np.array_equal(actions.view(np.uint32), again.view(np.uint32))
+    other, _, _ = example.run(MODEL, SPEC, ticks=20, seed=4)
+    assert not np.array_equal(actions, other)  # the seed drives the sampling noise
+    c = c_example_last_action(20, 3)
+    assert c.shape == (19,)
+    assert np.array_equal(actions[-1].view(np.uint32), c.view(np.uint32))
+
+
+def test_forward():
+    with hdc.Model(TINY) as m:
+        rng = np.random.default_rng(0)
+        obs = rng.standard_normal((2, 7)).astype(np.float32)
+        noisy = rng.standard_normal((4, 3))  # float64: converted
+        levels = [2, 4, 6, 8]
+        a, b = m.forward(obs, noisy, levels), m.forward(obs, noisy, levels)
+        assert a.shape == (4, 3) and a.dtype == np.float32 and np.isfinite(a).all()
+        assert np.array_equal(a, b)
+        assert not np.array_equal(a, m.forward(obs, noisy, [8, 8, 8, 8]))
+        with pytest.raises(hdc.InvalidArgumentError, match=r"levels\[3\] = 9") as e:
+            m.forward(obs, noisy, [2, 4, 6, 9])
+        assert e.value.status == hdc.E_INVALID_ARGUMENT and e.value.message == hdc.last_error()
+        with pytest.raises(hdc.ShapeError, match="obs has 13 values, expected 14"):
+            m.forward(obs.ravel()[:13], noisy, levels)
+        obs[1, 3] = np.nan
+        with pytest.raises(hdc.NonFiniteError, match=r"obs\[10\] is not finite"):
+            m.forward(obs, noisy, levels)
+
+
+def test_errors_raise_with_the_library_message():
+    with pytest.raises(hdc.IoError) as e:
+        hdc.Model("/nonexistent/m.safetensors")
+    assert e.value.status == hdc.E_IO and "/nonexistent/m.safetensors" in str(e.value)
+    assert e.value.message == hdc.last_error()
+    assert isinstance(e.value, hdc.Error) and isinstance(e.value, OSError)
+    with pytest.raises(hdc.FormatError, match="hdc.config"):
+        hdc.Model(TINY.replace(".safetensors", ".cases.safetensors"))
+    with pytest.raises(hdc.IoError, match="/nonexistent/h1.json"):
+        hdc.Robot("/nonexistent/h1.json")
+
+    m = hdc.Model(TINY)
+    with pytest.raises(hdc.InvalidArgumentError, match="evals_per_tick"):
+        hdc.Controller(m, evals_per_tick=3)  # must divide N / T_a = 2
+    ctl = hdc.Controller(m, seed=1)
+    m.close()  # the controller keeps the model alive
+    obs = np.linspace(-1, 1, 7)
+    with pytest.raises(hdc.StateError, match="hdc_controller_reset"):
+        ctl.step(obs)
+    ctl.reset(obs)
+    first = ctl.step(obs).copy()
+    assert np.isfinite(first).all()
+    bad = obs.copy()
+    bad[2] = np.inf
+    with pytest.raises(hdc.NonFiniteError, match="non-finite") as e:
+        ctl.step(bad)
+    assert e.value.status == hdc.E_NONFINITE
+    with pytest.raises(hdc.ShapeError, match="obs has 6 values, expected 7"):
+        ctl.step(obs[:6])
+    with pytest.raises(hdc.ShapeError, match="out must be"):
+        ctl.step(obs, out=np.empty(3, np.float64))
+    ctl.close()
+    ctl.close()  # twice is fine
+    with pytest.raises(hdc.StateError, match="closed"):
+        ctl.step(obs)
+    with pytest.raises(hdc.StateError, match="closed"):
+        m.forward(np.zeros(14), np.zeros(12), [0, 0, 0, 0])
+
+
+def test_obs_builder_dims_and_layout():
+    with hdc.Robot(SPEC) as robot:
+        assert robot.num_joints == 19
+        assert robot.num_bodies("3point") == 3 and robot.num_bodies("full") == 23
+        three, full = hdc.ObsBuilder(robot, "3point"), hdc.ObsBuilder(robot, hdc.BODIES_FULL)
+        with pytest.raises(hdc.InvalidArgumentError, match="'hands'"):
+            hdc.ObsBuilder(robot, "hands")
+        q = example.HOME_Q
+        for b, goal, dim, nb in ((three, "3point", 71, 3), (full, "full", 251, 23)):
+            assert b.dim == dim
+            home = robot.body_positions(goal, example.HOME_ROOT_POS, example.HOME_QUAT, q)
+            assert home.shape == (nb, 3)
+            obs = b.build(example.HOME_ROOT_POS, example.HOME_QUAT, q, np.zeros(19), [0.1, 0.2, 0.3],
+                          example.HOME_QUAT, home, np.zeros((nb, 3)))
+            assert obs.shape == (dim,) and obs.dtype == np.float32
+            assert np.array_equal(obs[:19], q.astype(np.float32))
+            assert np.allclose(obs[38:41], [0.1, 0.2, 0.3]) and np.allclose(obs[41:44], [0, 0, -1])
+            assert np.allclose(obs[44:44 + 3 * nb], 0, atol=1e-12)  # the goal is where the bodies are
+            with pytest.raises(hdc.ShapeError, match="ref_pos has"):
+                b.build(example.HOME_ROOT_POS, example.HOME_QUAT, q, np.zeros(19), np.zeros(3), example.HOME_QUAT,
+                        home[:-1], np.zeros((nb, 3)))
+            with pytest.raises(hdc.InvalidArgumentError, match="quaternion is zero"):
+                b.build(example.HOME_ROOT_POS, np.zeros(4), q, np.zeros(19), np.zeros(3), example.HOME_QUAT, home,
+                        np.zeros((nb, 3)))
+        three.close()
+        full.close()
+
+
+def test_schedule_and_log():
+    assert hdc.alpha_bar(0, 16) == 1.0
+    assert hdc.posterior(5, 0, 16) == (1.0, 0.0, 0.0)
+    got = []
+    hdc.log_set(lambda level, message: got.append((level, message)))
+    try:
+        with pytest.raises(hdc.InvalidArgumentError, match="level 17"):
+            hdc.alpha_bar(17, 16)
+    finally:
+        hdc.log_set(None)
+    assert len(got) == 1 and got[0][0] == 0 and "level 17" in got[0][1]
+    with pytest.raises(hdc.InvalidArgumentError):
+        hdc.alpha_bar(17, 16)
+    assert len(got) == 1  # removed
