@@ -1,12 +1,51 @@
 /* hdc.h — the C API of libhdc (C99; includes only stddef.h and stdint.h).
  *
+ * Link with libhdc.so (CMake: find_package(hdc) → hdc::capi; pkg-config: hdc). Reference with
+ * examples: docs/capi.md; a complete program: examples/c/hdc_c_example.c.
+ *
  * Conventions
- *  - Every function that can fail returns an hdc_status; on failure hdc_last_error() gives
- *    a message for the calling thread (valid until that thread's next failing call).
- *  - Objects are opaque handles with create/free pairs; free(NULL) is a no-op.
- *  - Nothing aborts, exits or throws across this boundary.
- *  - Thread safety: functions without a handle are thread-safe. (Model/controller rules are
- *    stated with those types.)
+ *  - Every function that can fail returns an hdc_status (HDC_OK = 0). On failure
+ *    hdc_last_error() gives a one-line message for the calling thread that names the function
+ *    and the file, tensor, field or argument at fault. Nothing aborts, exits or throws across
+ *    this boundary; C++ exceptions inside become statuses.
+ *  - Arguments are checked: a NULL handle or pointer, an out-of-range enum or index gives
+ *    HDC_E_INVALID_ARGUMENT. Pointers to arrays must hold the number of elements stated at each
+ *    function; sizes cannot be checked through a pointer, so they are the caller's duty.
+ *  - Objects are opaque handles made by *_load / *_create and released by the matching *_free
+ *    (free(NULL) is a no-op). A create/load function sets *out to NULL before it does anything
+ *    else, so *out is NULL after every failure. The caller owns each handle it got; handles
+ *    that depend on another keep it alive (a controller its model, an obs builder its robot),
+ *    so they may be freed in any order.
+ *  - Memory: loading and creating allocate; the control-tick calls hdc_controller_reset,
+ *    hdc_controller_step and hdc_obs_builder_build do no heap allocation, no locking and no I/O
+ *    when they succeed (a failure may allocate while it formats its message); the rest is
+ *    stated per function. Returned strings are static or per-thread, never to be freed.
+ *  - Units and frames follow docs/design.md: SI units, radians, quaternions w,x,y,z, joints in
+ *    the robot spec's (= URDF) order, raw (un-normalized) observations and actions.
+ *
+ * Thread safety
+ *  - hdc_model and hdc_robot are immutable once loaded: share one across any number of threads,
+ *    controllers and obs builders. The calls that take them const are thread-safe.
+ *  - hdc_controller and hdc_obs_builder hold one robot's mutable state and workspace: one per
+ *    robot, used by one thread at a time (no internal locking; move one between threads only
+ *    with the caller's own synchronisation). Any number may share one model / robot.
+ *  - Functions without a handle (version, statuses, schedule queries) are thread-safe.
+ *  - hdc_last_error() is per thread: a failure on one thread never changes another's message.
+ *  - hdc_log_set() installs one process-wide callback; it is called on whichever thread fails,
+ *    possibly a real-time control thread (see hdc_log_fn).
+ *
+ * Versions and compatibility
+ *  - HDC_VERSION_MAJOR/MINOR/PATCH are the version of this header, hdc_version() that of the
+ *    library actually linked (the CMake project version; the build checks that they agree).
+ *    The shared library's SONAME is libhdc.so.MAJOR.
+ *  - Parameter and info structs only grow, and only at the end: a field is never removed,
+ *    reordered or retyped. Initialize hdc_controller_params with hdc_controller_default_params()
+ *    (then set the fields you need) and the input structs that have no *_default_params
+ *    (hdc_schedule_params, hdc_robot_state) to all-zero (`= {0}`) first: a field added later
+ *    to those means "as before" when it is 0. Code written that way keeps compiling and keeps
+ *    its meaning when a struct grows. A struct grows only with a new MAJOR version (a new
+ *    SONAME), because a program built against the smaller struct cannot pass or receive the
+ *    larger one.
  */
 #ifndef HDC_H
 #define HDC_H
@@ -20,6 +59,8 @@
 #define HDC_API __attribute__((visibility("default")))
 #endif
 
+/* The version of this header; equal to CMakeLists.txt's project(VERSION) (checked at configure
+ * time by cmake/hdc_version.cmake and at compile time against hdc/version.h). */
 #define HDC_VERSION_MAJOR 0
 #define HDC_VERSION_MINOR 1
 #define HDC_VERSION_PATCH 0
@@ -39,81 +80,123 @@ typedef enum {
   HDC_E_INTERNAL
 } hdc_status;
 
-/* "MAJOR.MINOR.PATCH" of the library actually linked. */
+/* "MAJOR.MINOR.PATCH" of the library actually linked (static string; compare it with the
+ * HDC_VERSION_* macros of the header you compiled with). Never fails. */
 HDC_API const char* hdc_version(void);
-/* A static description of a status ("ok", "invalid argument", ...). */
+/* A static description of a status ("ok", "invalid argument", ...; "unknown status" for a value
+ * outside hdc_status). Never fails. */
 HDC_API const char* hdc_status_str(hdc_status s);
-/* Message of this thread's last failed call ("" if none). Stored in a fixed per-thread
- * buffer (at most HDC_ERROR_MAX - 1 bytes, truncated): recording it never allocates. */
+/* Message of this thread's last failed call ("" if none yet); successful calls leave it as it
+ * was. Stored in a fixed per-thread buffer (at most HDC_ERROR_MAX - 1 bytes, truncated), so
+ * recording it never allocates; the pointer stays valid for the thread's lifetime and the text
+ * until that thread's next failing call. Never fails. */
 #define HDC_ERROR_MAX 512
 HDC_API const char* hdc_last_error(void);
 
 /* ---- logging ------------------------------------------------------------------------ */
 
 typedef enum { HDC_LOG_ERROR = 0, HDC_LOG_WARNING = 1, HDC_LOG_INFO = 2 } hdc_log_level;
-/* Receives every failed call's message (level HDC_LOG_ERROR) and the library's warnings.
- * Called on the thread that failed — possibly a control thread in hdc_controller_step — so
- * a callback used there must itself be real-time safe. `message` is valid during the call. */
+/* Receives every failed call's message (level HDC_LOG_ERROR; the same text hdc_last_error()
+ * then returns) and the library's warnings (HDC_LOG_WARNING). Rules for the callback:
+ *  - it is called on the thread that failed, possibly several threads at once, and possibly a
+ *    control thread inside hdc_controller_step: a callback used there must itself be
+ *    thread-safe and real-time safe (no blocking I/O, locks or allocation; e.g. push into a
+ *    lock-free queue drained by a logging thread);
+ *  - `message` is valid only during the call (copy it to keep it);
+ *  - it must not call back into libhdc (a failing call from inside would recurse).
+ * Without a callback libhdc prints nothing (only urdfdom, parsing a URDF in hdc_robot_load,
+ * writes its own parse errors to stderr). */
 typedef void (*hdc_log_fn)(hdc_log_level level, const char* message, void* user_data);
-/* Installs (or, with NULL, removes) the process-wide log callback. Lock-free; install it
- * before control threads start (a call racing with a failure may drop that message). */
+/* Installs (or, with NULL, removes) the process-wide log callback and the user_data passed to
+ * it. Lock-free. Install it before control threads start and remove it after they stop: a
+ * change racing with a failure on another thread may drop that message or pass it to the
+ * previous callback. Never fails. */
 HDC_API void hdc_log_set(hdc_log_fn callback, void* user_data);
 
 /* ---- noise schedule ---------------------------------------------------------------- */
 
 typedef enum { HDC_BETA_LINEAR = 0, HDC_BETA_SQUAREDCOS_CAP_V2 = 1 } hdc_beta_schedule;
 
+/* The schedule of DESIGN.md "Noise schedule" (initialize with = {0}, then set the fields). */
 typedef struct {
-  int32_t num_levels;              /* N >= 1 */
+  int32_t num_levels;              /* N, 1 <= N <= 100000 */
   hdc_beta_schedule beta_schedule;
   double beta_start, beta_end;     /* linear only: 0 < beta_start <= beta_end < 1 */
 } hdc_schedule_params;
 
-/* ᾱ_level for 0 <= level <= N (ᾱ_0 = 1). */
+/* The schedule queries build the β table on each call (they allocate; not for a control tick)
+ * and are thread-safe. Statuses: HDC_E_INVALID_ARGUMENT for a NULL pointer, invalid params
+ * (message names the field) or a level outside the range. */
+
+/* *out = ᾱ_level for 0 <= level <= N (ᾱ_0 = 1). */
 HDC_API hdc_status hdc_schedule_alpha_bar(const hdc_schedule_params* params, int32_t level, double* out);
 
 /* DDPM posterior of the jump from -> to (0 <= to < from <= N):
- * x_to = c_x0 x̂_0 + c_xt x_from + sigma z. */
+ * x_to = c_x0 x̂_0 + c_xt x_from + sigma z; to = 0 gives c_x0 = 1, c_xt = 0, sigma = 0. */
 HDC_API hdc_status hdc_schedule_posterior(const hdc_schedule_params* params, int32_t from, int32_t to,
                                           double* c_x0, double* c_xt, double* sigma);
 
 /* ---- model and streaming controller ----------------------------------------------- */
 
 /* A loaded HDC model (.safetensors with hdc.config, DESIGN.md). Immutable: share one across
- * threads and controllers. Loading checks the file completely (HDC_E_IO, HDC_E_FORMAT,
- * HDC_E_SHAPE, HDC_E_NONFINITE with a message naming the tensor or field). */
+ * threads and controllers. */
 typedef struct hdc_model hdc_model;
 
+/* What a model is (hdc.config "model", "schedule", "inference"); an output struct. */
 typedef struct {
-  int32_t obs_dim, action_dim, obs_horizon, action_horizon, num_levels, evals_per_tick;
-  int64_t num_params;
+  int32_t obs_dim, action_dim, obs_horizon, action_horizon; /* obs_dim values per frame, T_o, T_a */
+  int32_t num_levels, evals_per_tick;                       /* N, E */
+  int64_t num_params;                                       /* network parameters (not norm.*) */
 } hdc_model_info;
 
+/* Loads and checks the file completely (tensor names, shapes, dtypes, config keys, finite
+ * values) and allocates the model; *out = the new model, NULL on failure. Statuses: HDC_E_IO
+ * (cannot open / read), HDC_E_FORMAT (not safetensors, bad or missing hdc.config),
+ * HDC_E_SHAPE (a tensor's shape disagrees with the config), HDC_E_NONFINITE (a weight is
+ * NaN/Inf), HDC_E_INVALID_ARGUMENT (NULL path or out, invalid config values); the message
+ * names the file and the tensor or field. */
 HDC_API hdc_status hdc_model_load(const char* path, hdc_model** out);
-HDC_API void hdc_model_free(hdc_model* model); /* NULL is fine; controllers keep their model alive */
+/* Releases the caller's reference; the memory goes when the last controller using it is freed
+ * too. NULL is fine. */
+HDC_API void hdc_model_free(hdc_model* model);
+/* Fills *out. HDC_E_INVALID_ARGUMENT for a NULL pointer. No allocation; thread-safe. */
 HDC_API hdc_status hdc_model_info_get(const hdc_model* model, hdc_model_info* out);
 /* The raw network in normalized space: obs [T_o*obs_dim] (oldest first), noisy
  * [T_a*action_dim], levels [T_a] each in [0, num_levels]; writes the prediction (x0 or
- * epsilon, as the model was trained) to out [T_a*action_dim]. Thread-safe; the first call on
- * a thread allocates that thread's workspace. HDC_E_NONFINITE for a non-finite input. */
+ * epsilon, as the model was trained) to out [T_a*action_dim]. For tests, tools and other
+ * samplers; a control loop uses hdc_controller. Thread-safe; the first call on a thread (and
+ * the first after it used another model) allocates that thread's workspace, later calls do
+ * not. Statuses: HDC_E_INVALID_ARGUMENT (NULL pointer, level out of range: the message names
+ * the index), HDC_E_NONFINITE (a NaN/Inf in obs or noisy; the message names the index),
+ * HDC_E_INTERNAL (T_a > 1024). */
 HDC_API hdc_status hdc_model_forward(const hdc_model* model, const float* obs, const float* noisy,
                                      const int32_t* levels, float* out);
 
-/* One robot's streaming state (observation history, rolling action buffer, workspace).
- * Not shared between threads; any number may use one model. */
+/* One robot's streaming state (observation history, rolling action buffer, workspace; DESIGN.md
+ * "Streaming inference"). One per robot, used by one thread at a time; any number may use one
+ * model. */
 typedef struct hdc_controller hdc_controller;
 
+/* Controller settings. Initialize with hdc_controller_default_params(), then set fields: that
+ * keeps code correct when the struct grows (see "Versions and compatibility"). */
 typedef struct {
-  uint64_t seed;          /* sampling noise seed (the buffer is re-seeded at every reset) */
-  int32_t evals_per_tick; /* E; 0 = the model's inference.evals_per_tick */
+  uint64_t seed;          /* sampling noise seed (the buffer is re-seeded at every reset); default 0 */
+  int32_t evals_per_tick; /* E, must divide N / T_a; 0 (default) = the model's inference.evals_per_tick */
 } hdc_controller_params;
 
+/* Writes the defaults into *params (every field, including any added later). NULL is ignored. */
 HDC_API void hdc_controller_default_params(hdc_controller_params* params);
-/* params may be NULL (defaults). */
+/* Allocates a controller (workspace, history, buffer) for model; params may be NULL (the
+ * defaults). *out = the new controller, NULL on failure. The controller keeps the model
+ * alive. HDC_E_INVALID_ARGUMENT for a NULL model/out or an evals_per_tick that is negative or
+ * does not divide N / T_a. Thread-safe with respect to the shared model. */
 HDC_API hdc_status hdc_controller_create(const hdc_model* model, const hdc_controller_params* params,
                                          hdc_controller** out);
 HDC_API void hdc_controller_free(hdc_controller* controller); /* NULL is fine */
-/* Fills the observation history with obs (raw, obs_dim floats) and primes the action buffer. */
+/* Starts an episode: fills the observation history with obs (raw, obs_dim floats), re-seeds the
+ * noise with params.seed and primes the action buffer. No heap allocation. Statuses:
+ * HDC_E_INVALID_ARGUMENT (NULL), HDC_E_NONFINITE (a NaN/Inf in obs; the controller is left as it
+ * was). */
 HDC_API hdc_status hdc_controller_reset(hdc_controller* controller, const float* obs);
 /* One control tick: raw obs (obs_dim) in, raw joint targets (action_dim) out. No heap
  * allocation, locking or I/O on success. HDC_E_NONFINITE for a non-finite obs (state
@@ -125,22 +208,30 @@ HDC_API hdc_status hdc_controller_step(hdc_controller* controller, const float* 
 /* A robot loaded from its spec json (robots/h1/h1.json), which names its URDF. Immutable:
  * share one across threads. Quaternions are w,x,y,z; q is in the spec's joint order. */
 typedef struct hdc_robot hdc_robot;
+/* The tracked body sets of DESIGN.md "Conventions" (3-point: hands + head; full: 23 bodies). */
 typedef enum { HDC_BODIES_3POINT = 0, HDC_BODIES_FULL = 1 } hdc_body_set;
 
+/* Loads the spec and its URDF (path relative to the spec) and checks them against each other;
+ * *out = the new robot, NULL on failure. Statuses: HDC_E_IO (a file cannot be read),
+ * HDC_E_FORMAT (invalid JSON / URDF, a missing or wrong field: the message names it),
+ * HDC_E_INVALID_ARGUMENT (NULL path or out). */
 HDC_API hdc_status hdc_robot_load(const char* spec_json_path, hdc_robot** out);
-HDC_API void hdc_robot_free(hdc_robot* robot); /* NULL is fine */
-/* 0 for NULL. */
+/* Releases the caller's reference (obs builders keep the robot data alive). NULL is fine. */
+HDC_API void hdc_robot_free(hdc_robot* robot);
+/* Joints in the spec (19 for the H1); 0 for NULL. */
 HDC_API int32_t hdc_robot_num_joints(const hdc_robot* robot);
 /* Bodies in a set (3 or 23 for the H1); 0 for NULL or an unknown set. */
 HDC_API int32_t hdc_robot_num_bodies(const hdc_robot* robot, hdc_body_set set);
-/* World positions of a body set by forward kinematics, xyz per body in DESIGN.md's order
- * (3 * num_bodies doubles). Thread-safe; allocates a small workspace per call (a control loop
- * should use hdc_obs_builder instead). HDC_E_NONFINITE for a non-finite input, HDC_E_INVALID_ARGUMENT
- * for a zero quaternion. */
+/* World positions of a body set by forward kinematics of the root pose and q (num_joints),
+ * xyz per body in DESIGN.md's order into out_xyz (3 * num_bodies doubles). Thread-safe;
+ * allocates a small workspace per call (a control loop should use hdc_obs_builder instead).
+ * Statuses: HDC_E_INVALID_ARGUMENT (NULL pointer, unknown set, zero quaternion; a non-unit
+ * quaternion is normalized), HDC_E_NONFINITE (a NaN/Inf input). */
 HDC_API hdc_status hdc_robot_body_positions(const hdc_robot* robot, hdc_body_set set, const double root_pos[3],
                                             const double root_quat_wxyz[4], const double* q, double* out_xyz);
 
-/* The measured robot state the observation is built from (see include/hdc/robot_state.h). */
+/* The measured robot state the observation is built from (see include/hdc/robot_state.h):
+ * pointers to the caller's arrays, read during hdc_obs_builder_build only. */
 typedef struct {
   const double* root_pos;       /* [3] pelvis origin, world */
   const double* root_quat_wxyz; /* [4] pelvis orientation, world */
@@ -152,17 +243,21 @@ typedef struct {
 
 /* Builds o_t = [s_t, g_t] exactly as the C++ hdc::ObservationBuilder (DESIGN.md "Observation"):
  * s_t = q, qd, imu_gyro, gravity in the IMU frame; g_t = 9 * J goal values for the set's J
- * bodies. One builder per robot and thread (it holds a workspace); it keeps the robot data
- * alive, so the hdc_robot may be freed first. */
+ * bodies. One builder per robot, used by one thread at a time (it holds a workspace); it keeps
+ * the robot data alive, so the hdc_robot may be freed first. */
 typedef struct hdc_obs_builder hdc_obs_builder;
 
+/* Allocates a builder for the goal set; *out = the new builder, NULL on failure.
+ * HDC_E_INVALID_ARGUMENT for a NULL robot/out or an unknown set. */
 HDC_API hdc_status hdc_obs_builder_create(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out);
 HDC_API void hdc_obs_builder_free(hdc_obs_builder* builder); /* NULL is fine */
 /* obs_dim: 71 for 3-point, 251 for full; 0 for NULL. */
 HDC_API int32_t hdc_obs_builder_dim(const hdc_obs_builder* builder);
 /* ref_pos_xyz / ref_vel_xyz: 3 * J doubles, world frame, the goal set's bodies at the time the
- * action will act (t + one control period). Writes obs_dim floats to out. No heap allocation.
- * HDC_E_NONFINITE if the observation would hold a NaN/Inf (out is then written anyway). */
+ * action will act (t + one control period). Writes obs_dim floats to out. No heap allocation,
+ * locking or I/O. Statuses: HDC_E_INVALID_ARGUMENT (a NULL pointer, a zero quaternion),
+ * HDC_E_NONFINITE (the observation would hold a NaN/Inf; out is then written anyway, so check
+ * the status before using it). */
 HDC_API hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state* state,
                                          const double* ref_pos_xyz, const double* ref_vel_xyz, float* out);
 

@@ -37,8 +37,13 @@ void warn(const char* message) noexcept { emit(HDC_LOG_WARNING, message); }
 
 #define HDC_STR2(x) #x
 #define HDC_STR(x) HDC_STR2(x)
-static_assert(sizeof(HDC_STR(HDC_VERSION_MAJOR) "." HDC_STR(HDC_VERSION_MINOR) "." HDC_STR(HDC_VERSION_PATCH)) ==
-                  sizeof(HDC_VERSION_STRING),
+namespace {
+constexpr bool same_text(const char* a, const char* b) { return *a == *b && (*a == '\0' || same_text(a + 1, b + 1)); }
+}  // namespace
+// hdc.h's macros (what C programs compile against) and what hdc_version() returns; both are
+// checked against CMake's project version by cmake/hdc_version.cmake.
+static_assert(same_text(HDC_STR(HDC_VERSION_MAJOR) "." HDC_STR(HDC_VERSION_MINOR) "." HDC_STR(HDC_VERSION_PATCH),
+                        HDC_VERSION_STRING),
               "hdc.h version macros and hdc/version.h disagree");
 
 extern "C" {

@@ -16,7 +16,8 @@ add_executable(hdc_c_api_test c/test_capi.c)
 set_target_properties(hdc_c_api_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_compile_options(hdc_c_api_test PRIVATE -Werror)
 target_link_libraries(hdc_c_api_test PRIVATE hdc::capi m)
-target_compile_definitions(hdc_c_api_test PRIVATE HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_compile_definitions(hdc_c_api_test PRIVATE HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  HDC_PROJECT_VERSION="${PROJECT_VERSION}")
 add_test(NAME "c: capi" COMMAND hdc_c_api_test)
 set_tests_properties("c: capi" PROPERTIES LABELS unit)
 

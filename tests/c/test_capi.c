@@ -48,7 +48,13 @@ int main(void) {
   const int ns[3] = {4, 16, 64};
   int ni;
 
-  EXPECT(strcmp(hdc_version(), "0.1.0") == 0);
+  /* The linked library, this header's macros and CMake's project version agree. */
+  {
+    char from_macros[32];
+    sprintf(from_macros, "%d.%d.%d", HDC_VERSION_MAJOR, HDC_VERSION_MINOR, HDC_VERSION_PATCH);
+    EXPECT(strcmp(hdc_version(), from_macros) == 0);
+    EXPECT(strcmp(hdc_version(), HDC_PROJECT_VERSION) == 0);
+  }
   EXPECT(strcmp(hdc_status_str(HDC_OK), "ok") == 0);
   EXPECT(strcmp(hdc_status_str(HDC_E_NONFINITE), "non-finite value") == 0);
   EXPECT(strcmp(hdc_status_str((hdc_status)99), "unknown status") == 0);
