@@ -86,11 +86,12 @@ HDC_API const char* hdc_version(void);
 /* A static description of a status ("ok", "invalid argument", ...; "unknown status" for a value
  * outside hdc_status). Never fails. */
 HDC_API const char* hdc_status_str(hdc_status s);
+/* Size of the per-thread message buffer of hdc_last_error(), terminating NUL included. */
+#define HDC_ERROR_MAX 512
 /* Message of this thread's last failed call ("" if none yet); successful calls leave it as it
  * was. Stored in a fixed per-thread buffer (at most HDC_ERROR_MAX - 1 bytes, truncated), so
  * recording it never allocates; the pointer stays valid for the thread's lifetime and the text
  * until that thread's next failing call. Never fails. */
-#define HDC_ERROR_MAX 512
 HDC_API const char* hdc_last_error(void);
 
 /* ---- logging ------------------------------------------------------------------------ */

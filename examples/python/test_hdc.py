@@ -172,3 +172,25 @@ def test_schedule_and_log():
     with pytest.raises(hdc.InvalidArgumentError):
         hdc.alpha_bar(17, 16)
     assert len(got) == 1  # removed
+
+
+def test_api_surface_is_exported_documented_and_bound():
+    """Every function of hdc.h: exported by libhdc.so (and nothing else is), documented in the
+    header (a comment right above or after it), listed in docs/capi.md and bound here."""
+    with open(os.path.join(ROOT, "capi", "hdc.h")) as f:
+        header = f.read()
+    decls = {}
+    for m in re.finditer(r"HDC_API\s[^;]*?\b(hdc_\w+)\s*\([^;]*;(.*)", header):
+        before = header[:m.start()].rstrip().splitlines()[-1].strip()
+        decls[m.group(1)] = before.endswith("*/") or "/*" in m.group(2)
+    assert len(decls) >= 24
+    assert [n for n, documented in decls.items() if not documented] == []
+    nm = subprocess.run(["nm", "-D", "--defined-only", hdc._lib._name], capture_output=True, text=True, check=True)
+    exported = {line.split()[-1] for line in nm.stdout.splitlines() if line.split()[-2:-1] in (["T"], ["W"])}
+    assert exported == set(decls)
+    with open(os.path.join(ROOT, "docs", "capi.md")) as f:
+        reference = f.read()
+    assert [n for n in decls if n not in reference] == []
+    with open(os.path.join(HERE, "hdc.py")) as f:
+        binding = f.read()
+    assert [n for n in decls if f'_sig("{n}"' not in binding] == []
