@@ -46,32 +46,39 @@ def goal_at(t: float, home_xyz: np.ndarray, hand0: int) -> tuple:
     return pos, vel
 
 
+def control_loop(model: hdc.Model, robot: hdc.Robot, ticks: int, seed: int) -> tuple:
+    """The loop on an open (possibly shared) model and robot, with this call's own obs builder and
+    controller; returns (actions [ticks, action_dim] float32, per-tick latencies in s)."""
+    info = model.info
+    goal, hand0 = {71: ("3point", 0), 251: ("full", 20)}.get(info.obs_dim, (None, 0))
+    if goal is None:
+        raise ValueError(f"the model has obs_dim {info.obs_dim}; this example builds 71 (3-point) or 251 (full)")
+    if robot.num_joints != len(HOME_Q) or info.action_dim != robot.num_joints:
+        raise ValueError(f"the model has {info.action_dim} actions, the robot {robot.num_joints} joints; "
+                         "this example knows the H1's home pose (19 joints) only")
+    with hdc.ObsBuilder(robot, goal) as builder, hdc.Controller(model, seed=seed) as ctl:
+        home_xyz = robot.body_positions(goal, HOME_ROOT_POS, HOME_QUAT, HOME_Q)
+        qd, gyro = np.zeros(19), np.zeros(3)
+        actions = np.empty((ticks, info.action_dim), np.float32)
+        latency = np.empty(ticks)
+        for i in range(ticks):
+            t = PERIOD_S * i
+            ref_pos, ref_vel = goal_at(t + PERIOD_S, home_xyz, hand0)  # for when the action acts
+            t0 = time.perf_counter()
+            # The torso joint is 0 at home: the IMU body has the pelvis' orientation.
+            obs = builder.build(HOME_ROOT_POS, HOME_QUAT, HOME_Q, qd, gyro, HOME_QUAT, ref_pos, ref_vel)
+            if i == 0:
+                ctl.reset(obs)
+            ctl.step(obs, out=actions[i])
+            latency[i] = time.perf_counter() - t0
+        return actions, latency
+
+
 def run(model_path: str, robot_path: str, ticks: int, seed: int) -> tuple:
-    """Runs the loop; returns (actions [ticks, action_dim] float32, per-tick latencies in s, model info)."""
+    """Loads the model and robot and runs the loop; returns (actions, latencies, model info)."""
     with hdc.Model(model_path) as model, hdc.Robot(robot_path) as robot:
-        info = model.info
-        goal, hand0 = {71: ("3point", 0), 251: ("full", 20)}.get(info.obs_dim, (None, 0))
-        if goal is None:
-            raise ValueError(f"{model_path} has obs_dim {info.obs_dim}; this example builds 71 (3-point) or 251 (full)")
-        if robot.num_joints != len(HOME_Q) or info.action_dim != robot.num_joints:
-            raise ValueError(f"{model_path} has {info.action_dim} actions, {robot_path} {robot.num_joints} joints; "
-                             "this example knows the H1's home pose (19 joints) only")
-        with hdc.ObsBuilder(robot, goal) as builder, hdc.Controller(model, seed=seed) as ctl:
-            home_xyz = robot.body_positions(goal, HOME_ROOT_POS, HOME_QUAT, HOME_Q)
-            qd, gyro = np.zeros(19), np.zeros(3)
-            actions = np.empty((ticks, info.action_dim), np.float32)
-            latency = np.empty(ticks)
-            for i in range(ticks):
-                t = PERIOD_S * i
-                ref_pos, ref_vel = goal_at(t + PERIOD_S, home_xyz, hand0)  # for when the action acts
-                t0 = time.perf_counter()
-                # The torso joint is 0 at home: the IMU body has the pelvis' orientation.
-                obs = builder.build(HOME_ROOT_POS, HOME_QUAT, HOME_Q, qd, gyro, HOME_QUAT, ref_pos, ref_vel)
-                if i == 0:
-                    ctl.reset(obs)
-                ctl.step(obs, out=actions[i])
-                latency[i] = time.perf_counter() - t0
-            return actions, latency, info
+        actions, latency = control_loop(model, robot, ticks, seed)
+        return actions, latency, model.info
 
 
 def main(argv=None) -> int:
@@ -83,8 +90,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     try:
         actions, latency, info = run(args.model, args.robot, args.ticks, args.seed)
-    except (hdc.Error, ValueError) as e:
+    except hdc.Error as e:  # the library's message names the function and the file
         print(f"example.py: {e}", file=sys.stderr)
+        return 1
+    except ValueError as e:
+        print(f"example.py: {args.model}: {e}", file=sys.stderr)
         return 1
     print(f"libhdc {hdc.version()}, model {args.model}: {info}")
     print(f"ticks {args.ticks}, tick latency p50 {1e6 * np.median(latency):.1f} us, max {1e6 * latency.max():.1f} us "

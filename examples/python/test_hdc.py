@@ -194,3 +194,40 @@ def test_api_surface_is_exported_documented_and_bound():
     with open(os.path.join(HERE, "hdc.py")) as f:
         binding = f.read()
     assert [n for n in decls if f'_sig("{n}"' not in binding] == []
+
+
+def test_threads_share_model_and_robot():
+    """The thread contract: one Model and one Robot shared by four threads, each with its own
+    controller and obs builder (ctypes drops the GIL in each call, so they run concurrently);
+    every thread's actions equal a single-threaded run with its seed."""
+    import threading
+    with hdc.Model(MODEL) as model, hdc.Robot(SPEC) as robot:
+        alone = {seed: example.control_loop(model, robot, 30, seed)[0] for seed in range(4)}
+        results, errors = {}, []
+
+        def worker(seed: int) -> None:
+            try:
+                results[seed] = example.control_loop(model, robot, 30, seed)[0]
+            except Exception as e:  # noqa: BLE001 - reported below
+                errors.append(e)
+
+        threads = [threading.Thread(target=worker, args=(s,)) for s in range(4)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    assert errors == []
+    for seed in range(4):
+        assert np.array_equal(results[seed].view(np.uint32), alone[seed].view(np.uint32))
+
+
+def test_example_script():
+    script = os.path.join(HERE, "example.py")
+    r = subprocess.run([sys.executable, script, MODEL, "--robot", SPEC, "--ticks", "3"], capture_output=True, text=True,
+                       timeout=60)
+    assert r.returncode == 0, r.stderr
+    last = [s for s in r.stdout.splitlines() if s.startswith("last action:")]
+    assert len(last) == 1 and len(last[0].split(":")[1].split()) == 19
+    r = subprocess.run([sys.executable, script, "/nonexistent/m.safetensors", "--robot", SPEC], capture_output=True,
+                       text=True, timeout=60)
+    assert r.returncode == 1 and r.stderr.count("\n") == 1 and "/nonexistent/m.safetensors" in r.stderr
