@@ -98,7 +98,8 @@ HDC_API const char* hdc_last_error(void);
 
 typedef enum { HDC_LOG_ERROR = 0, HDC_LOG_WARNING = 1, HDC_LOG_INFO = 2 } hdc_log_level;
 /* Receives every failed call's message (level HDC_LOG_ERROR; the same text hdc_last_error()
- * then returns) and the library's warnings (HDC_LOG_WARNING). Rules for the callback:
+ * then returns) and the library's warnings (HDC_LOG_WARNING; this version emits none yet;
+ * HDC_LOG_INFO is reserved). Rules for the callback:
  *  - it is called on the thread that failed, possibly several threads at once, and possibly a
  *    control thread inside hdc_controller_step: a callback used there must itself be
  *    thread-safe and real-time safe (no blocking I/O, locks or allocation; e.g. push into a
