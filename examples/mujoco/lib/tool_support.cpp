@@ -41,6 +41,20 @@ std::string Args::get_or(const std::string& key, const std::string& fallback) co
   return has(key) ? get(key) : fallback;
 }
 
+double Args::get_double(const std::string& key) const {
+  const std::string& v = get(key);
+  size_t used = 0;
+  double out = 0;
+  try {
+    out = std::stod(v, &used);
+  } catch (...) {
+    used = 0;
+  }
+  if (v.empty() || used != v.size() || !std::isfinite(out))
+    throw Error(Status::InvalidArgument, "--" + key + " needs a number, got '" + v + "'");
+  return out;
+}
+
 uint64_t Args::get_u64(const std::string& key, uint64_t fallback) const {
   if (!has(key)) return fallback;
   const std::string& v = get(key);

@@ -26,6 +26,7 @@ class Args {
   const std::string& get(const std::string& key) const;  // throws if absent ("missing --key")
   std::string get_or(const std::string& key, const std::string& fallback) const;
   uint64_t get_u64(const std::string& key, uint64_t fallback) const;  // throws on a non-number
+  double get_double(const std::string& key) const;                      // throws if absent or not a finite number
 
  private:
   std::map<std::string, std::string> values_;

@@ -7,7 +7,7 @@
 namespace hdc::sim {
 
 TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, const std::string& name,
-                         uint64_t episode, const FrameHook& hook) {
+                         uint64_t episode, const FrameHook& hook, int max_frames) {
   const int nb = sim.sim_model().num_bodies();
   if (ref.frame(0).body_pos.cols() != nb)
     throw Error(Status::Shape, "motion '" + name + "': reference has " + std::to_string(ref.frame(0).body_pos.cols()) +
@@ -18,7 +18,7 @@ TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, c
   sim.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, episode);
   TrackResult out;
   MotionScorer scorer(nb);
-  const int T = ref.num_frames();
+  const int T = max_frames > 0 ? std::min(max_frames, ref.num_frames()) : ref.num_frames();
   scorer.reset(name, T);
   if (policy.reset(sim, ref) != Status::Ok) {
     scorer.add_frame(sim.body_positions(), f0.body_pos);

@@ -3,7 +3,8 @@
 // and renders a video with the reference as ghost markers.
 //
 //   hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV
-//             [--env clean|dr|dr_noise] [--seed S] [--json F] [--trajectory F.csv] [--video F.mp4]
+//             [--env clean|dr|dr_noise] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -19,7 +20,7 @@ using namespace hdc::sim;
 
 static const char* kUsage =
     "usage: hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV "
-    "[--env clean|dr|dr_noise] [--seed S] [--json F] [--trajectory F.csv] [--video F.mp4]";
+    "[--env clean|dr|dr_noise] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]";
 
 int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);  // a dying ffmpeg must give a write error, not kill us
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
       std::puts(kUsage);
       return 0;
     }
-    const Args args(argc, argv, {"policy", "motion", "env", "seed", "json", "trajectory", "video"});
+    const Args args(argc, argv, {"policy", "motion", "env", "seed", "max-seconds", "json", "trajectory", "video"});
     const std::string policy_spec = args.get("policy");
     const std::string motion_path = args.get("motion");
     const Env env = parse_env(args.get_or("env", "clean"));
@@ -41,6 +42,12 @@ int main(int argc, char** argv) {
     const SimOptions options = SimOptions::for_env(env, seed);
     Sim sim(sim_model, options);
     const auto policy = make_policy(policy_spec, {robot, sim_model, options}, ref);
+    int max_frames = 0;  // the whole motion
+    if (args.has("max-seconds")) {
+      const double t = args.get_double("max-seconds");
+      if (!(t > 0)) throw hdc::Error(hdc::Status::InvalidArgument, "--max-seconds must be > 0");
+      max_frames = static_cast<int>(std::floor(t / sim.control_dt() + 1e-9)) + 1;
+    }
 
     std::optional<VideoRecorder> video;
     if (args.has("video")) video.emplace(sim_model->model(), args.get("video"));
@@ -72,7 +79,7 @@ int main(int argc, char** argv) {
         }
       };
     }
-    const TrackResult result = track_motion(sim, *policy, ref, motion_name(motion_path), 0, hook);
+    const TrackResult result = track_motion(sim, *policy, ref, motion_name(motion_path), 0, hook, max_frames);
     if (video) video->close();
     if (traj.is_open() && !traj.flush())
       throw hdc::Error(hdc::Status::IO, "write error on trajectory file '" + args.get("trajectory") + "'");

@@ -1,0 +1,8 @@
+# Offline learning end to end in CI time (tests/e2e/run_e2e.sh): collect -> train (tiny.json)
+# -> export -> track one simulated second with the C++ controller. Needs the MuJoCo tools and
+# Debian's torch (HDC_PYTHON_HAS_TORCH from python.cmake, included before this file).
+if(HDC_PYTHON_HAS_TORCH AND TARGET hdc-collect AND TARGET hdc-track AND TARGET hdc-motions)
+  add_test(NAME "e2e: collect, train, export, track"
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_e2e.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${HDC_PYTHON})
+  set_tests_properties("e2e: collect, train, export, track" PROPERTIES LABELS "sim;python" TIMEOUT 600)
+endif()
