@@ -15,6 +15,9 @@ namespace hdc::capi {
 // to the log callback, and returns the status.
 hdc_status fail(hdc_status s, const std::string& message) noexcept;
 hdc_status fail(hdc_status s, const char* message) noexcept;
+// "fn: message" without building a std::string: the allocation-free form for hot paths
+// (hdc_controller_step's NULL and fault paths).
+hdc_status fail(hdc_status s, const char* fn, const char* message) noexcept;
 // A library warning for the log callback (no-op without one).
 void warn(const char* message) noexcept;
 
@@ -46,9 +49,15 @@ hdc_status guarded(const char* fn, F&& f) noexcept {
   }
 }
 
+// A string-literal msg goes through the allocation-free fail(s, fn, msg).
+inline hdc_status fail_arg(const char* fn, const char* msg) noexcept { return fail(HDC_E_INVALID_ARGUMENT, fn, msg); }
+inline hdc_status fail_arg(const char* fn, const std::string& msg) noexcept {
+  return fail(HDC_E_INVALID_ARGUMENT, fn, msg.c_str());
+}
+
 #define HDC_CHECK_ARG(cond, fn, msg) \
   do {                               \
-    if (!(cond)) return ::hdc::capi::fail(HDC_E_INVALID_ARGUMENT, std::string(fn) + ": " + (msg)); \
+    if (!(cond)) return ::hdc::capi::fail_arg(fn, msg); \
   } while (0)
 
 }  // namespace hdc::capi

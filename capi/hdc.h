@@ -196,14 +196,36 @@ HDC_API hdc_status hdc_controller_create(const hdc_model* model, const hdc_contr
                                          hdc_controller** out);
 HDC_API void hdc_controller_free(hdc_controller* controller); /* NULL is fine */
 /* Starts an episode: fills the observation history with obs (raw, obs_dim floats), re-seeds the
- * noise with params.seed and primes the action buffer. No heap allocation. Statuses:
- * HDC_E_INVALID_ARGUMENT (NULL), HDC_E_NONFINITE (a NaN/Inf in obs; the controller is left as it
- * was). */
+ * noise with params.seed and primes the action buffer. No heap allocation; many resets in a
+ * row are fine (the episode is bit-identical to a fresh controller's with the same seed).
+ * Statuses: HDC_E_INVALID_ARGUMENT (NULL), HDC_E_NONFINITE (a NaN/Inf in obs; the controller
+ * is left as it was). */
 HDC_API hdc_status hdc_controller_reset(hdc_controller* controller, const float* obs);
 /* One control tick: raw obs (obs_dim) in, raw joint targets (action_dim) out. No heap
- * allocation, locking or I/O on success. HDC_E_NONFINITE for a non-finite obs (state
- * unchanged), HDC_E_STATE before the first reset. */
+ * allocation, locking or I/O, on success and on every fault path.
+ * Faults (docs/reliability.md): whenever controller and action are non-NULL, action receives
+ * finite targets whatever the status — on a fault the "safe action": the last action
+ * returned, or, after a reset and before the first successful step, the model's action mean
+ * (norm.act_mean). The adapter decides what to do with it (hold it, or damp the motors).
+ *   HDC_E_NONFINITE         obs has a NaN/Inf (or a value whose normalization overflows);
+ *                           the controller state is unchanged: the next good obs continues
+ *   HDC_E_STATE             before the first reset (or after HDC_E_INTERNAL)
+ *   HDC_E_INTERNAL          the network produced a non-finite value: reset before stepping on
+ *   HDC_E_INVALID_ARGUMENT  a NULL argument (the message names it)
+ * Finite but out-of-range obs values (a glitching sensor, a goal 100 m away) are accepted:
+ * each normalized value is clipped to ±10 std of the training data and each returned target
+ * to act_mean ± 10 act_std; both are counted (hdc_controller_faults_get). */
 HDC_API hdc_status hdc_controller_step(hdc_controller* controller, const float* obs, float* action);
+
+/* Running fault totals of one controller (never reset). */
+typedef struct {
+  uint64_t nonfinite_obs;     /* step/reset calls that returned HDC_E_NONFINITE */
+  uint64_t not_primed;        /* step calls that returned HDC_E_STATE */
+  uint64_t nonfinite_actions; /* step calls that returned HDC_E_INTERNAL */
+  uint64_t clipped_obs;       /* accepted step/reset calls with at least one obs value clipped */
+  uint64_t clipped_actions;   /* step calls with at least one target clipped */
+} hdc_controller_faults;
+HDC_API hdc_status hdc_controller_faults_get(const hdc_controller* controller, hdc_controller_faults* out);
 
 /* ---- robot: spec + URDF kinematics + observation ------------------------------------ */
 
@@ -262,6 +284,11 @@ HDC_API int32_t hdc_obs_builder_dim(const hdc_obs_builder* builder);
  * the status before using it). */
 HDC_API hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state* state,
                                          const double* ref_pos_xyz, const double* ref_vel_xyz, float* out);
+
+/* The C API takes no lengths, so check once that a model fits an observation builder:
+ * HDC_E_SHAPE (naming both sizes) if the model's obs_dim differs from the builder's dimension
+ * or its action_dim from the robot's joint count. Do it before creating the controller. */
+HDC_API hdc_status hdc_model_check_obs_builder(const hdc_model* model, const hdc_obs_builder* builder);
 
 #ifdef __cplusplus
 }

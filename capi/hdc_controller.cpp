@@ -11,14 +11,19 @@ struct hdc_controller {
 
 namespace {
 
+// Static messages through the allocation-free fail(): these are hdc_controller_step's fault paths.
 hdc_status step_status(hdc::Status s, const char* fn) noexcept {
   switch (s) {
     case hdc::Status::Ok: return HDC_OK;
     case hdc::Status::NonFinite:
-      return hdc::capi::fail(HDC_E_NONFINITE, std::string(fn) + ": obs has a non-finite value (state unchanged)");
+      return hdc::capi::fail(HDC_E_NONFINITE, fn, "obs has a non-finite value (NaN/Inf, or a normalization "
+                                                  "overflow); state unchanged, the safe action was written");
     case hdc::Status::State:
-      return hdc::capi::fail(HDC_E_STATE, std::string(fn) + ": call hdc_controller_reset first");
-    default: return hdc::capi::fail(hdc::capi::to_c(s), std::string(fn) + ": " + hdc::status_name(s));
+      return hdc::capi::fail(HDC_E_STATE, fn, "not primed: call hdc_controller_reset first (the safe action was written)");
+    case hdc::Status::Internal:
+      return hdc::capi::fail(HDC_E_INTERNAL, fn, "the network output was not finite; the controller needs "
+                                                 "hdc_controller_reset (the safe action was written)");
+    default: return hdc::capi::fail(hdc::capi::to_c(s), fn, hdc::status_name(s));
   }
 }
 
@@ -60,8 +65,25 @@ hdc_status hdc_controller_reset(hdc_controller* controller, const float* obs) {
 hdc_status hdc_controller_step(hdc_controller* controller, const float* obs, float* action) {
   static const char* fn = "hdc_controller_step";
   HDC_CHECK_ARG(controller, fn, "controller is NULL");
-  HDC_CHECK_ARG(obs && action, fn, "obs or action is NULL");
+  HDC_CHECK_ARG(action, fn, "action is NULL");
+  if (!obs) {  // a missing observation is a fault like any other: hold the safe action
+    controller->controller.write_safe_action(action);
+    return hdc::capi::fail_arg(fn, "obs is NULL (the safe action was written)");
+  }
   return step_status(controller->controller.step(obs, action), fn);
+}
+
+hdc_status hdc_controller_faults_get(const hdc_controller* controller, hdc_controller_faults* out) {
+  static const char* fn = "hdc_controller_faults_get";
+  HDC_CHECK_ARG(controller, fn, "controller is NULL");
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  const hdc::ControllerFaults& f = controller->controller.faults();
+  out->nonfinite_obs = f.nonfinite_obs;
+  out->not_primed = f.not_primed;
+  out->nonfinite_actions = f.nonfinite_actions;
+  out->clipped_obs = f.clipped_obs;
+  out->clipped_actions = f.clipped_actions;
+  return HDC_OK;
 }
 
 }  // extern "C"

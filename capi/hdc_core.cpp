@@ -2,6 +2,7 @@
 #include "capi_internal.h"
 #include "hdc/version.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cstring>
 
@@ -24,6 +25,17 @@ namespace hdc::capi {
 
 hdc_status fail(hdc_status s, const char* message) noexcept {
   std::strncpy(g_last_error, message ? message : "", HDC_ERROR_MAX - 1);
+  g_last_error[HDC_ERROR_MAX - 1] = '\0';
+  emit(HDC_LOG_ERROR, g_last_error);
+  return s;
+}
+
+hdc_status fail(hdc_status s, const char* fn, const char* message) noexcept {
+  // Both parts are copied with explicit bounds: no formatting, no allocation.
+  const size_t n = std::min(std::strlen(fn ? fn : ""), static_cast<size_t>(HDC_ERROR_MAX - 3));
+  std::memcpy(g_last_error, fn ? fn : "", n);
+  std::memcpy(g_last_error + n, ": ", 2);
+  std::strncpy(g_last_error + n + 2, message ? message : "", HDC_ERROR_MAX - n - 3);
   g_last_error[HDC_ERROR_MAX - 1] = '\0';
   emit(HDC_LOG_ERROR, g_last_error);
   return s;

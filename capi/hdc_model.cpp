@@ -58,7 +58,10 @@ hdc_status hdc_model_forward(const hdc_model* model, const float* obs, const flo
                              float* out) {
   static const char* fn = "hdc_model_forward";
   HDC_CHECK_ARG(model, fn, "model is NULL");
-  HDC_CHECK_ARG(obs && noisy && levels && out, fn, "an input or output pointer is NULL");
+  HDC_CHECK_ARG(obs, fn, "obs is NULL");
+  HDC_CHECK_ARG(noisy, fn, "noisy is NULL");
+  HDC_CHECK_ARG(levels, fn, "levels is NULL");
+  HDC_CHECK_ARG(out, fn, "out is NULL");
   return hdc::capi::guarded(fn, [&] {
     const hdc::Model& m = *model->model;
     const hdc::ModelConfig& c = m.model_config();

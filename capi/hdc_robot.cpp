@@ -5,6 +5,7 @@
 #include "capi_internal.h"
 #include "hdc/kinematics.h"
 #include "hdc/observation.h"
+#include "hdc_model_internal.h"
 
 struct hdc_robot {
   std::shared_ptr<const hdc::RobotModel> model;
@@ -64,7 +65,9 @@ hdc_status hdc_robot_body_positions(const hdc_robot* robot, hdc_body_set set, co
   HDC_CHECK_ARG(robot, fn, "robot is NULL");
   hdc::BodySet s;
   HDC_CHECK_ARG(body_set(set, s), fn, "set = " + std::to_string(hdc::capi::enum_value(set)) + " is not a hdc_body_set");
-  HDC_CHECK_ARG(root_pos && root_quat_wxyz && out_xyz, fn, "root_pos, root_quat_wxyz or out_xyz is NULL");
+  HDC_CHECK_ARG(root_pos, fn, "root_pos is NULL");
+  HDC_CHECK_ARG(root_quat_wxyz, fn, "root_quat_wxyz is NULL");
+  HDC_CHECK_ARG(out_xyz, fn, "out_xyz is NULL");
   const int nj = robot->model->num_joints();
   HDC_CHECK_ARG(q || nj == 0, fn, "q is NULL");
   if (!finite(root_pos, 3) || !finite(root_quat_wxyz, 4) || !finite(q, nj))
@@ -106,10 +109,15 @@ hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state
   static const char* fn = "hdc_obs_builder_build";
   HDC_CHECK_ARG(builder, fn, "builder is NULL");
   HDC_CHECK_ARG(state, fn, "state is NULL");
-  HDC_CHECK_ARG(state->root_pos && state->root_quat_wxyz && state->q && state->qd && state->imu_gyro &&
-                    state->imu_quat_wxyz,
-                fn, "a state pointer is NULL");
-  HDC_CHECK_ARG(ref_pos_xyz && ref_vel_xyz && out, fn, "ref_pos_xyz, ref_vel_xyz or out is NULL");
+  HDC_CHECK_ARG(state->root_pos, fn, "state->root_pos is NULL");
+  HDC_CHECK_ARG(state->root_quat_wxyz, fn, "state->root_quat_wxyz is NULL");
+  HDC_CHECK_ARG(state->q, fn, "state->q is NULL");
+  HDC_CHECK_ARG(state->qd, fn, "state->qd is NULL");
+  HDC_CHECK_ARG(state->imu_gyro, fn, "state->imu_gyro is NULL");
+  HDC_CHECK_ARG(state->imu_quat_wxyz, fn, "state->imu_quat_wxyz is NULL");
+  HDC_CHECK_ARG(ref_pos_xyz, fn, "ref_pos_xyz is NULL");
+  HDC_CHECK_ARG(ref_vel_xyz, fn, "ref_vel_xyz is NULL");
+  HDC_CHECK_ARG(out, fn, "out is NULL");
   // Copy into the pre-sized workspace: no allocation, nothing that throws.
   hdc::RobotState& s = builder->state;
   const int nj = static_cast<int>(s.q.size()), nb = builder->builder.num_bodies();
@@ -118,7 +126,8 @@ hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state
   const double* iq = state->imu_quat_wxyz;
   s.root_quat = Eigen::Quaterniond(rq[0], rq[1], rq[2], rq[3]);
   s.imu_quat = Eigen::Quaterniond(iq[0], iq[1], iq[2], iq[3]);
-  HDC_CHECK_ARG(s.root_quat.norm() > 1e-9 && s.imu_quat.norm() > 1e-9, fn, "a quaternion is zero");
+  HDC_CHECK_ARG(s.root_quat.norm() > 1e-9, fn, "state->root_quat_wxyz is zero");
+  HDC_CHECK_ARG(s.imu_quat.norm() > 1e-9, fn, "state->imu_quat_wxyz is zero");
   s.q = Eigen::Map<const Eigen::VectorXd>(state->q, nj);
   s.qd = Eigen::Map<const Eigen::VectorXd>(state->qd, nj);
   s.imu_gyro = Eigen::Map<const Eigen::Vector3d>(state->imu_gyro);
@@ -126,8 +135,23 @@ hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state
   builder->ref_vel = Eigen::Map<const Eigen::Matrix3Xd>(ref_vel_xyz, 3, nb);
   const hdc::Status st = builder->builder.build(s, builder->ref_pos, builder->ref_vel, out);
   if (st == hdc::Status::NonFinite)
-    return hdc::capi::fail(HDC_E_NONFINITE, std::string(fn) + ": the observation holds a NaN/Inf (check the inputs)");
+    return hdc::capi::fail(HDC_E_NONFINITE, fn, "the observation holds a NaN/Inf (check the inputs)");
   if (st != hdc::Status::Ok) return hdc::capi::fail(hdc::capi::to_c(st), std::string(fn) + ": " + hdc::status_name(st));
+  return HDC_OK;
+}
+
+hdc_status hdc_model_check_obs_builder(const hdc_model* model, const hdc_obs_builder* builder) {
+  static const char* fn = "hdc_model_check_obs_builder";
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  HDC_CHECK_ARG(builder, fn, "builder is NULL");
+  const hdc::ModelConfig& c = model->model->model_config();
+  const int od = builder->builder.dim(), nj = static_cast<int>(builder->state.q.size());
+  if (c.obs_dim != od)
+    return hdc::capi::fail(HDC_E_SHAPE, std::string(fn) + ": the model's obs_dim is " + std::to_string(c.obs_dim) +
+                                            ", the observation builder writes " + std::to_string(od) + " values");
+  if (c.action_dim != nj)
+    return hdc::capi::fail(HDC_E_SHAPE, std::string(fn) + ": the model's action_dim is " + std::to_string(c.action_dim) +
+                                            ", the robot has " + std::to_string(nj) + " joints");
   return HDC_OK;
 }
 

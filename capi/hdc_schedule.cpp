@@ -42,7 +42,9 @@ hdc_status hdc_schedule_posterior(const hdc_schedule_params* params, int32_t fro
                                   double* c_xt, double* sigma) {
   static const char* fn = "hdc_schedule_posterior";
   HDC_CHECK_ARG(params, fn, "params is NULL");
-  HDC_CHECK_ARG(c_x0 && c_xt && sigma, fn, "an output pointer is NULL");
+  HDC_CHECK_ARG(c_x0, fn, "c_x0 is NULL");
+  HDC_CHECK_ARG(c_xt, fn, "c_xt is NULL");
+  HDC_CHECK_ARG(sigma, fn, "sigma is NULL");
   return hdc::capi::guarded(fn, [&] {
     const hdc::Posterior p = make_schedule(*params).posterior(from, to);
     *c_x0 = p.c_x0;

@@ -11,15 +11,21 @@ target_compile_definitions(hdc_unit_tests PRIVATE
   HDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
 catch_discover_tests(hdc_unit_tests TEST_PREFIX "unit: " PROPERTIES LABELS unit)
 
+# A C99 program against libhdc.so (tests/c/), registered as ctest "c: NAME" (label unit).
+function(hdc_add_c_test target source name)
+  add_executable(${target} ${CMAKE_CURRENT_SOURCE_DIR}/${source})
+  set_target_properties(${target} PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  target_compile_options(${target} PRIVATE -Werror)
+  target_link_libraries(${target} PRIVATE hdc::capi m)
+  target_compile_definitions(${target} PRIVATE
+    HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" HDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_test(NAME "c: ${name}" COMMAND ${target})
+  set_tests_properties("c: ${name}" PROPERTIES LABELS unit)
+endfunction()
+
 # The C API seen from C99.
-add_executable(hdc_c_api_test c/test_capi.c)
-set_target_properties(hdc_c_api_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(hdc_c_api_test PRIVATE -Werror)
-target_link_libraries(hdc_c_api_test PRIVATE hdc::capi m)
-target_compile_definitions(hdc_c_api_test PRIVATE HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-  HDC_PROJECT_VERSION="${PROJECT_VERSION}")
-add_test(NAME "c: capi" COMMAND hdc_c_api_test)
-set_tests_properties("c: capi" PROPERTIES LABELS unit)
+hdc_add_c_test(hdc_c_api_test c/test_capi.c capi)
+target_compile_definitions(hdc_c_api_test PRIVATE HDC_PROJECT_VERSION="${PROJECT_VERSION}")
 
 # Further test groups (Python parity, simulation, ...) register themselves in tests/*.cmake.
 file(GLOB HDC_TEST_PARTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)

@@ -1,11 +1,5 @@
 # The model / controller C API seen from C99 (tests/c/test_model_capi.c).
-add_executable(hdc_c_model_api_test ${CMAKE_CURRENT_SOURCE_DIR}/c/test_model_capi.c)
-set_target_properties(hdc_c_model_api_test PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_compile_options(hdc_c_model_api_test PRIVATE -Werror)
-target_link_libraries(hdc_c_model_api_test PRIVATE hdc::capi m)
-target_compile_definitions(hdc_c_model_api_test PRIVATE HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_test(NAME "c: model capi" COMMAND hdc_c_model_api_test)
-set_tests_properties("c: model capi" PROPERTIES LABELS unit)
+hdc_add_c_test(hdc_c_model_api_test c/test_model_capi.c "model capi")
 
 # Allocation-free hot path, proved with both the counting operator new (alloc_counter) and
 # Eigen's own malloc guard. EIGEN_RUNTIME_NO_MALLOC changes Eigen's inline functions, so every
@@ -21,3 +15,12 @@ target_compile_definitions(hdc_nomalloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
   HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_compile_options(hdc_nomalloc_tests PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/nomalloc/eigen_guard.h)
 catch_discover_tests(hdc_nomalloc_tests TEST_PREFIX "nomalloc: " PROPERTIES LABELS unit)
+
+# The controller under faults through the C API, from C99 (tests/c/test_controller_faults.c).
+hdc_add_c_test(hdc_c_controller_faults_test c/test_controller_faults.c "controller faults")
+
+# No allocation on hdc_controller_step's fault paths, through libhdc.so (tests/capi/).
+add_executable(hdc_capi_alloc_tests main.cpp alloc_counter.cpp capi/test_capi_alloc.cpp)
+target_link_libraries(hdc_capi_alloc_tests PRIVATE hdc::capi Catch2::Catch2)
+target_compile_definitions(hdc_capi_alloc_tests PRIVATE HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+catch_discover_tests(hdc_capi_alloc_tests TEST_PREFIX "capi: " PROPERTIES LABELS unit)

@@ -7,8 +7,19 @@
 // memory and returns the clean action, un-normalized.
 //
 // step() and reset() never allocate, lock, do I/O or throw: they return a Status.
-// Non-finite observations give Status::NonFinite and leave the state exactly as it was;
-// step() before the first reset() gives Status::State.
+// Faults (docs/reliability.md, "Controller faults"):
+//  - a non-finite observation (NaN, ±Inf, or a value whose normalization overflows) gives
+//    Status::NonFinite and leaves history and buffer exactly as they were;
+//  - step() before the first reset() gives Status::State;
+//  - a non-finite network output gives Status::Internal and un-primes the controller (the
+//    buffer is poisoned): step() then gives Status::State until the next reset();
+//  - finite but out-of-range observations are accepted: each normalized value is clipped to
+//    ±obs_clip standard deviations (counted in faults().clipped_obs), and every returned
+//    action to act_mean ± action_clip·act_std (faults().clipped_actions), so the output stays
+//    finite and bounded whatever the input.
+// On every non-Ok status step() still writes a finite safe action: the last action it
+// returned, or, before the first successful step after a reset, the model's action mean
+// (norm.act_mean, the centre of the training actions). safe_action() is that action.
 // One Controller per robot / thread; many Controllers may share one Model.
 #pragma once
 
@@ -28,6 +39,21 @@ struct ControllerParams {
   int evals_per_tick = 0;  // 0 = the model's inference.evals_per_tick
   // false: σ = 0 and zero-valued primed/appended actions (deterministic streaming tests).
   bool stochastic = true;
+  // Out-of-range input bounds in standard deviations of the training data (> 0; design.md
+  // normalization): normalized observation values are clipped to ±obs_clip, returned actions
+  // to act_mean ± action_clip·act_std. Training data lies within a few std; 10 leaves the
+  // model its whole trained range and still bounds a 1e6 rad/s glitch or a goal 100 m away.
+  float obs_clip = 10.0f;
+  float action_clip = 10.0f;
+};
+
+// Running totals of faults seen by one Controller (never reset; read them for logs).
+struct ControllerFaults {
+  uint64_t nonfinite_obs = 0;      // step/reset calls rejected with Status::NonFinite
+  uint64_t not_primed = 0;         // step calls rejected with Status::State
+  uint64_t nonfinite_actions = 0;  // steps whose network output was not finite (Status::Internal)
+  uint64_t clipped_obs = 0;        // accepted step/reset calls with at least one obs value clipped
+  uint64_t clipped_actions = 0;    // steps with at least one action value clipped
 };
 
 class Controller {
@@ -36,11 +62,12 @@ class Controller {
       : model_(check(std::move(model))),
         ws_(model_->dit()),
         buffer_(model_->schedule(), buffer_config(*model_, params)),
-        params_(params) {
+        params_(check(params)) {
     const ModelConfig& c = model_->model_config();
     history_.assign(static_cast<size_t>(c.obs_horizon) * c.obs_dim, 0.0f);
     frame_.assign(static_cast<size_t>(c.obs_dim), 0.0f);
     action_n_.assign(static_cast<size_t>(c.action_dim), 0.0f);
+    safe_.assign(model_->dit().act_mean(), model_->dit().act_mean() + c.action_dim);
   }
 
   const Model& model() const noexcept { return *model_; }
@@ -50,22 +77,36 @@ class Controller {
   int action_dim() const noexcept { return model_->model_config().action_dim; }
   bool primed() const noexcept { return primed_; }
   const float* history() const noexcept { return history_.data(); }  // [T_o][obs_dim], normalized
+  const ControllerFaults& faults() const noexcept { return faults_; }
+  // What step() writes on a fault: the last returned action, or act_mean after a reset.
+  const float* safe_action() const noexcept { return safe_.data(); }
+  void write_safe_action(float* action) const noexcept { std::memcpy(action, safe_.data(), sizeof(float) * safe_.size()); }
 
   // Fills the history with obs (raw, obs_dim values), re-seeds and primes the buffer.
+  // Also resets safe_action() to act_mean. A rejected obs leaves everything as it was.
   Status reset(const float* obs) noexcept {
     if (!normalize(obs)) return Status::NonFinite;
     const int od = obs_dim(), to = model_->model_config().obs_horizon;
     for (int t = 0; t < to; ++t) std::memcpy(&history_[static_cast<size_t>(t) * od], frame_.data(), sizeof(float) * od);
     buffer_.reseed(params_.seed);
     buffer_.reset();
+    std::memcpy(safe_.data(), model_->dit().act_mean(), sizeof(float) * safe_.size());
     primed_ = true;
     return Status::Ok;
   }
 
   // One control tick: obs (raw) in, action (raw joint targets, action_dim values) out.
+  // On a non-Ok status action holds safe_action() (see the top of this file).
   Status step(const float* obs, float* action) noexcept {
-    if (!primed_) return Status::State;
-    if (!normalize(obs)) return Status::NonFinite;
+    if (!primed_) {
+      ++faults_.not_primed;
+      write_safe_action(action);
+      return Status::State;
+    }
+    if (!normalize(obs)) {
+      write_safe_action(action);
+      return Status::NonFinite;
+    }
     const int od = obs_dim(), to = model_->model_config().obs_horizon;
     std::memmove(history_.data(), history_.data() + od, sizeof(float) * static_cast<size_t>(to - 1) * od);
     std::memcpy(&history_[static_cast<size_t>(to - 1) * od], frame_.data(), sizeof(float) * od);
@@ -75,7 +116,22 @@ class Controller {
                  action_n_.data());
     const float* mean = dit.act_mean();
     const float* std = dit.act_std();
-    for (int j = 0; j < action_dim(); ++j) action[j] = action_n_[j] * std[j] + mean[j];
+    const float k = params_.action_clip;
+    bool finite = true, clipped = false;
+    for (int j = 0; j < action_dim(); ++j) {
+      const float v = action_n_[j];
+      finite &= std::isfinite(v);
+      clipped |= v > k || v < -k;
+      action_n_[j] = std::clamp(v, -k, k);
+    }
+    if (!finite) {  // only an overflow inside the network can do this: the buffer is poisoned
+      ++faults_.nonfinite_actions;
+      primed_ = false;
+      write_safe_action(action);
+      return Status::Internal;
+    }
+    faults_.clipped_actions += clipped ? 1 : 0;
+    for (int j = 0; j < action_dim(); ++j) action[j] = safe_[j] = action_n_[j] * std[j] + mean[j];
     return Status::Ok;
   }
 
@@ -83,7 +139,7 @@ class Controller {
   size_t memory_bytes() const noexcept {
     const ModelConfig& c = model_->model_config();
     const size_t ta = static_cast<size_t>(c.action_horizon), ad = static_cast<size_t>(c.action_dim);
-    return sizeof(*this) + ws_.bytes() + (history_.size() + frame_.size() + action_n_.size()) * sizeof(float) +
+    return sizeof(*this) + ws_.bytes() + (history_.size() + frame_.size() + action_n_.size() + safe_.size()) * sizeof(float) +
            (2 * ta * ad + ad) * sizeof(float) + ta * sizeof(int) +
            static_cast<size_t>(model_->schedule().num_levels() + 1) * 3 * sizeof(double);
   }
@@ -92,6 +148,11 @@ class Controller {
   static std::shared_ptr<const Model> check(std::shared_ptr<const Model> m) {
     if (!m) throw Error(Status::InvalidArgument, "Controller: model is null");
     return m;
+  }
+  static const ControllerParams& check(const ControllerParams& p) {
+    if (!(p.obs_clip > 0.0f) || !(p.action_clip > 0.0f))
+      throw Error(Status::InvalidArgument, "Controller: obs_clip and action_clip must be > 0 (standard deviations)");
+    return p;
   }
   static ActionBufferConfig buffer_config(const Model& m, const ControllerParams& p) {
     const int e = p.evals_per_tick == 0 ? m.config().inference.evals_per_tick : p.evals_per_tick;
@@ -106,25 +167,35 @@ class Controller {
     b.stochastic = p.stochastic;
     return b;
   }
-  // Normalizes obs into the scratch frame_; false if any raw or normalized value is not
-  // finite. No other state is touched, so a rejected frame leaves the controller as it was.
+  // Normalizes obs into the scratch frame_, clipped to ±obs_clip; false (and counted) if any
+  // raw or normalized value is not finite. Nothing else is touched, so a rejected frame leaves
+  // the controller as it was.
   bool normalize(const float* obs) noexcept {
     const int od = obs_dim();
     const float* mean = model_->dit().obs_mean();
     const float* std = model_->dit().obs_std();
-    bool finite = true;
+    const float k = params_.obs_clip;
+    bool finite = true, clipped = false;
     for (int i = 0; i < od; ++i) {
-      frame_[i] = (obs[i] - mean[i]) / std[i];
-      finite &= std::isfinite(obs[i]) && std::isfinite(frame_[i]);
+      const float v = (obs[i] - mean[i]) / std[i];
+      finite &= std::isfinite(obs[i]) && std::isfinite(v);
+      clipped |= v > k || v < -k;
+      frame_[i] = std::clamp(v, -k, k);
     }
-    return finite;
+    if (!finite) {
+      ++faults_.nonfinite_obs;
+      return false;
+    }
+    faults_.clipped_obs += clipped ? 1 : 0;
+    return true;
   }
 
   std::shared_ptr<const Model> model_;
   DiTWorkspace ws_;
   ActionBuffer buffer_;
   ControllerParams params_;
-  std::vector<float> history_, frame_, action_n_;
+  std::vector<float> history_, frame_, action_n_, safe_;
+  ControllerFaults faults_;
   bool primed_ = false;
 };
 

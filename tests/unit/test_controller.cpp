@@ -49,8 +49,9 @@ TEST_CASE("controller: non-finite observations are rejected with the state uncha
     const int od = a.obs_dim();
     REQUIRE(a.reset(frame(od, 0).data()) == hdc::Status::Ok);
     REQUIRE(b.reset(frame(od, 0).data()) == hdc::Status::Ok);
-    run(a, 5, 1);
+    const auto ra = run(a, 5, 1);
     run(b, 5, 1);
+    const std::vector<float> last(ra.end() - a.action_dim(), ra.end());
     std::vector<float> act(static_cast<size_t>(a.action_dim()), 123.0f);
     const std::vector<float> hist(a.history(), a.history() + m->model_config().obs_horizon * od);
     const std::vector<float> buf(a.buffer().actions(), a.buffer().actions() + m->model_config().action_horizon * a.action_dim());
@@ -63,10 +64,12 @@ TEST_CASE("controller: non-finite observations are rejected with the state uncha
       auto bad = frame(od, 6);
       bad[small] = badv;
       if (m->dit().obs_mean()[small] > 0) bad[small] = -bad[small];
+      std::fill(act.begin(), act.end(), 123.0f);
       CHECK(a.step(bad.data(), act.data()) == hdc::Status::NonFinite);
+      CHECK(act == last);  // the safe action: the last target returned
       CHECK(a.reset(bad.data()) == hdc::Status::NonFinite);
     }
-    CHECK(act == std::vector<float>(act.size(), 123.0f));  // output untouched
+    CHECK(a.faults().nonfinite_obs == 8);
     CHECK(std::equal(hist.begin(), hist.end(), a.history()));
     CHECK(std::equal(buf.begin(), buf.end(), a.buffer().actions()));
     CHECK(run(a, 10, 6) == run(b, 10, 6));  // and the future is the same as without the bad frames
