@@ -225,6 +225,7 @@ typedef struct {
   uint64_t clipped_obs;       /* accepted step/reset calls with at least one obs value clipped */
   uint64_t clipped_actions;   /* step calls with at least one target clipped */
 } hdc_controller_faults;
+/* Fills *out with the totals so far. No allocation. HDC_E_INVALID_ARGUMENT for a NULL pointer. */
 HDC_API hdc_status hdc_controller_faults_get(const hdc_controller* controller, hdc_controller_faults* out);
 
 /* ---- robot: spec + URDF kinematics + observation ------------------------------------ */

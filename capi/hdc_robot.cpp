@@ -126,8 +126,8 @@ hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state
   const double* iq = state->imu_quat_wxyz;
   s.root_quat = Eigen::Quaterniond(rq[0], rq[1], rq[2], rq[3]);
   s.imu_quat = Eigen::Quaterniond(iq[0], iq[1], iq[2], iq[3]);
-  HDC_CHECK_ARG(s.root_quat.norm() > 1e-9, fn, "state->root_quat_wxyz is zero");
-  HDC_CHECK_ARG(s.imu_quat.norm() > 1e-9, fn, "state->imu_quat_wxyz is zero");
+  HDC_CHECK_ARG(s.root_quat.norm() > 1e-9, fn, "quaternion is zero: state->root_quat_wxyz");
+  HDC_CHECK_ARG(s.imu_quat.norm() > 1e-9, fn, "quaternion is zero: state->imu_quat_wxyz");
   s.q = Eigen::Map<const Eigen::VectorXd>(state->q, nj);
   s.qd = Eigen::Map<const Eigen::VectorXd>(state->qd, nj);
   s.imu_gyro = Eigen::Map<const Eigen::Vector3d>(state->imu_gyro);

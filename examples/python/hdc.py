@@ -109,6 +109,11 @@ class _ControllerParams(ctypes.Structure):
     _fields_ = [("seed", ctypes.c_uint64), ("evals_per_tick", ctypes.c_int32)]
 
 
+class _ControllerFaults(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_uint64) for n in ("nonfinite_obs", "not_primed", "nonfinite_actions", "clipped_obs",
+                                                "clipped_actions")]
+
+
 class _ScheduleParams(ctypes.Structure):
     _fields_ = [("num_levels", ctypes.c_int32), ("beta_schedule", ctypes.c_int), ("beta_start", ctypes.c_double),
                 ("beta_end", ctypes.c_double)]
@@ -147,6 +152,7 @@ _sig("hdc_controller_create", _status, _vp, _vp, ctypes.POINTER(_vp))
 _sig("hdc_controller_free", None, _vp)
 _sig("hdc_controller_reset", _status, _vp, _f32p)
 _sig("hdc_controller_step", _status, _vp, _f32p, _f32p)
+_sig("hdc_controller_faults_get", _status, _vp, ctypes.POINTER(_ControllerFaults))
 _sig("hdc_robot_load", _status, ctypes.c_char_p, ctypes.POINTER(_vp))
 _sig("hdc_robot_free", None, _vp)
 _sig("hdc_robot_num_joints", ctypes.c_int32, _vp)
@@ -156,6 +162,7 @@ _sig("hdc_obs_builder_create", _status, _vp, ctypes.c_int, ctypes.POINTER(_vp))
 _sig("hdc_obs_builder_free", None, _vp)
 _sig("hdc_obs_builder_dim", ctypes.c_int32, _vp)
 _sig("hdc_obs_builder_build", _status, _vp, ctypes.POINTER(_RobotState), _f64p, _f64p, _f32p)
+_sig("hdc_model_check_obs_builder", _status, _vp, _vp)
 
 
 def _check(status: int) -> None:
@@ -298,6 +305,11 @@ class Model(_Handle):
         _check(_lib.hdc_model_forward(self._handle, _ptr(o, _f32p), _ptr(x, _f32p), _ptr(lv, _i32p), _ptr(out, _f32p)))
         return out
 
+    def check_obs_builder(self, builder: "ObsBuilder") -> None:
+        """Raises ShapeError if obs_dim differs from the builder's or action_dim from the
+        robot's joint count (hdc_model_check_obs_builder)."""
+        _check(_lib.hdc_model_check_obs_builder(self._handle, builder._handle))
+
 
 class Controller(_Handle):
     """One robot's streaming controller (hdc_controller); use it from one thread at a time.
@@ -331,6 +343,13 @@ class Controller(_Handle):
             raise ShapeError(E_SHAPE, f"out must be a contiguous float32 array of {self.action_dim} values")
         _check(_lib.hdc_controller_step(self._handle, _ptr(o, _f32p), _ptr(out, _f32p)))
         return out
+
+    def faults(self) -> dict:
+        """Running fault totals (hdc_controller_faults_get): nonfinite_obs, not_primed,
+        nonfinite_actions, clipped_obs, clipped_actions."""
+        f = _ControllerFaults()
+        _check(_lib.hdc_controller_faults_get(self._handle, ctypes.byref(f)))
+        return {n: int(getattr(f, n)) for n, _ in f._fields_}
 
 
 BODIES_3POINT, BODIES_FULL = 0, 1

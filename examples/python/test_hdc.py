@@ -158,6 +158,26 @@ def test_obs_builder_dims_and_layout():
         full.close()
 
 
+def test_faults_and_size_check():
+    m = hdc.Model(MODEL)
+    c = hdc.Controller(m, seed=1)
+    obs = np.zeros(m.info.obs_dim, np.float32)
+    c.reset(obs)
+    a = c.step(obs)
+    bad = obs.copy()
+    bad[3] = np.nan
+    with pytest.raises(hdc.NonFiniteError):
+        c.step(bad)
+    huge = np.full(m.info.obs_dim, 1e6, np.float32)
+    assert np.isfinite(c.step(huge)).all()
+    f = c.faults()
+    assert f["nonfinite_obs"] == 1 and f["clipped_obs"] == 1 and a.shape == (19,)
+    robot = hdc.Robot(os.path.join(ROOT, "robots", "h1", "h1.json"))
+    m.check_obs_builder(hdc.ObsBuilder(robot, "3point"))
+    with pytest.raises(hdc.ShapeError, match="obs_dim is 71"):
+        m.check_obs_builder(hdc.ObsBuilder(robot, "full"))
+
+
 def test_schedule_and_log():
     assert hdc.alpha_bar(0, 16) == 1.0
     assert hdc.posterior(5, 0, 16) == (1.0, 0.0, 0.0)
