@@ -16,10 +16,12 @@
 #include "controller_policy.h"
 #include "hdc/error.h"
 #include "hdc/safetensors.h"
+#include "run_tool.h"
 #include "tool_support.h"
 #include "track.h"
 
 using namespace hdc::sim;
+using hdc_test::run_tool;
 namespace fs = std::filesystem;
 
 namespace {
@@ -135,15 +137,6 @@ std::string write_tiny_model(const std::string& path, const std::string& goal, c
   return path;
 }
 
-std::pair<int, std::string> run_tool(const std::string& tool, const std::string& args) {
-  const std::string cmd = std::string(HDC_BINARY_DIR) + "/examples/mujoco/" + tool + " " + args + " 2>&1";
-  std::FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) out += buf;
-  const int rc = pclose(p);
-  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, out};
-}
 
 }  // namespace
 

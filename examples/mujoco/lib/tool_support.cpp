@@ -96,6 +96,7 @@ std::string motion_name(const std::string& path) { return std::filesystem::path(
 namespace {
 // JSON has no NaN: metrics of an empty set are null.
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+}  // namespace
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return std::nan("");
@@ -103,7 +104,6 @@ double percentile(std::vector<double> v, double p) {
   const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(p * static_cast<double>(v.size()))) - (p > 0 ? 1 : 0));
   return v[i];
 }
-}  // namespace
 
 nlohmann::json report_json(const EvalReport& r) {
   const PooledMetrics p = pool(r.motions);

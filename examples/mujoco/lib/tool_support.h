@@ -61,6 +61,8 @@ struct EvalReport {
 nlohmann::json report_json(const EvalReport& report);
 // The table: a header line and one row (Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel, tick).
 std::string report_table(const EvalReport& report);
+// The p-quantile (0..1, nearest rank) of a sample; NaN when empty.
+double percentile(std::vector<double> values, double p);
 // Writes JSON to a file; throws hdc::Error(IO) naming it.
 void write_json(const std::string& path, const nlohmann::json& j);
 
