@@ -10,7 +10,7 @@
 // "Metrics": pelvis below 0.5 m or mean body error above 0.5 m) the same motion restarts from
 // its start, and the fall is counted. It reports ticks, falls, non-finite values in the sim
 // state, the policy's observations and its targets (all must be 0), tick latency p50/p99/max
-// in the first vs the last minute, the mean tracking error per simulated minute, RSS
+// in the first vs the last minute (and p50 per minute), the mean tracking error per simulated minute, RSS
 // (/proc/self/statm) at start, after the first 10 s and at the end, and a trajectory hash:
 // 64-bit FNV-1a over the bytes of every target the policy returned.
 #include <unistd.h>
@@ -228,7 +228,10 @@ int main(int argc, char** argv) {
                                 {"nonfinite_actions", f.nonfinite_actions}, {"clipped_obs", f.clipped_obs},
                                 {"clipped_actions", f.clipped_actions}};
     }
-    j["latency"] = {{"window_s", win}, {"first", window_json(first)}, {"last", window_json(last)}};
+    nlohmann::json p50_per_minute = nlohmann::json::array();  // a trend here is drift, jumps are load
+    for (int m = 0; m < n_minutes; ++m) p50_per_minute.push_back(window(s, 60.0 * m, 60.0 * (m + 1)).p50);
+    j["latency"] = {{"window_s", win}, {"first", window_json(first)}, {"last", window_json(last)},
+                    {"p50_ms_per_minute", p50_per_minute}};
     nlohmann::json per_minute = nlohmann::json::array();
     for (size_t m = 0; m < s.err_sum.size(); ++m)
       per_minute.push_back(s.err_frames[m] ? nlohmann::json(1000.0 * s.err_sum[m] / static_cast<double>(s.err_frames[m])) : nlohmann::json(nullptr));
@@ -244,7 +247,9 @@ int main(int argc, char** argv) {
                 probe.controller_policy() ? std::to_string(s.nonfinite_obs).c_str() : "-", s.nonfinite_actions, s.policy_errors);
     std::printf("tick latency first %.0f s: p50 %.3f p99 %.3f max %.3f ms; last %.0f s: p50 %.3f p99 %.3f max %.3f ms\n", win,
                 first.p50, first.p99, first.max, win, last.p50, last.p99, last.max);
-    std::printf("tracking error per minute (mm):");
+    std::printf("tick latency p50 per minute (ms):");
+    for (const auto& v : p50_per_minute) std::printf(" %.3f", v.get<double>());
+    std::printf("\ntracking error per minute (mm):");
     for (const auto& v : per_minute) v.is_null() ? std::printf(" -") : std::printf(" %.1f", v.get<double>());
     std::printf("\nRSS MB: start %.1f, setup %.1f, after %.0f s %.1f, end %.1f (growth %+.0f kB)\ntrajectory hash %s\n",
                 rss_start / 1e6, rss_setup / 1e6, warmup_s, rss_warm / 1e6, rss_end / 1e6, (rss_end - rss_warm) / 1e3, hash);
