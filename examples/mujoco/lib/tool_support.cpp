@@ -93,6 +93,17 @@ std::vector<std::string> list_motions(const std::string& dir) {
 
 std::string motion_name(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
+std::vector<ReferenceMotion> load_motions(const std::vector<std::string>& files, const std::shared_ptr<const RobotModel>& robot) {
+  std::vector<ReferenceMotion> motions;
+  motions.reserve(files.size());
+  for (const auto& f : files) {
+    motions.push_back(ReferenceMotion::load_csv(f, robot));
+    if (motions.back().num_frames() < 2)
+      throw Error(Status::Format, "motion '" + f + "' is shorter than two control frames");
+  }
+  return motions;
+}
+
 namespace {
 // JSON has no NaN: metrics of an empty set are null.
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }

@@ -47,6 +47,9 @@ std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext
 // The *.csv files of a directory, sorted by name; throws if it is missing or has none.
 std::vector<std::string> list_motions(const std::string& dir);
 std::string motion_name(const std::string& path);  // file name without folder and .csv
+// Loads (and so validates) every motion before the first rollout; throws hdc::Error naming the
+// file for a bad one or one shorter than two control frames.
+std::vector<ReferenceMotion> load_motions(const std::vector<std::string>& files, const std::shared_ptr<const RobotModel>& robot);
 
 struct EvalReport {
   std::string policy, env;

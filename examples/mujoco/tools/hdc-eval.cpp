@@ -41,14 +41,7 @@ int main(int argc, char** argv) {
     const std::vector<std::string> files = list_motions(args.get("motions"));
 
     const auto robot = hdc::RobotModel::load(default_spec_path());
-    // Load (and so validate) every motion before the first rollout.
-    std::vector<hdc::ReferenceMotion> motions;
-    motions.reserve(files.size());
-    for (const auto& f : files) {
-      motions.push_back(hdc::ReferenceMotion::load_csv(f, robot));
-      if (motions.back().num_frames() < 2)
-        throw hdc::Error(hdc::Status::Format, "motion '" + f + "' is shorter than two control frames");
-    }
+    const std::vector<hdc::ReferenceMotion> motions = load_motions(files, robot);
     const auto sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot->spec()));
     const SimOptions options = SimOptions::for_env(env, seed);
     Sim sim(sim_model, options);

@@ -144,12 +144,7 @@ int main(int argc, char** argv) {
         args.has("motions") ? list_motions(args.get("motions")) : std::vector<std::string>{args.get("motion")};
 
     const auto robot = hdc::RobotModel::load(default_spec_path());
-    std::vector<hdc::ReferenceMotion> motions;
-    for (const auto& f : files) {
-      motions.push_back(hdc::ReferenceMotion::load_csv(f, robot));
-      if (motions.back().num_frames() < 2)
-        throw hdc::Error(hdc::Status::Format, "motion '" + f + "' is shorter than two control frames");
-    }
+    const std::vector<hdc::ReferenceMotion> motions = load_motions(files, robot);
     const auto sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot->spec()));
     const SimOptions options = SimOptions::for_env(env, seed);
     Sim sim(sim_model, options);

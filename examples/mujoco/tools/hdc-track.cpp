@@ -36,8 +36,7 @@ int main(int argc, char** argv) {
     const uint64_t seed = args.get_u64("seed", 0);
 
     const auto robot = hdc::RobotModel::load(default_spec_path());
-    const auto ref = hdc::ReferenceMotion::load_csv(motion_path, robot);
-    if (ref.num_frames() < 2) throw hdc::Error(hdc::Status::Format, "motion '" + motion_path + "' is shorter than two control frames");
+    const hdc::ReferenceMotion ref = std::move(load_motions({motion_path}, robot).front());
     const auto sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot->spec()));
     const SimOptions options = SimOptions::for_env(env, seed);
     Sim sim(sim_model, options);
