@@ -6,9 +6,10 @@
 //   hdc-bench [--ticks N] [--warmup N] [--torch-ticks N] [--model FILE]... [--no-torch]
 //             [--python PATH] [--kernel auto|generic|avx2] [--json FILE] [--keep DIR]
 //
-// Without --model it writes two random models (the same weights go to PyTorch) to a temporary
-// directory: "tiny" (d 64, 4 heads, 2 + 2 layers, ffn 256) and "paper" (d 256, 8 heads,
-// 4 + 4 layers, ffn 1024), both obs_dim 71, action_dim 19, T_o = T_a = 4, N = 16.
+// Without --model it writes three random models (the same weights go to PyTorch) to a temporary
+// directory: "tiny" (d 64, 4 heads, 2 + 2 layers, ffn 256), "paper" (d 256, 8 heads,
+// 4 + 4 layers, ffn 1024), both obs_dim 71, action_dim 19, T_o = T_a = 4, N = 16, and
+// "paper-bf16" (paper's weights stored as BF16, which the runtime streams as BF16).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -128,7 +129,9 @@ hdc::HdcConfig bench_config(bool paper) {
 }
 
 // PyTorch-default-like scales (uniform ±1/√fan_in), unit LayerNorm gains, realistic stats.
-void write_random_model(const hdc::HdcConfig& c, const std::string& path, uint64_t seed) {
+// dtype BF16 stores the same weights rounded to bf16: the runtime keeps them in bf16.
+void write_random_model(const hdc::HdcConfig& c, const std::string& path, uint64_t seed,
+                        hdc::DType dtype = hdc::DType::F32) {
   hdc::Rng rng(seed);
   std::map<std::string, hdc::Tensor> t;
   for (const auto& s : hdc::expected_tensors(c.model)) {
@@ -150,7 +153,10 @@ void write_random_model(const hdc::HdcConfig& c, const std::string& path, uint64
     }
     t[s.name] = std::move(x);
   }
-  hdc::write_safetensors(path, t, {{"hdc.config", hdc::to_json(c)}});
+  const std::vector<uint8_t> bytes = hdc::serialize_safetensors(t, {{"hdc.config", hdc::to_json(c)}}, dtype);
+  std::ofstream f(path, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  if (!f) die("cannot write " + path);
 }
 
 struct Row {
@@ -262,6 +268,9 @@ int main(int argc, char** argv) {
       write_random_model(bench_config(paper), p, paper ? 2 : 1);
       models.push_back(p);
     }
+    const std::string p16 = (dir / "paper-bf16.safetensors").string();
+    write_random_model(bench_config(true), p16, 2, hdc::DType::BF16);
+    models.push_back(p16);
   }
   const std::string load0 = loadavg();
   std::fprintf(stderr, "hdc-bench: load average %s; measuring read bandwidth...\n", load0.c_str());

@@ -6,7 +6,7 @@
 # Writes OUT_DIR/LABEL-SPLIT-ENV.json (LABEL = oracle or the weights file's base name) and the
 # table row as .txt (progress and errors in .log); an existing JSON is skipped, so a rerun continues. $JOBS evaluations run
 # at once (default 1), $BUILD is the build folder, $SEED the evaluation seed (default 1),
-# $ENVS overrides "clean dr dr_noise".
+# $ENVS overrides "clean dr dr_noise", $MAX_SECONDS scores only the first seconds of each motion.
 set -euo pipefail
 [ $# -ge 2 ] || { sed -n '2,9p' "$0" >&2; exit 2; }
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -35,6 +35,6 @@ echo "eval-matrix: $(wc -l < "$jobs_file") evaluations to run, ${JOBS:-1} at a t
 # Each job writes to a temporary name and renames it, so an interrupted job is rerun.
 while IFS=$'\t' read -r p m e j; do printf '%s\0%s\0%s\0%s\0' "$p" "$m" "$e" "$j"; done < "$jobs_file" |
   xargs -0 -n 4 -P "${JOBS:-1}" sh -c '
-    "$0" --policy "$1" --motions "$2" --env "$3" --seed "'"${SEED:-1}"'" --json "$4.tmp" > "${4%.json}.txt" 2> "${4%.json}.log" \
+    "$0" --policy "$1" --motions "$2" --env "$3" --seed "'"${SEED:-1}"'" '"${MAX_SECONDS:+--max-seconds $MAX_SECONDS}"' --json "$4.tmp" > "${4%.json}.txt" 2> "${4%.json}.log" \
       && mv "$4.tmp" "$4" && echo "eval-matrix: $4" >&2' "$tool"
 rm -f "$jobs_file"

@@ -71,6 +71,7 @@ DiT::DiT(const ModelConfig& config, int num_levels, const std::map<std::string, 
     throw Error(Status::InvalidArgument, std::string("DiT: kernel \"") + kernel_name(kernel) +
                                              "\" is not supported on this CPU");
   linear_ = detail::linear_kernel(kernel);
+  linear_bf16_ = detail::linear_bf16_kernel(kernel);
   const int d = config.d_model;
   ld_d_ = pad16(d);
   ld_f_ = pad16(config.ffn_dim);
@@ -86,16 +87,26 @@ DiT::DiT(const ModelConfig& config, int num_levels, const std::map<std::string, 
   auto padded = [&](const TensorSpec& s) -> size_t {
     return s.shape.size() == 2 ? static_cast<size_t>(s.shape[0]) * ld_of(s) : pad16(static_cast<size_t>(s.shape[0]));
   };
-  size_t total = 0;
-  for (const auto& s : specs) total += padded(s);
+  // Linear-layer matrices the file stores as BF16 go to the 16-bit arena (the *_pos_emb
+  // tables are added, not multiplied, and stay float32 like every vector).
+  auto in_bf16 = [&](const TensorSpec& s) {
+    if (s.shape.size() != 2 || s.name.size() < 8 || s.name.compare(s.name.size() - 8, 8, "_pos_emb") == 0) return false;
+    auto it = tensors.find(s.name);
+    return it != tensors.end() && it->second.stored == DType::BF16;
+  };
+  size_t total = 0, total16 = 0;
+  for (const auto& s : specs) (in_bf16(s) ? total16 : total) += padded(s);
   const size_t table_floats = static_cast<size_t>(num_levels + 1) * ld_d_;
   const bool tabulate = table_floats <= max_table_floats;
   if (tabulate) total += table_floats;
   arena_.allocate(total);
+  if (total16) arena16_.allocate((total16 + 1) / 2);
 
   // Pass 2: copy, checking presence and shape.
   std::map<std::string, const float*> where;
+  std::map<std::string, const uint16_t*> where16;
   float* p = arena_.data();
+  uint16_t* p16 = reinterpret_cast<uint16_t*>(arena16_.data());
   for (const auto& s : specs) {
     auto it = tensors.find(s.name);
     if (it == tensors.end()) throw Error(Status::Format, "missing tensor \"" + s.name + "\"");
@@ -103,19 +114,41 @@ DiT::DiT(const ModelConfig& config, int num_levels, const std::map<std::string, 
       throw Error(Status::Shape, "tensor \"" + s.name + "\" has shape " + shape_str(it->second.shape) +
                                      ", expected " + shape_str(s.shape) + " = " + s.dims);
     const float* src = it->second.data.data();
+    if (s.name.compare(0, 5, "norm.") != 0) num_params_ += it->second.numel();
+    if (s.shape.size() == 2 && s.name.compare(s.name.size() - 8, 8, "_pos_emb") != 0) ++num_matrices_;
+    if (in_bf16(s)) {
+      // Exact: the float32 values came from bf16, so their low 16 bits are zero.
+      const size_t rows = static_cast<size_t>(s.shape[0]), cols = static_cast<size_t>(s.shape[1]), ld = ld_of(s);
+      for (size_t r = 0; r < rows; ++r)
+        for (size_t c = 0; c < cols; ++c) {
+          uint32_t bits;
+          std::memcpy(&bits, src + r * cols + c, sizeof bits);
+          p16[r * ld + c] = static_cast<uint16_t>(bits >> 16);
+        }
+      ++bf16_matrices_;
+      where16[s.name] = p16;
+      p16 += padded(s);
+      continue;
+    }
     if (s.shape.size() == 2) {
       const size_t rows = static_cast<size_t>(s.shape[0]), cols = static_cast<size_t>(s.shape[1]), ld = ld_of(s);
       for (size_t r = 0; r < rows; ++r) std::memcpy(p + r * ld, src + r * cols, cols * sizeof(float));
     } else {
       std::memcpy(p, src, static_cast<size_t>(s.shape[0]) * sizeof(float));
     }
-    if (s.name.compare(0, 5, "norm.") != 0) num_params_ += it->second.numel();
     where[s.name] = p;
     p += padded(s);
   }
+  auto matrix = [&](const std::string& n, Lin& l) {
+    auto h = where16.find(n);
+    if (h != where16.end())
+      l.wh = h->second;
+    else
+      l.w = where.at(n);
+  };
   auto lin = [&](const std::string& n, int out, int in) {
     Lin l;
-    l.w = where.at(n + ".weight");
+    matrix(n + ".weight", l);
     l.b = where.at(n + ".bias");
     l.out = out;
     l.in = in;
@@ -125,7 +158,11 @@ DiT::DiT(const ModelConfig& config, int num_levels, const std::map<std::string, 
   auto norm = [&](const std::string& n) { return Norm{where.at(n + ".weight"), where.at(n + ".bias")}; };
   auto attn = [&](const std::string& n) {
     Attn a;
-    a.in_proj = Lin{where.at(n + ".in_proj_weight"), where.at(n + ".in_proj_bias"), 3 * d, d, ld_d_};
+    a.in_proj.b = where.at(n + ".in_proj_bias");
+    a.in_proj.out = 3 * d;
+    a.in_proj.in = d;
+    a.in_proj.ld = ld_d_;
+    matrix(n + ".in_proj_weight", a.in_proj);
     a.out_proj = lin(n + ".out_proj", d, d);
     return a;
   };
@@ -163,23 +200,20 @@ DiT::DiT(const ModelConfig& config, int num_levels, const std::map<std::string, 
   }
 }
 
-namespace {
-size_t lin_bytes(int out, int ld) { return (static_cast<size_t>(out) * ld + static_cast<size_t>(out)) * sizeof(float); }
-}  // namespace
-
 size_t DiT::encode_bytes() const noexcept {
   const int d = config_.d_model;
-  size_t b = lin_bytes(d, obs_emb_.ld);
-  b += enc_.size() * (lin_bytes(3 * d, ld_d_) + lin_bytes(d, ld_d_) + lin_bytes(config_.ffn_dim, ld_d_) + lin_bytes(d, ld_f_));
-  b += dec_.size() * lin_bytes(2 * d, ld_d_);  // cross-attention K/V of the memory
+  size_t b = obs_emb_.bytes();
+  for (const Layer& l : enc_) b += l.self_attn.in_proj.bytes() + l.self_attn.out_proj.bytes() + l.linear1.bytes() + l.linear2.bytes();
+  for (const Layer& l : dec_) b += l.cross_attn.in_proj.rows(d, 2 * d).bytes();  // cross-attention K/V of the memory
   return b;
 }
 
 size_t DiT::decode_bytes() const noexcept {
   const int d = config_.d_model;
-  size_t b = lin_bytes(d, act_emb_.ld) + lin_bytes(config_.action_dim, ld_d_);
-  b += dec_.size() * (lin_bytes(3 * d, ld_d_) + 3 * lin_bytes(d, ld_d_) + lin_bytes(config_.ffn_dim, ld_d_) +
-                      lin_bytes(d, ld_f_));  // self in/out, cross Q/out, FFN
+  size_t b = act_emb_.bytes() + head_.bytes();
+  for (const Layer& l : dec_)
+    b += l.self_attn.in_proj.bytes() + l.self_attn.out_proj.bytes() + l.cross_attn.in_proj.rows(0, d).bytes() +
+         l.cross_attn.out_proj.bytes() + l.linear1.bytes() + l.linear2.bytes();
   return b;
 }
 
@@ -307,7 +341,7 @@ void DiT::encode(const float* obs, DiTWorkspace& ws) const noexcept {
   const int ldkv = 2 * ld_d_;
   for (size_t i = 0; i < dec_.size(); ++i) {
     const Lin& ip = dec_[i].cross_attn.in_proj;
-    const Lin kv{ip.w + static_cast<ptrdiff_t>(d) * ip.ld, ip.b + d, 2 * d, d, ip.ld};
+    const Lin kv = ip.rows(d, 2 * d);
     float* dst = ws.memkv_ + i * static_cast<size_t>(to) * ldkv;
     linear(kv, ws.h_, ld_d_, to, dst, ldkv, false);
     // K occupies columns [0, d), V columns [d, 2d) of each row.
@@ -339,7 +373,7 @@ void DiT::decode(const float* noisy, const int* levels, float* out, DiTWorkspace
     attention(ws.qkv_, ld3, ws.qkv_ + d, ws.qkv_ + 2 * d, ld3, ta, ta, true, ws.att_, ws);
     linear(l.self_attn.out_proj, ws.att_, ld_d_, ta, ws.x_, ld_d_, true);
     layer_norm(l.norm2, ws.x_, ta, ws.h_);
-    const Lin q{l.cross_attn.in_proj.w, l.cross_attn.in_proj.b, d, d, l.cross_attn.in_proj.ld};
+    const Lin q = l.cross_attn.in_proj.rows(0, d);
     linear(q, ws.h_, ld_d_, ta, ws.qkv_, ld_d_, false);
     const float* kv = ws.memkv_ + li * static_cast<size_t>(to) * ldkv;
     attention(ws.qkv_, ld_d_, kv, kv + d, ldkv, ta, to, false, ws.att_, ws);

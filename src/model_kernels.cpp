@@ -4,7 +4,8 @@
 // again this call. The AVX2 kernel therefore walks W once, two rows at a time, against up to
 // four token rows held in L1 (2 × 4 accumulators). It is compiled with a target attribute and
 // chosen at run time, so the library builds for baseline x86-64 and still uses FMA where the
-// CPU has it. The generic kernel is Eigen's matrix-vector product per token.
+// CPU has it. The generic kernel is Eigen's matrix-vector product per token. BF16 weights
+// (the top half of a float32) are widened in registers: the same products, half the bytes.
 #include <Eigen/Core>
 
 #include <cstdlib>
@@ -50,7 +51,34 @@ void linear_generic(const float* w, const float* b, int out, int ldw, const floa
   }
 }
 
+inline float bf16_to_f32(uint16_t h) noexcept {
+  const uint32_t bits = static_cast<uint32_t>(h) << 16;
+  float f;
+  std::memcpy(&f, &bits, sizeof f);
+  return f;
+}
+
+void linear_bf16_generic(const uint16_t* w, const float* b, int out, int ldw, const float* x, int ldx, int T, float* y,
+                         int ldy, bool acc) noexcept {
+  for (int t = 0; t < T; ++t) {
+    const float* xt = x + static_cast<ptrdiff_t>(t) * ldx;
+    float* yt = y + static_cast<ptrdiff_t>(t) * ldy;
+    for (int j = 0; j < out; ++j) {
+      const uint16_t* wj = w + static_cast<ptrdiff_t>(j) * ldw;
+      float s = 0.0f;
+      for (int i = 0; i < ldw; ++i) s += bf16_to_f32(wj[i]) * xt[i];
+      yt[j] = (acc ? yt[j] : 0.0f) + s + b[j];
+    }
+  }
+}
+
 #ifdef HDC_HAVE_AVX2_KERNEL
+__attribute__((target("avx2,fma"))) inline __m256 load8(const float* w) noexcept { return _mm256_load_ps(w); }
+__attribute__((target("avx2,fma"))) inline __m256 load8(const uint16_t* w) noexcept {
+  const __m128i h = _mm_load_si128(reinterpret_cast<const __m128i*>(w));
+  return _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_cvtepu16_epi32(h), 16));
+}
+
 __attribute__((target("avx2,fma"))) inline float hsum(__m256 v) noexcept {
   const __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
   const __m128 h = _mm_add_ps(s, _mm_movehl_ps(s, s));
@@ -58,15 +86,15 @@ __attribute__((target("avx2,fma"))) inline float hsum(__m256 v) noexcept {
 }
 
 // R rows × NT tokens of accumulators; ldw is a multiple of 8 (rows are padded to 16).
-template <int R, int NT>
-__attribute__((target("avx2,fma"))) inline void block(const float* w, int ldw, const float* x, int ldx, float* y,
+template <int R, int NT, typename W>
+__attribute__((target("avx2,fma"))) inline void block(const W* w, int ldw, const float* x, int ldx, float* y,
                                                       int ldy, const float* b, bool acc) noexcept {
   __m256 a[R][NT];
   for (int r = 0; r < R; ++r)
     for (int t = 0; t < NT; ++t) a[r][t] = _mm256_setzero_ps();
   for (int i = 0; i < ldw; i += 8) {
     __m256 wv[R];
-    for (int r = 0; r < R; ++r) wv[r] = _mm256_load_ps(w + static_cast<ptrdiff_t>(r) * ldw + i);
+    for (int r = 0; r < R; ++r) wv[r] = load8(w + static_cast<ptrdiff_t>(r) * ldw + i);
     for (int t = 0; t < NT; ++t) {
       const __m256 xv = _mm256_loadu_ps(x + static_cast<ptrdiff_t>(t) * ldx + i);
       for (int r = 0; r < R; ++r) a[r][t] = _mm256_fmadd_ps(wv[r], xv, a[r][t]);
@@ -80,25 +108,26 @@ __attribute__((target("avx2,fma"))) inline void block(const float* w, int ldw, c
     }
 }
 
-template <int R>
-__attribute__((target("avx2,fma"))) inline void rows(const float* w, int ldw, const float* x, int ldx, int T,
+template <int R, typename W>
+__attribute__((target("avx2,fma"))) inline void rows(const W* w, int ldw, const float* x, int ldx, int T,
                                                      float* y, int ldy, const float* b, bool acc) noexcept {
   int t = 0;
-  for (; t + 4 <= T; t += 4) block<R, 4>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc);
+  for (; t + 4 <= T; t += 4) block<R, 4, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc);
   switch (T - t) {
-    case 3: block<R, 3>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
-    case 2: block<R, 2>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
-    case 1: block<R, 1>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
+    case 3: block<R, 3, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
+    case 2: block<R, 2, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
+    case 1: block<R, 1, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
     default: break;
   }
 }
 
-__attribute__((target("avx2,fma"))) void linear_avx2(const float* w, const float* b, int out, int ldw,
+template <typename W>
+__attribute__((target("avx2,fma"))) void linear_avx2(const W* w, const float* b, int out, int ldw,
                                                       const float* x, int ldx, int T, float* y, int ldy,
                                                       bool acc) noexcept {
   int j = 0;
-  for (; j + 2 <= out; j += 2) rows<2>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc);
-  if (j < out) rows<1>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc);
+  for (; j + 2 <= out; j += 2) rows<2, W>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc);
+  if (j < out) rows<1, W>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc);
 }
 #endif
 
@@ -106,10 +135,18 @@ __attribute__((target("avx2,fma"))) void linear_avx2(const float* w, const float
 
 LinearFn linear_kernel(Kernel k) noexcept {
 #ifdef HDC_HAVE_AVX2_KERNEL
-  if (k == Kernel::Avx2 || (k == Kernel::Auto && kernel_supported(Kernel::Avx2))) return linear_avx2;
+  if (k == Kernel::Avx2 || (k == Kernel::Auto && kernel_supported(Kernel::Avx2))) return linear_avx2<float>;
 #endif
   (void)k;
   return linear_generic;
+}
+
+LinearBf16Fn linear_bf16_kernel(Kernel k) noexcept {
+#ifdef HDC_HAVE_AVX2_KERNEL
+  if (k == Kernel::Avx2 || (k == Kernel::Auto && kernel_supported(Kernel::Avx2))) return linear_avx2<uint16_t>;
+#endif
+  (void)k;
+  return linear_bf16_generic;
 }
 
 }  // namespace detail

@@ -9,7 +9,10 @@
 //
 // Performance layout: all weights live in one 64-byte-aligned float arena, each matrix
 // row-major with rows padded to a multiple of 16 floats (zeros), so the linear kernel streams
-// every weight exactly once per call with aligned SIMD loads. time_mlp(sinus(k)) depends only
+// every weight exactly once per call with aligned SIMD loads. Weight matrices that the file
+// stores as BF16 stay BF16 in memory (a second, 16-bit arena) and are widened to float32 inside
+// the kernel: the arithmetic is unchanged (bf16 -> f32 is exact), the bytes streamed per tick
+// halve, and that is what bounds a tick of a large model. time_mlp(sinus(k)) depends only
 // on the level, so it is tabulated for k = 0..N at construction. encode() computes the
 // memory and every decoder layer's cross-attention K/V once; decode() (E times per tick)
 // reuses them. All activations live in a DiTWorkspace sized at construction: encode/decode
@@ -60,6 +63,10 @@ struct AlignedFloats {
 using LinearFn = void (*)(const float* w, const float* b, int out, int ldw, const float* x, int ldx, int T,
                           float* y, int ldy, bool accumulate) noexcept;
 LinearFn linear_kernel(Kernel k) noexcept;
+// The same with w as bfloat16 bit patterns (the upper 16 bits of the float32), 16-byte aligned rows.
+using LinearBf16Fn = void (*)(const uint16_t* w, const float* b, int out, int ldw, const float* x, int ldx, int T,
+                              float* y, int ldy, bool accumulate) noexcept;
+LinearBf16Fn linear_bf16_kernel(Kernel k) noexcept;
 }  // namespace detail
 
 class DiT;
@@ -92,7 +99,11 @@ class DiT {
   int num_levels() const noexcept { return num_levels_; }
   Kernel kernel() const noexcept { return kernel_; }
   int64_t num_params() const noexcept { return num_params_; }  // network parameters (not norm.*)
-  size_t weight_bytes() const noexcept { return arena_.size * sizeof(float); }  // arena incl. padding + level table
+  // Both arenas incl. padding + level table.
+  size_t weight_bytes() const noexcept { return (arena_.size + arena16_.size) * sizeof(float); }
+  // Weight matrices kept as BF16 (those the file stores as BF16), of all weight matrices.
+  int bf16_matrices() const noexcept { return bf16_matrices_; }
+  int num_matrices() const noexcept { return num_matrices_; }
   // Weight bytes (padded rows and biases) that encode() and one decode() stream through:
   // a tick reads encode_bytes() + E × decode_bytes() — the memory-bandwidth bound.
   size_t encode_bytes() const noexcept;
@@ -116,10 +127,19 @@ class DiT {
 
  private:
   friend class DiTWorkspace;
-  struct Lin {  // a linear layer inside the arena
+  struct Lin {  // a linear layer inside the arenas: w (float32) or wh (bf16) is set
     const float* w = nullptr;
     const float* b = nullptr;
     int out = 0, in = 0, ld = 0;
+    const uint16_t* wh = nullptr;
+    // Rows [first, first + count) of this layer.
+    Lin rows(int first, int count) const noexcept {
+      const ptrdiff_t off = static_cast<ptrdiff_t>(first) * ld;
+      return Lin{w ? w + off : nullptr, b + first, count, in, ld, wh ? wh + off : nullptr};
+    }
+    size_t bytes() const noexcept {  // weights + bias streamed by one call
+      return static_cast<size_t>(out) * ld * (wh ? sizeof(uint16_t) : sizeof(float)) + static_cast<size_t>(out) * sizeof(float);
+    }
   };
   struct Norm {
     const float* g = nullptr;
@@ -135,7 +155,10 @@ class DiT {
   };
 
   void linear(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool acc) const noexcept {
-    linear_(l.w, l.b, l.out, l.ld, x, ldx, T, y, ldy, acc);
+    if (l.wh)
+      linear_bf16_(l.wh, l.b, l.out, l.ld, x, ldx, T, y, ldy, acc);
+    else
+      linear_(l.w, l.b, l.out, l.ld, x, ldx, T, y, ldy, acc);
   }
   void layer_norm(const Norm& n, const float* x, int T, float* y) const noexcept;
   void gelu(float* x, int T) const noexcept;
@@ -148,9 +171,12 @@ class DiT {
   int num_levels_ = 0;
   Kernel kernel_ = Kernel::Auto;
   detail::LinearFn linear_ = nullptr;
+  detail::LinearBf16Fn linear_bf16_ = nullptr;
   int64_t num_params_ = 0;
+  int bf16_matrices_ = 0, num_matrices_ = 0;
   int ld_d_ = 0, ld_f_ = 0, ld_t_ = 0, ld_obs_ = 0, ld_act_ = 0;  // padded row strides
   detail::AlignedFloats arena_;
+  detail::AlignedFloats arena16_;  // bf16 matrices, two per float slot (raw storage)
   Lin obs_emb_, act_emb_, time1_, time2_, head_;
   const float *obs_pos_ = nullptr, *act_pos_ = nullptr;
   Norm enc_norm_, ln_f_;

@@ -112,3 +112,46 @@ TEST_CASE("DiT rejects a missing or misshapen tensor and an unsupported kernel",
   if (!hdc::kernel_supported(hdc::Kernel::Avx2))
     CHECK_THROWS_AS(hdc::DiT(cfg.model, 8, random_tensors(cfg.model, 8), hdc::Kernel::Avx2), hdc::Error);
 }
+
+TEST_CASE("DiT keeps BF16-stored matrices in BF16 with the float32 result of the same values", "[dit][bf16]") {
+  hdc::HdcConfig cfg = small_config();
+  cfg.model.obs_dim = 37;  // padded rows
+  cfg.model.ffn_dim = 33;
+  // The same weights twice: a BF16 file, and its (exact) float32 values marked as F32.
+  const std::vector<uint8_t> bytes16 = model_bytes(cfg, random_tensors(cfg.model, 9), hdc::DType::BF16);
+  const hdc::SafetensorsFile f16 = hdc::parse_safetensors(bytes16.data(), bytes16.size(), "<bf16>");
+  std::map<std::string, hdc::Tensor> t32 = f16.tensors;
+  for (auto& kv : t32) kv.second.stored = hdc::DType::F32;
+  std::vector<float> obs(4 * 37), noisy(12);
+  hdc::Rng r(3);
+  for (auto& x : obs) x = float(r.normal());
+  for (auto& x : noisy) x = float(r.normal());
+  const int lv[4] = {2, 4, 6, 8};
+  for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Auto}) {
+    INFO("kernel " << hdc::kernel_name(k));
+    const hdc::DiT h(cfg.model, 8, f16.tensors, k), f(cfg.model, 8, t32, k);
+    CHECK(h.num_matrices() > 0);
+    CHECK(h.bf16_matrices() == h.num_matrices());
+    CHECK(f.bf16_matrices() == 0);
+    CHECK(h.num_params() == f.num_params());
+    // Half the matrix bytes per tick (biases stay float32).
+    const double ratio = double(h.encode_bytes() + h.decode_bytes()) / double(f.encode_bytes() + f.decode_bytes());
+    CHECK(ratio < 0.6);
+    CHECK(ratio > 0.5);
+    CHECK(h.weight_bytes() < f.weight_bytes());
+    hdc::DiTWorkspace wh(h), wf(f);
+    std::vector<float> a(12), b(12);
+    h.forward(obs.data(), noisy.data(), lv, a.data(), wh);
+    f.forward(obs.data(), noisy.data(), lv, b.data(), wf);
+    for (int i = 0; i < 12; ++i) {
+      CHECK(std::isfinite(a[i]));
+      if (k == hdc::Kernel::Auto && hdc::kernel_supported(hdc::Kernel::Avx2))
+        CHECK(a[i] == b[i]);  // same products in the same order
+      else
+        CHECK(std::abs(a[i] - b[i]) <= 1e-5);
+    }
+  }
+  // Through the model loader too.
+  const auto m = model_from_bytes(bytes16);
+  CHECK(m->dit().bf16_matrices() == m->dit().num_matrices());
+}

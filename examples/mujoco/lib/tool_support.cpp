@@ -55,6 +55,13 @@ double Args::get_double(const std::string& key) const {
   return out;
 }
 
+int max_frames_arg(const Args& args, double control_dt) {
+  if (!args.has("max-seconds")) return 0;
+  const double t = args.get_double("max-seconds");
+  if (!(t > 0)) throw Error(Status::InvalidArgument, "--max-seconds must be > 0");
+  return static_cast<int>(std::floor(t / control_dt + 1e-9)) + 1;
+}
+
 uint64_t Args::get_u64(const std::string& key, uint64_t fallback) const {
   if (!has(key)) return fallback;
   const std::string& v = get(key);

@@ -32,6 +32,10 @@ class Args {
   std::map<std::string, std::string> values_;
 };
 
+// --max-seconds T as a frame count for track_motion (frames 0 .. T / control_dt); 0 (the whole
+// motion) when absent. Throws on T <= 0 or a non-number.
+int max_frames_arg(const Args& args, double control_dt);
+
 // What a policy needs to be built: the robot (FK for observations), the sim settings.
 struct PolicyContext {
   std::shared_ptr<const RobotModel> robot;

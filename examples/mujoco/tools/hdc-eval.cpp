@@ -2,8 +2,9 @@
 // (Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel, policy tick latency) and optionally JSON.
 //
 //   hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR
-//            [--env clean|dr|dr_noise] [--seed S] [--json F]
+//            [--env clean|dr|dr_noise] [--seed S] [--max-seconds T] [--json F]
 // Motion i of the (name-sorted) folder runs as episode i of the seed: its own DR sample.
+// --max-seconds T scores only the first T seconds of every motion (a shorter protocol).
 #include <cstdio>
 #include <memory>
 
@@ -15,7 +16,7 @@ using namespace hdc::sim;
 
 static const char* kUsage =
     "usage: hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR "
-    "[--env clean|dr|dr_noise] [--seed S] [--json F]";
+    "[--env clean|dr|dr_noise] [--seed S] [--max-seconds T] [--json F]";
 
 namespace {
 void progress(size_t done, size_t total, const std::string& what, int failures) {
@@ -34,7 +35,7 @@ int main(int argc, char** argv) {
       std::puts(kUsage);
       return 0;
     }
-    const Args args(argc, argv, {"policy", "motions", "env", "seed", "json"});
+    const Args args(argc, argv, {"policy", "motions", "env", "seed", "max-seconds", "json"});
     const std::string policy_spec = args.get("policy");
     const Env env = parse_env(args.get_or("env", "clean"));
     const uint64_t seed = args.get_u64("seed", 0);
@@ -46,12 +47,13 @@ int main(int argc, char** argv) {
     const SimOptions options = SimOptions::for_env(env, seed);
     Sim sim(sim_model, options);
     const auto policy = make_policy(policy_spec, {robot, sim_model, options}, motions.front());
+    const int max_frames = max_frames_arg(args, sim.control_dt());
 
     EvalReport report{policy->name(), env_name(env), seed, {}, {}};
     int failures = 0;
     for (size_t i = 0; i < motions.size(); ++i) {
       progress(i, motions.size(), motion_name(files[i]), failures);
-      TrackResult r = track_motion(sim, *policy, motions[i], motion_name(files[i]), i);
+      TrackResult r = track_motion(sim, *policy, motions[i], motion_name(files[i]), i, {}, max_frames);
       failures += r.metrics.success ? 0 : 1;
       report.motions.push_back(r.metrics);
       report.tick_seconds.insert(report.tick_seconds.end(), r.tick_seconds.begin(), r.tick_seconds.end());

@@ -4,7 +4,6 @@
 //
 //   hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV
 //             [--env clean|dr|dr_noise] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]
-#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -41,12 +40,7 @@ int main(int argc, char** argv) {
     const SimOptions options = SimOptions::for_env(env, seed);
     Sim sim(sim_model, options);
     const auto policy = make_policy(policy_spec, {robot, sim_model, options}, ref);
-    int max_frames = 0;  // the whole motion
-    if (args.has("max-seconds")) {
-      const double t = args.get_double("max-seconds");
-      if (!(t > 0)) throw hdc::Error(hdc::Status::InvalidArgument, "--max-seconds must be > 0");
-      max_frames = static_cast<int>(std::floor(t / sim.control_dt() + 1e-9)) + 1;
-    }
+    const int max_frames = max_frames_arg(args, sim.control_dt());
 
     std::optional<VideoRecorder> video;
     if (args.has("video")) video.emplace(sim_model->model(), args.get("video"));
