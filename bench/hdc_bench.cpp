@@ -4,7 +4,7 @@
 // the memory-bandwidth bound (weight bytes streamed per tick / measured one-core read bandwidth).
 //
 //   hdc-bench [--ticks N] [--warmup N] [--torch-ticks N] [--model FILE]... [--no-torch]
-//             [--python PATH] [--kernel auto|generic|avx2] [--json FILE] [--keep DIR]
+//             [--python PATH] [--kernel auto|generic|avx2|avx512] [--json FILE] [--keep DIR]
 //
 // Without --model it writes three random models (the same weights go to PyTorch) to a temporary
 // directory: "tiny" (d 64, 4 heads, 2 + 2 layers, ffn 256), "paper" (d 256, 8 heads,
@@ -248,14 +248,15 @@ int main(int argc, char** argv) {
     else if (a == "--kernel") kernel_s = next();
     else if (a == "-h" || a == "--help") {
       std::puts("usage: hdc-bench [--ticks N] [--warmup N] [--torch-ticks N] [--model FILE]... [--no-torch]\n"
-                "                 [--python PATH] [--kernel auto|generic|avx2] [--json FILE] [--keep DIR]");
+                "                 [--python PATH] [--kernel auto|generic|avx2|avx512] [--json FILE] [--keep DIR]");
       return 0;
     } else die("unknown option \"" + a + "\" (see --help)");
   }
   hdc::Kernel kernel = hdc::Kernel::Auto;
   if (kernel_s == "generic") kernel = hdc::Kernel::Generic;
   else if (kernel_s == "avx2") kernel = hdc::Kernel::Avx2;
-  else if (kernel_s != "auto") die("--kernel must be auto, generic or avx2, got \"" + kernel_s + "\"");
+  else if (kernel_s == "avx512") kernel = hdc::Kernel::Avx512;
+  else if (kernel_s != "auto") die("--kernel must be auto, generic, avx2 or avx512, got \"" + kernel_s + "\"");
   if (!hdc::kernel_supported(kernel)) die("--kernel " + kernel_s + " is not supported on this CPU");
 
   namespace fs = std::filesystem;
@@ -295,9 +296,7 @@ int main(int argc, char** argv) {
       r.model = fs::path(path).stem().string();
       r.evals = e;
       r.params = m->num_params();
-      r.kernel = hdc::kernel_name(m->dit().kernel() == hdc::Kernel::Auto && hdc::kernel_supported(hdc::Kernel::Avx2)
-                                      ? hdc::Kernel::Avx2
-                                      : (m->dit().kernel() == hdc::Kernel::Auto ? hdc::Kernel::Generic : m->dit().kernel()));
+      r.kernel = hdc::kernel_name(hdc::resolve_kernel(m->dit().kernel()));
       std::fprintf(stderr, "hdc-bench: %s E=%d: %d C++ ticks...\n", r.model.c_str(), e, ticks);
       r.cpp = time_controller(m, e, warmup, ticks, &r.controller_bytes);
       r.model_bytes = m->memory_bytes();

@@ -83,22 +83,29 @@ TEST_CASE("DiT: tabulated and per-call level embeddings agree; encode is reused 
 }
 
 TEST_CASE("DiT kernels agree with each other", "[dit]") {
-  if (!hdc::kernel_supported(hdc::Kernel::Avx2)) return;  // nothing to compare on this CPU
   hdc::HdcConfig cfg = small_config();
   cfg.model.obs_dim = 37;  // not a multiple of 8 or 16
   cfg.model.ffn_dim = 33;
   cfg.model.obs_horizon = 7;  // more tokens than one 4-token block
   const auto tensors = random_tensors(cfg.model, 7);
-  const hdc::DiT g(cfg.model, 8, tensors, hdc::Kernel::Generic), v(cfg.model, 8, tensors, hdc::Kernel::Avx2);
-  hdc::DiTWorkspace wg(g), wv(v);
+  const hdc::DiT g(cfg.model, 8, tensors, hdc::Kernel::Generic);
+  hdc::DiTWorkspace wg(g);
   std::vector<float> obs(7 * 37), noisy(12), a(12), b(12);
   hdc::Rng r(2);
   for (auto& x : obs) x = float(r.normal());
   for (auto& x : noisy) x = float(r.normal());
   const int lv[4] = {1, 2, 7, 8};
   g.forward(obs.data(), noisy.data(), lv, a.data(), wg);
-  v.forward(obs.data(), noisy.data(), lv, b.data(), wv);
-  for (int i = 0; i < 12; ++i) CHECK(std::abs(a[i] - b[i]) <= 1e-5);
+  for (hdc::Kernel k : {hdc::Kernel::Avx2, hdc::Kernel::Avx512}) {
+    if (!hdc::kernel_supported(k)) continue;  // nothing to compare on this CPU
+    INFO("kernel " << hdc::kernel_name(k));
+    const hdc::DiT v(cfg.model, 8, tensors, k);
+    hdc::DiTWorkspace wv(v);
+    v.forward(obs.data(), noisy.data(), lv, b.data(), wv);
+    for (int i = 0; i < 12; ++i) CHECK(std::abs(a[i] - b[i]) <= 1e-5);
+  }
+  CHECK(hdc::resolve_kernel(hdc::Kernel::Generic) == hdc::Kernel::Generic);
+  CHECK(hdc::kernel_supported(hdc::resolve_kernel(hdc::Kernel::Auto)));
 }
 
 TEST_CASE("DiT rejects a missing or misshapen tensor and an unsupported kernel", "[dit]") {
@@ -145,7 +152,7 @@ TEST_CASE("DiT keeps BF16-stored matrices in BF16 with the float32 result of the
     f.forward(obs.data(), noisy.data(), lv, b.data(), wf);
     for (int i = 0; i < 12; ++i) {
       CHECK(std::isfinite(a[i]));
-      if (k == hdc::Kernel::Auto && hdc::kernel_supported(hdc::Kernel::Avx2))
+      if (hdc::resolve_kernel(k) != hdc::Kernel::Generic)
         CHECK(a[i] == b[i]);  // same products in the same order
       else
         CHECK(std::abs(a[i] - b[i]) <= 1e-5);
