@@ -97,7 +97,7 @@ RobotSpec RobotSpec::parse(const std::string& text, const std::string& source, c
   json doc;
   try {
     doc = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
     throw Error(Status::Format, src + ": not valid JSON (" + e.what() + ")");
   }
   if (!doc.is_object()) r.fail("(top level)", "expected an object");

@@ -134,6 +134,7 @@ def config_cases() -> None:
 
     put(K, "not_json.json", b"{\"model\": ", "format", "not valid JSON")
     put(K, "not_object.json", b"[1, 2]", "format", "must be a JSON object")
+    put(K, "number_overflow.json", b"{\"model\": 5E555}", "format", "not valid JSON")
     case("missing_section", lambda c: c.pop("schedule"), "format", "missing required section \"schedule\"")
     case("unknown_key", lambda c: c["model"].update(dropout=0.1), "format", "unknown key \"model.dropout\"")
     case("missing_key", lambda c: c["inference"].pop("primer"), "format", "missing key \"inference.primer\"")
@@ -162,6 +163,8 @@ def robot_cases() -> None:
         put(K, name + ".json", json.dumps(c, indent=1).encode(), "format", fragment)
 
     put(K, "not_json.json", b"{\"robot\": \"h1\",", "format", "not valid JSON")
+    # A number too large for a double: nlohmann throws out_of_range, not parse_error (found by fuzzing).
+    put(K, "number_overflow.json", b"{\"sim_dt\": 5E555}", "format", "not valid JSON")
     case("missing_joints", lambda c: c.pop("joints"), ".joints")
     case("duplicate_joint", lambda c: c["joints"].__setitem__(1, dict(c["joints"][1], name=c["joints"][0]["name"])),
          "duplicate joint")
