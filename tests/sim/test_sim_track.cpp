@@ -235,6 +235,16 @@ TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad
       {"hdc-track --policy /nonexistent.safetensors --motion " + (dir / "motions" / "a.csv").string(), "/nonexistent.safetensors"},
       {"hdc-eval --policy reference_pd --motions /nonexistent_dir", "/nonexistent_dir"},
       {"hdc-eval --policy reference_pd --motions " + dir.string(), "no .csv"},
+      {"hdc-collect --motions " + (dir / "motions").string() + " --stage pretrain", "--out"},
+      {"hdc-collect --motions " + (dir / "motions").string() + " --out " + (dir / "ds").string() +
+           " --stage pretrain --jobs 0", "--jobs"},
+      {"hdc-collect --motions " + (dir / "motions").string() + " --out " + (dir / "ds").string() +
+           " --stage pretrain --action-noise lots", "--action-noise"},
+      {"hdc-collect --motions " + (dir / "motions").string() + " --out " + (dir / "ds").string() + " --stage mid",
+       "mid"},
+      {"hdc-motions --out " + (dir / "gen").string() + " --count -3", "--count"},
+      {"hdc-motions --out " + (dir / "gen").string() + " --families nope", "nope"},
+      {"hdc-motions --count 2", "--out"},
   };
   for (const auto& [cmd, needle] : bad) {
     const auto sp = cmd.find(' ');

@@ -55,6 +55,26 @@ double Args::get_double(const std::string& key) const {
   return out;
 }
 
+double Args::get_double_or(const std::string& key, double fallback) const {
+  return has(key) ? get_double(key) : fallback;
+}
+
+long Args::get_long(const std::string& key, long fallback, long lo, long hi) const {
+  if (!has(key)) return fallback;
+  const std::string& v = get(key);
+  size_t used = 0;
+  long out = 0;
+  try {
+    out = std::stol(v, &used);
+  } catch (...) {
+    used = 0;
+  }
+  if (v.empty() || used != v.size() || out < lo || out > hi)
+    throw Error(Status::InvalidArgument,
+                "--" + key + " needs an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'");
+  return out;
+}
+
 int max_frames_arg(const Args& args, double control_dt) {
   if (!args.has("max-seconds")) return 0;
   const double t = args.get_double("max-seconds");
@@ -75,6 +95,18 @@ uint64_t Args::get_u64(const std::string& key, uint64_t fallback) const {
   if (v.empty() || used != v.size() || v[0] == '-')
     throw Error(Status::InvalidArgument, "--" + key + " needs a non-negative integer, got '" + v + "'");
   return out;
+}
+
+ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
+                          uint64_t seed) {
+  ToolSetup t;
+  t.robot = RobotModel::load(default_spec_path());
+  t.motions = load_motions(motion_files, t.robot);
+  t.sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(t.robot->spec()));
+  t.options = SimOptions::for_env(env, seed);
+  t.sim = std::make_unique<Sim>(t.sim_model, t.options);
+  t.policy = make_policy(policy_spec, {t.robot, t.sim_model, t.options}, t.motions.front());
+  return t;
 }
 
 std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of) {

@@ -1,4 +1,4 @@
-// tool_support.h — shared parts of hdc-track and hdc-eval: command-line parsing, the policy
+// tool_support.h — shared parts of the MuJoCo tools: command-line parsing (all of them), the policy
 // factory, motion discovery, the report (table row and JSON fields of design.md).
 #pragma once
 
@@ -27,6 +27,9 @@ class Args {
   std::string get_or(const std::string& key, const std::string& fallback) const;
   uint64_t get_u64(const std::string& key, uint64_t fallback) const;  // throws on a non-number
   double get_double(const std::string& key) const;                      // throws if absent or not a finite number
+  double get_double_or(const std::string& key, double fallback) const;  // throws on a non-number
+  // An integer in [lo, hi]; throws naming the option and the range otherwise.
+  long get_long(const std::string& key, long fallback, long lo, long hi) const;
 
  private:
   std::map<std::string, std::string> values_;
@@ -54,6 +57,20 @@ std::string motion_name(const std::string& path);  // file name without folder a
 // Loads (and so validates) every motion before the first rollout; throws hdc::Error naming the
 // file for a bad one or one shorter than two control frames.
 std::vector<ReferenceMotion> load_motions(const std::vector<std::string>& files, const std::shared_ptr<const RobotModel>& robot);
+
+// What every simulation tool builds first: the H1 (default spec and scene), the motions (all
+// validated), the simulator for an environment and seed, and the policy.
+struct ToolSetup {
+  std::shared_ptr<const RobotModel> robot;
+  std::vector<ReferenceMotion> motions;
+  std::shared_ptr<const SimModel> sim_model;
+  SimOptions options;
+  std::unique_ptr<Sim> sim;
+  std::unique_ptr<Policy> policy;
+};
+// Throws hdc::Error naming the bad motion file or policy.
+ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
+                          uint64_t seed);
 
 struct EvalReport {
   std::string policy, env;

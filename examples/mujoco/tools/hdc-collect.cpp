@@ -15,43 +15,17 @@
 
 #include "collect.h"
 #include "hdc/error.h"
+#include "tool_support.h"
 
 namespace fs = std::filesystem;
 
 namespace {
-
-[[noreturn]] void usage_error(const std::string& msg) {
-  std::fprintf(stderr, "hdc-collect: %s (see --help)\n", msg.c_str());
-  std::exit(2);
-}
 
 const char* kHelp =
     "usage: hdc-collect --motions DIR --out DIR --stage pretrain|posttrain [--seed S] [--jobs J]\n"
     "                   [--episodes-per-shard K] [--repeats R] [--max-episodes N] [--max-seconds T]\n"
     "                   [--action-noise RAD] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel 0.3]\n"
     "                   [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]\n";
-
-long parse_long(const std::string& flag, const std::string& v, long lo, long hi) {
-  try {
-    std::size_t pos = 0;
-    const long x = std::stol(v, &pos);
-    if (pos != v.size() || x < lo || x > hi) throw std::out_of_range("range");
-    return x;
-  } catch (const std::exception&) {
-    usage_error(flag + " expects an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'");
-  }
-}
-
-double parse_double(const std::string& flag, const std::string& v) {
-  try {
-    std::size_t pos = 0;
-    const double x = std::stod(v, &pos);
-    if (pos != v.size()) throw std::invalid_argument("trailing");
-    return x;
-  } catch (const std::exception&) {
-    usage_error(flag + " expects a number, got '" + v + "'");
-  }
-}
 
 void bar(const hdc::sim::CollectProgress& p) {
   const double frac = p.episodes_total > 0 ? static_cast<double>(p.episodes_done) / p.episodes_total : 1.0;
@@ -66,40 +40,40 @@ void bar(const hdc::sim::CollectProgress& p) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
   std::string motions_dir, out_dir, stage;
   hdc::sim::CollectOptions opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage_error(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kHelp, stdout);
-      return 0;
-    } else if (a == "--motions") motions_dir = value();
-    else if (a == "--out") out_dir = value();
-    else if (a == "--stage") stage = value();
-    else if (a == "--seed") opt.seed = static_cast<uint64_t>(parse_long(a, value(), 0, 0x7fffffffffffffffL));
-    else if (a == "--jobs") opt.jobs = static_cast<int>(parse_long(a, value(), 1, 256));
-    else if (a == "--episodes-per-shard") opt.episodes_per_shard = static_cast<int>(parse_long(a, value(), 1, 1000000));
-    else if (a == "--repeats") opt.repeats = static_cast<int>(parse_long(a, value(), 1, 10000));
-    else if (a == "--max-episodes") opt.max_episodes = static_cast<int>(parse_long(a, value(), 0, 100000000));
-    else if (a == "--max-seconds") opt.max_seconds = parse_double(a, value());
-    else if (a == "--action-noise") opt.action_noise_max = parse_double(a, value());
-    else if (a == "--obs-noise-level") opt.obs_noise_level = parse_double(a, value());
-    else if (a == "--no-dr") opt.domain_randomization = false;
-    else if (a == "--no-pushes") opt.pushes = false;
-    else if (a == "--push-max-vel") opt.push_max_vel = parse_double(a, value());
-    else if (a == "--drop-fallen") opt.drop_fallen = true;
-    else if (a == "--fall-trim-s") opt.fall_trim_s = parse_double(a, value());
-    else if (a == "--robot") opt.spec_path = value();
-    else if (a == "--scene") opt.scene_path = value();
-    else usage_error("unknown argument '" + a + "'");
+  try {
+    const hdc::sim::Args args(argc, argv,
+                              {"motions", "out", "stage", "seed", "jobs", "episodes-per-shard", "repeats", "max-episodes",
+                               "max-seconds", "action-noise", "obs-noise-level", "push-max-vel", "fall-trim-s", "robot",
+                               "scene"},
+                              {"no-dr", "no-pushes", "drop-fallen"});
+    motions_dir = args.get("motions");
+    out_dir = args.get("out");
+    stage = args.get("stage");
+    opt.seed = args.get_u64("seed", opt.seed);
+    opt.jobs = static_cast<int>(args.get_long("jobs", opt.jobs, 1, 256));
+    opt.episodes_per_shard = static_cast<int>(args.get_long("episodes-per-shard", opt.episodes_per_shard, 1, 1000000));
+    opt.repeats = static_cast<int>(args.get_long("repeats", opt.repeats, 1, 10000));
+    opt.max_episodes = static_cast<int>(args.get_long("max-episodes", opt.max_episodes, 0, 100000000));
+    opt.max_seconds = args.get_double_or("max-seconds", opt.max_seconds);
+    opt.action_noise_max = args.get_double_or("action-noise", opt.action_noise_max);
+    opt.obs_noise_level = args.get_double_or("obs-noise-level", opt.obs_noise_level);
+    opt.push_max_vel = args.get_double_or("push-max-vel", opt.push_max_vel);
+    opt.fall_trim_s = args.get_double_or("fall-trim-s", opt.fall_trim_s);
+    opt.spec_path = args.get_or("robot", opt.spec_path);
+    opt.scene_path = args.get_or("scene", opt.scene_path);
+    if (args.has("no-dr")) opt.domain_randomization = false;
+    if (args.has("no-pushes")) opt.pushes = false;
+    if (args.has("drop-fallen")) opt.drop_fallen = true;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hdc-collect: %s (see --help)\n", e.what());
+    return 2;
   }
-  if (motions_dir.empty()) usage_error("--motions DIR is required");
-  if (out_dir.empty()) usage_error("--out DIR is required");
-  if (stage.empty()) usage_error("--stage pretrain|posttrain is required");
   try {
     opt.stage = hdc::sim::parse_collect_stage(stage);
     if (!fs::is_directory(motions_dir)) throw hdc::Error(hdc::Status::IO, "no motion directory " + motions_dir);

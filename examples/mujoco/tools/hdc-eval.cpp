@@ -41,12 +41,10 @@ int main(int argc, char** argv) {
     const uint64_t seed = args.get_u64("seed", 0);
     const std::vector<std::string> files = list_motions(args.get("motions"));
 
-    const auto robot = hdc::RobotModel::load(default_spec_path());
-    const std::vector<hdc::ReferenceMotion> motions = load_motions(files, robot);
-    const auto sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot->spec()));
-    const SimOptions options = SimOptions::for_env(env, seed);
-    Sim sim(sim_model, options);
-    const auto policy = make_policy(policy_spec, {robot, sim_model, options}, motions.front());
+    ToolSetup setup = make_tool_setup(policy_spec, files, env, seed);
+    const std::vector<hdc::ReferenceMotion>& motions = setup.motions;
+    Sim& sim = *setup.sim;
+    const auto& policy = setup.policy;
     const int max_frames = max_frames_arg(args, sim.control_dt());
 
     EvalReport report{policy->name(), env_name(env), seed, {}, {}};

@@ -26,17 +26,13 @@
 #include "hdc/motion.h"
 #include "hdc/robot.h"
 #include "motion_gen.h"
+#include "tool_support.h"
 
 namespace fs = std::filesystem;
 using hdc::sim::GeneratedMotion;
 using hdc::sim::MotionGenerator;
 
 namespace {
-
-[[noreturn]] void usage_error(const std::string& msg) {
-  std::fprintf(stderr, "hdc-motions: %s (see --help)\n", msg.c_str());
-  std::exit(2);
-}
 
 const char* kHelp =
     "usage: hdc-motions --out DIR [--count N] [--seed S] [--split train|val|holdout]\n"
@@ -50,28 +46,6 @@ std::vector<std::string> split_csv(const std::string& s) {
   while (std::getline(ss, item, ','))
     if (!item.empty()) out.push_back(item);
   return out;
-}
-
-long parse_long(const std::string& flag, const std::string& v, long lo, long hi) {
-  try {
-    std::size_t pos = 0;
-    const long x = std::stol(v, &pos);
-    if (pos != v.size() || x < lo || x > hi) throw std::out_of_range("range");
-    return x;
-  } catch (const std::exception&) {
-    usage_error(flag + " expects an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'");
-  }
-}
-
-double parse_double(const std::string& flag, const std::string& v) {
-  try {
-    std::size_t pos = 0;
-    const double x = std::stod(v, &pos);
-    if (pos != v.size()) throw std::invalid_argument("trailing");
-    return x;
-  } catch (const std::exception&) {
-    usage_error(flag + " expects a number, got '" + v + "'");
-  }
 }
 
 nlohmann::json motion_json(const GeneratedMotion& g, int index) {
@@ -116,34 +90,36 @@ int main(int argc, char** argv) {
   std::string split_name = "train";
   std::vector<std::string> families;
   hdc::sim::MotionGenOptions opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage_error(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      std::fputs(kHelp, stdout);
-      return 0;
-    } else if (a == "--list-families") {
+  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
+    std::fputs(kHelp, stdout);
+    return 0;
+  }
+  try {
+    const hdc::sim::Args args(argc, argv,
+                              {"out", "count", "seed", "split", "families", "min-seconds", "max-seconds", "jobs", "robot",
+                               "scene"},
+                              {"list-families"});
+    if (args.has("list-families")) {
       for (const auto& f : hdc::sim::motion_families()) {
         const auto& h = hdc::sim::holdout_families();
         std::printf("%s%s\n", f.c_str(), std::find(h.begin(), h.end(), f) != h.end() ? "  (holdout)" : "");
       }
       return 0;
-    } else if (a == "--out") out_dir = value();
-    else if (a == "--count") count = parse_long(a, value(), 1, 1000000);
-    else if (a == "--seed") seed = static_cast<uint64_t>(parse_long(a, value(), 0, 0x7fffffffffffffffL));
-    else if (a == "--split") split_name = value();
-    else if (a == "--families") families = split_csv(value());
-    else if (a == "--min-seconds") opt.min_seconds = parse_double(a, value());
-    else if (a == "--max-seconds") opt.max_seconds = parse_double(a, value());
-    else if (a == "--jobs") jobs = parse_long(a, value(), 1, 256);
-    else if (a == "--robot") robot = value();
-    else if (a == "--scene") scene = value();
-    else usage_error("unknown argument '" + a + "'");
+    }
+    out_dir = args.get("out");
+    count = args.get_long("count", count, 1, 1000000);
+    seed = args.get_u64("seed", seed);
+    split_name = args.get_or("split", split_name);
+    if (args.has("families")) families = split_csv(args.get("families"));
+    opt.min_seconds = args.get_double_or("min-seconds", opt.min_seconds);
+    opt.max_seconds = args.get_double_or("max-seconds", opt.max_seconds);
+    jobs = args.get_long("jobs", jobs, 1, 256);
+    robot = args.get_or("robot", robot);
+    scene = args.get_or("scene", scene);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hdc-motions: %s (see --help)\n", e.what());
+    return 2;
   }
-  if (out_dir.empty()) usage_error("--out DIR is required");
 
   try {
     const auto split = hdc::sim::parse_motion_split(split_name);

@@ -143,12 +143,10 @@ int main(int argc, char** argv) {
     const std::vector<std::string> files =
         args.has("motions") ? list_motions(args.get("motions")) : std::vector<std::string>{args.get("motion")};
 
-    const auto robot = hdc::RobotModel::load(default_spec_path());
-    const std::vector<hdc::ReferenceMotion> motions = load_motions(files, robot);
-    const auto sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot->spec()));
-    const SimOptions options = SimOptions::for_env(env, seed);
-    Sim sim(sim_model, options);
-    const auto inner = make_policy(policy_spec, {robot, sim_model, options}, motions.front());
+    ToolSetup setup = make_tool_setup(policy_spec, files, env, seed);
+    const std::vector<hdc::ReferenceMotion>& motions = setup.motions;
+    Sim& sim = *setup.sim;
+    const auto& inner = setup.policy;
 
     const double dt = sim.control_dt();
     const long total_ticks = std::max(1L, std::lround(minutes * 60.0 / dt));

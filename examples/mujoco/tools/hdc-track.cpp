@@ -34,16 +34,15 @@ int main(int argc, char** argv) {
     const Env env = parse_env(args.get_or("env", "clean"));
     const uint64_t seed = args.get_u64("seed", 0);
 
-    const auto robot = hdc::RobotModel::load(default_spec_path());
-    const hdc::ReferenceMotion ref = std::move(load_motions({motion_path}, robot).front());
-    const auto sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot->spec()));
-    const SimOptions options = SimOptions::for_env(env, seed);
-    Sim sim(sim_model, options);
-    const auto policy = make_policy(policy_spec, {robot, sim_model, options}, ref);
+    ToolSetup setup = make_tool_setup(policy_spec, {motion_path}, env, seed);
+    const auto& robot = setup.robot;
+    const hdc::ReferenceMotion& ref = setup.motions.front();
+    Sim& sim = *setup.sim;
+    const auto& policy = setup.policy;
     const int max_frames = max_frames_arg(args, sim.control_dt());
 
     std::optional<VideoRecorder> video;
-    if (args.has("video")) video.emplace(sim_model->model(), args.get("video"));
+    if (args.has("video")) video.emplace(setup.sim_model->model(), args.get("video"));
     // One row per scored frame: time, the robot's q, the reference q (spec joint order).
     std::ofstream traj;
     if (args.has("trajectory")) {
