@@ -9,21 +9,15 @@
 
 #include "demo_references.h"
 #include "oracle_policy.h"
+#include "sim_fixture.h"
 #include "tool_support.h"
 #include "track.h"
 
 using namespace hdc::sim;
+using hdc_test::robot;
+using hdc_test::sim_model;
 
 namespace {
-
-std::shared_ptr<const hdc::RobotModel> robot() {
-  static auto r = hdc::RobotModel::load(default_spec_path());
-  return r;
-}
-std::shared_ptr<const SimModel> sim_model() {
-  static auto m = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot()->spec()));
-  return m;
-}
 
 hdc::ReferenceMotion demo(DemoMotion m, double seconds) {
   return hdc::ReferenceMotion(demo_clip(m, seconds), robot(), 0.02);

@@ -17,23 +17,17 @@
 #include "hdc/error.h"
 #include "hdc/safetensors.h"
 #include "run_tool.h"
+#include "sim_fixture.h"
 #include "tool_support.h"
 #include "track.h"
 
 using namespace hdc::sim;
+using hdc_test::robot;
+using hdc_test::sim_model;
 using hdc_test::run_tool;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::shared_ptr<const hdc::RobotModel> robot() {
-  static auto r = hdc::RobotModel::load(default_spec_path());
-  return r;
-}
-std::shared_ptr<const SimModel> sim_model() {
-  static auto m = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(robot()->spec()));
-  return m;
-}
 
 // Home pose with waving arms, pelvis still, 30 fps.
 hdc::MotionClip wave_clip(double seconds) {
