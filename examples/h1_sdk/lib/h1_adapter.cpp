@@ -138,6 +138,17 @@ void H1Adapter::write_damping(LowCmd& cmd) const noexcept {
   }
 }
 
+bool H1Adapter::command_target(LowCmd& cmd, double now, TickReport& r) noexcept {
+  r.safety |= safety_.filter_targets(target_, config_.dt);
+  r.safety |= safety_.clamp_pd_target(target_, state_.q, state_.qd, kp_, kd_);
+  if (safety_.latched()) {
+    enter(Phase::Damping, now);
+    return false;
+  }
+  write_pd(cmd);
+  return true;
+}
+
 TickReport H1Adapter::tick(const LowState& in, double stamp, double now, LowCmd& cmd) noexcept {
   if (!started_clock_) {
     phase_start_ = now;
@@ -181,13 +192,7 @@ TickReport H1Adapter::tick(const LowState& in, double stamp, double now, LowCmd&
       const double s = std::min(1.0, (phase_time_ + kTimeSlack) / config_.blend_s);
       const double w = s * s * (3.0 - 2.0 * s);  // smoothstep: zero speed at both ends
       target_ = blend_from_ + w * (home_ - blend_from_);
-      r.safety |= safety_.filter_targets(target_, config_.dt);
-      r.safety |= safety_.clamp_pd_target(target_, state_.q, state_.qd, kp_, kd_);
-      if (safety_.latched()) {
-        enter(Phase::Damping, now);
-        break;
-      }
-      write_pd(cmd);
+      if (!command_target(cmd, now, r)) break;
       if (s >= 1.0) {
         if (policy_.reset(state_)) {
           enter(Phase::Control, now);
@@ -213,13 +218,7 @@ TickReport H1Adapter::tick(const LowState& in, double stamp, double now, LowCmd&
         enter(Phase::Damping, now);
         break;
       }
-      r.safety |= safety_.filter_targets(target_, config_.dt);
-      r.safety |= safety_.clamp_pd_target(target_, state_.q, state_.qd, kp_, kd_);
-      if (safety_.latched()) {
-        enter(Phase::Damping, now);
-        break;
-      }
-      write_pd(cmd);
+      if (!command_target(cmd, now, r)) break;
       break;
     }
     case Phase::Damping:

@@ -110,6 +110,9 @@ class H1Adapter {
  private:
   void enter(Phase p, double now) noexcept;
   void write_pd(LowCmd& cmd) const noexcept;
+  // Rate/limit/torque filters on target_, then the PD command; false (now in Damping) when
+  // a filter latched the e-stop.
+  bool command_target(LowCmd& cmd, double now, TickReport& r) noexcept;
   void write_damping(LowCmd& cmd) const noexcept;
 
   std::shared_ptr<const RobotModel> model_;
