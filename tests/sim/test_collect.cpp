@@ -182,3 +182,44 @@ TEST_CASE("collect: bad input is reported", "[collect]") {
   CHECK_THROWS_AS(bad.validate(), hdc::Error);
   CHECK_THROWS_AS(parse_collect_stage("finetune"), hdc::Error);
 }
+
+TEST_CASE("collect: correlated action noise moves the robot further than white noise", "[collect]") {
+  auto none = tiny(CollectStage::Pretrain);
+  none.domain_randomization = false;
+  none.action_noise_max = 0;
+  none.max_episodes = 1;
+  auto white = none;
+  white.action_noise_max = 0.1;  // σ ~ U(0, 0.1) per episode, the same draw for both runs
+  auto ou = white;
+  ou.action_noise_tau = 0.5;
+  const fs::path pn = scratch("noise_none"), pw = scratch("noise_white"), po = scratch("noise_ou");
+  collect_dataset(demo_motions(), pn.string(), none);
+  collect_dataset(demo_motions(), pw.string(), white);
+  collect_dataset(demo_motions(), po.string(), ou);
+  const auto q_of = [](const fs::path& dir) {
+    const auto h = read_npy_header((dir / "shard-00000" / "obs_3point.npy").string());
+    return read_npy<float>(dir / "shard-00000" / "obs_3point.npy", h);
+  };
+  const auto qn = q_of(pn), qw = q_of(pw), qo = q_of(po);
+  REQUIRE(qn.size() == qw.size());
+  REQUIRE(qn.size() == qo.size());
+  // Mean |q - q_noiseless| over joints and ticks: how far the executed noise moved the robot.
+  const auto moved = [&](const std::vector<float>& q) {
+    double sum = 0;
+    const std::size_t n = q.size() / 71;
+    for (std::size_t t = 0; t < n; ++t)
+      for (std::size_t j = 0; j < 19; ++j) sum += std::abs(q[t * 71 + j] - qn[t * 71 + j]);
+    return sum / (n * 19.0);
+  };
+  const double dw = moved(qw), d_ou = moved(qo);
+  INFO("white " << dw << " rad, OU " << d_ou << " rad");
+  CHECK(dw > 0);
+  CHECK(d_ou > 1.25 * dw);  // measured 1.43 (the oracle corrects part of the drift)
+  std::ifstream mf(po / "manifest.json");
+  CHECK(nlohmann::json::parse(mf).at("collect").at("settings").at("action_noise_tau_s") == 0.5);
+  std::ifstream wf(pw / "manifest.json");
+  CHECK_FALSE(nlohmann::json::parse(wf).at("collect").at("settings").contains("action_noise_tau_s"));
+  auto bad = ou;
+  bad.action_noise_tau = -1;
+  CHECK_THROWS_AS(bad.validate(), hdc::Error);
+}

@@ -53,7 +53,7 @@ struct Worker {
   ObservationBuilder b3, bf;
   ObservationNoise n3, nf;
   MotionScorer scorer;
-  Eigen::VectorXd targets, executed, lower, upper;
+  Eigen::VectorXd targets, executed, lower, upper, noise;
 
   Worker(std::shared_ptr<const RobotModel> m, std::shared_ptr<const SimModel> sm, const SimOptions& so, double obs_level)
       : model(m),
@@ -67,6 +67,7 @@ struct Worker {
     const int nj = m->num_joints();
     targets.resize(nj);
     executed.resize(nj);
+    noise.setZero(nj);
     lower.resize(nj);
     upper.resize(nj);
     for (int j = 0; j < nj; ++j) {
@@ -129,6 +130,7 @@ void CollectOptions::validate() const {
   if (max_episodes < 0) bad("max_episodes must be >= 0");
   if (!(max_seconds >= 0)) bad("max_seconds must be >= 0");
   if (!(effective_action_noise() <= 0.5)) bad("action noise above 0.5 rad");
+  if (!(action_noise_tau >= 0 && action_noise_tau <= 60)) bad("action_noise_tau must be in [0, 60] s");
   if (!(effective_obs_noise() <= 10)) bad("observation noise level above 10");
   if (!(fall_trim_s >= 0)) bad("fall_trim_s must be >= 0");
   if (!(push_max_vel >= 0 && push_max_vel <= 5)) bad("push_max_vel must be in [0, 5] m/s");
@@ -238,7 +240,7 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
 
   json motion_names = json::array();
   for (const auto& f : motion_files) motion_names.push_back(fs::path(f).filename().string());
-  const json settings = {{"stage", collect_stage_name(opt.stage)},
+  json settings = {{"stage", collect_stage_name(opt.stage)},
                          {"seed", opt.seed},
                          {"episodes_per_shard", opt.episodes_per_shard},
                          {"repeats", opt.repeats},
@@ -252,6 +254,8 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
                          {"fall_trim_s", opt.fall_trim_s},
                          {"drop_fallen", opt.drop_fallen},
                          {"motions", motion_names}};
+  // Only when used, so manifests of white-noise datasets stay resumable.
+  if (opt.action_noise_tau > 0) settings["action_noise_tau_s"] = opt.action_noise_tau;
 
   fs::create_directories(out_dir);
   const fs::path manifest_path = fs::path(out_dir) / "manifest.json";
@@ -325,6 +329,10 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
           w->oracle.reset(w->sim.data(), w->sim.dr().latency_steps);
           Rng act_rng(mix3(opt.seed, static_cast<uint64_t>(e), 3));
           const double sigma = act_rng.uniform(0.0, opt.effective_action_noise());
+          // OU step n <- a n + b σ ξ; a = 0, b = 1 is white noise. Starts from its stationary law.
+          const double ou_a = opt.action_noise_tau > 0 ? std::exp(-dt / opt.action_noise_tau) : 0.0;
+          const double ou_b = std::sqrt(1.0 - ou_a * ou_a);
+          for (int j = 0; j < na; ++j) w->noise[j] = ou_a > 0 ? sigma * act_rng.normal() : 0.0;
           int ticks = ref.num_frames() - 1;
           if (opt.max_seconds > 0) ticks = std::min(ticks, static_cast<int>(std::floor(opt.max_seconds / dt + 1e-9)));
           w->scorer.reset(fs::path(motion_files[static_cast<std::size_t>(mi)]).stem().string(), ticks);
@@ -352,7 +360,9 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
             sd.of.insert(sd.of.end(), rf.begin(), rf.end());
             for (int j = 0; j < na; ++j) {
               sd.act.push_back(static_cast<float>(w->targets[j]));
-              w->executed[j] = std::min(w->upper[j], std::max(w->lower[j], w->targets[j] + sigma * act_rng.normal()));
+              double& n = w->noise[j];
+              n = ou_a * n + ou_b * sigma * act_rng.normal();
+              w->executed[j] = std::min(w->upper[j], std::max(w->lower[j], w->targets[j] + n));
             }
             w->sim.set_targets(w->executed);
             w->sim.step();

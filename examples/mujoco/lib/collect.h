@@ -44,6 +44,11 @@ struct CollectOptions {
   int max_episodes = 0;           // 0 = motions × repeats
   double max_seconds = 0;         // cut episodes to this length (0 = whole motion)
   double action_noise_max = -1;   // σ upper bound [rad]; < 0 = stage default (pre 0.05, post 0)
+  // Correlation time of the action noise [s]: 0 = white noise per tick (which the PD filters
+  // away, so the states stay near the oracle's own); > 0 = an Ornstein–Uhlenbeck process per
+  // joint with stationary std σ, which pushes the robot off the reference for ~τ at a time
+  // and so records the oracle's corrections from such states (DART-style recovery data).
+  double action_noise_tau = 0;
   double obs_noise_level = -1;    // < 0 = stage default (pre 0, post 1 = the paper's scales)
   bool domain_randomization = true;  // DrRanges::data(): latency U(0, 90) ms, pushes, ...
   bool pushes = true;

@@ -2,7 +2,7 @@
 //
 //   hdc-collect --motions DIR --out DIR --stage pretrain|posttrain [--seed S] [--jobs J]
 //               [--episodes-per-shard K] [--repeats R] [--max-episodes N] [--max-seconds T]
-//               [--action-noise RAD] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel V]
+//               [--action-noise RAD] [--action-noise-tau S] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel V]
 //               [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]
 //
 // DIR holds motion CSVs (all *.csv, sorted by name). Rerunning with the same settings resumes:
@@ -24,7 +24,7 @@ namespace {
 const char* kHelp =
     "usage: hdc-collect --motions DIR --out DIR --stage pretrain|posttrain [--seed S] [--jobs J]\n"
     "                   [--episodes-per-shard K] [--repeats R] [--max-episodes N] [--max-seconds T]\n"
-    "                   [--action-noise RAD] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel 0.3]\n"
+    "                   [--action-noise RAD] [--action-noise-tau S] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel 0.3]\n"
     "                   [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]\n";
 
 void bar(const hdc::sim::CollectProgress& p) {
@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
   try {
     const hdc::sim::Args args(argc, argv,
                               {"motions", "out", "stage", "seed", "jobs", "episodes-per-shard", "repeats", "max-episodes",
-                               "max-seconds", "action-noise", "obs-noise-level", "push-max-vel", "fall-trim-s", "robot",
+                               "max-seconds", "action-noise", "action-noise-tau", "obs-noise-level", "push-max-vel", "fall-trim-s", "robot",
                                "scene"},
                               {"no-dr", "no-pushes", "drop-fallen"});
     motions_dir = args.get("motions");
@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
     opt.max_episodes = static_cast<int>(args.get_long("max-episodes", opt.max_episodes, 0, 100000000));
     opt.max_seconds = args.get_double_or("max-seconds", opt.max_seconds);
     opt.action_noise_max = args.get_double_or("action-noise", opt.action_noise_max);
+    opt.action_noise_tau = args.get_double_or("action-noise-tau", opt.action_noise_tau);
     opt.obs_noise_level = args.get_double_or("obs-noise-level", opt.obs_noise_level);
     opt.push_max_vel = args.get_double_or("push-max-vel", opt.push_max_vel);
     opt.fall_trim_s = args.get_double_or("fall-trim-s", opt.fall_trim_s);
