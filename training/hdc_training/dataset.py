@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import torch
@@ -72,15 +72,51 @@ def _load_npy(path: Path, dtype, cols: Optional[int], rows: Optional[int]) -> np
 class HdcDataset:
     """A collected dataset for one goal set ("3point" or "full"), validated at open.
 
-    Arrays stay memory-mapped; `check_finite=True` additionally scans every value once.
+    `roots` is one dataset directory or several (e.g. two `hdc-collect` runs on different motion
+    sets): their shards are concatenated in order, and their manifests must agree on stage,
+    control rate and dimensions. Arrays stay memory-mapped; `check_finite=True` additionally
+    scans every value once.
     """
 
-    def __init__(self, root: str | Path, goal: str, check_finite: bool = True):
-        self.root = Path(root)
+    def __init__(self, roots: Union[str, Path, Sequence[Union[str, Path]]], goal: str, check_finite: bool = True):
+        if isinstance(roots, (str, Path)):
+            roots = [roots]
+        self.roots: List[Path] = [Path(r) for r in roots]
+        if not self.roots:
+            raise DatasetError("no dataset directory given")
         if goal not in GOALS:
             raise DatasetError(f"goal must be one of {GOALS}, got {goal!r}")
         self.goal = goal
-        mpath = self.root / "manifest.json"
+        self.manifests: List[dict] = []
+        self.shards: List[Shard] = []
+        self.frames = 0
+        first_where = ""
+        for root in self.roots:
+            where = str(root / "manifest.json")
+            m = self._read_manifest(root)
+            if not self.manifests:
+                self.stage, self.control_hz = m["stage"], m["control_hz"]
+                self.action_dim, self.obs_dim = m["action_dim"], m["obs_dims"][goal]
+                first_where = where
+            else:
+                for key, have in (("stage", self.stage), ("control_hz", self.control_hz),
+                                  ("action_dim", self.action_dim)):
+                    if m[key] != have:
+                        raise DatasetError(f"{where}: field \"{key}\" is {m[key]!r} but {first_where} has {have!r}; "
+                                           "datasets read together must agree")
+                if m["obs_dims"][goal] != self.obs_dim:
+                    raise DatasetError(f"{where}: field \"obs_dims.{goal}\" is {m['obs_dims'][goal]} but "
+                                       f"{first_where} has {self.obs_dim}; datasets read together must agree")
+            self.manifests.append(m)
+            self._open_shards(root, m, check_finite)
+
+    @property
+    def source(self) -> Union[str, List[str]]:
+        """The dataset directory as given (a list when several), for run records."""
+        return str(self.roots[0]) if len(self.roots) == 1 else [str(r) for r in self.roots]
+
+    def _read_manifest(self, root: Path) -> dict:
+        mpath = root / "manifest.json"
         if not mpath.is_file():
             raise DatasetError(f"{mpath}: file missing (not an hdc dataset directory)")
         try:
@@ -93,30 +129,30 @@ class HdcDataset:
         fmt = _require(m, "format", str, where)
         if fmt != FORMAT:
             raise DatasetError(f"{where}: field \"format\" is {fmt!r}, expected {FORMAT!r}")
-        self.stage = _require(m, "stage", str, where)
-        if self.stage not in STAGES:
-            raise DatasetError(f"{where}: field \"stage\" is {self.stage!r}, expected one of {STAGES}")
-        self.control_hz = _require(m, "control_hz", int, where)
-        self.action_dim = _require(m, "action_dim", int, where)
+        stage = _require(m, "stage", str, where)
+        if stage not in STAGES:
+            raise DatasetError(f"{where}: field \"stage\" is {stage!r}, expected one of {STAGES}")
+        _require(m, "control_hz", int, where)
+        _require(m, "action_dim", int, where)
         obs_dims = _require(m, "obs_dims", dict, where)
-        if goal not in obs_dims or not isinstance(obs_dims[goal], int):
-            raise DatasetError(f"{where}: field \"obs_dims.{goal}\" missing or not an integer")
-        self.obs_dim = int(obs_dims[goal])
+        if self.goal not in obs_dims or not isinstance(obs_dims[self.goal], int):
+            raise DatasetError(f"{where}: field \"obs_dims.{self.goal}\" missing or not an integer")
         shards = _require(m, "shards", list, where)
         if not shards:
             raise DatasetError(f"{where}: field \"shards\" is empty (collection not finished yet?)")
-        self.manifest = m
+        return m
 
-        self.shards: List[Shard] = []
-        offset = 0
-        for i, s in enumerate(shards):
+    def _open_shards(self, root: Path, m: dict, check_finite: bool) -> None:
+        where = str(root / "manifest.json")
+        goal = self.goal
+        for i, s in enumerate(m["shards"]):
             sw = f"{where}: shards[{i}]"
             if not isinstance(s, dict):
                 raise DatasetError(f"{sw} must be an object")
             name = _require(s, "name", str, sw)
             frames = _require(s, "frames", int, sw)
             episodes = _require(s, "episodes", int, sw)
-            d = self.root / name
+            d = root / name
             obs = _load_npy(d / f"obs_{goal}.npy", np.float32, self.obs_dim, frames)
             act = _load_npy(d / "action.npy", np.float32, self.action_dim, frames)
             ends = _load_npy(d / "episode_ends.npy", np.int64, None, episodes)
@@ -135,9 +171,8 @@ class HdcDataset:
                     if bad.any():
                         r, c = np.argwhere(bad)[0]
                         raise DatasetError(f"{d / fname}: non-finite value at row {r}, column {c}")
-            self.shards.append(Shard(name, offset, obs, act, ends))
-            offset += frames
-        self.frames = offset
+            self.shards.append(Shard(f"{root}/{name}", self.frames, obs, act, ends))
+            self.frames += frames
 
     @property
     def num_episodes(self) -> int:
@@ -189,7 +224,7 @@ def compute_norm_stats(data: HdcDataset, episode_ids: Sequence[int], std_floor: 
         raise ValueError(f"std_floor must be > 0, got {std_floor}")
     eps = data.episodes()[np.asarray(episode_ids, dtype=np.int64)]
     if len(eps) == 0:
-        raise DatasetError(f"{data.root}: no episodes to compute normalization statistics from")
+        raise DatasetError(f"{data.source}: no episodes to compute normalization statistics from")
     sums = [np.zeros(data.obs_dim), np.zeros(data.action_dim)]
     sqs = [np.zeros(data.obs_dim), np.zeros(data.action_dim)]
     n = 0

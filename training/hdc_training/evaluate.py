@@ -67,7 +67,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="hdc_training.evaluate", description=__doc__.split("\n\n")[0])
     ap.add_argument("--run", required=True, help="run directory (or use --ckpt PATH)")
     ap.add_argument("--ckpt", default="best", help="best | last | a checkpoint path")
-    ap.add_argument("--data", required=True, help="dataset directory")
+    ap.add_argument("--data", required=True, nargs="+", help="dataset directory (several are read as one dataset)")
     ap.add_argument("--episodes", choices=["val", "all"], default="val",
                     help="val: the run's held-out episodes (same data as training); all: every episode")
     ap.add_argument("--max-frames", type=int, default=5000)
@@ -94,7 +94,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except (TrainError, DatasetError, ValueError) as e:
         print(f"hdc-evaluate: error: {e}", file=sys.stderr)
         return 2
-    res.update({"checkpoint": str(path), "data": a.data, "episodes_set": a.episodes})
+    res.update({"checkpoint": str(path), "data": data.source, "episodes_set": a.episodes})
     if a.json:
         Path(a.json).write_text(json.dumps(res, indent=2) + "\n")
     print(json.dumps({k: v for k, v in res.items() if k != "per_joint_rmse_rad"}))

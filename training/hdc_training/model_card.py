@@ -41,11 +41,12 @@ def _run_summary(run: Path) -> dict:
     wall += prev
     vals = [r for r in recs if "val_loss" in r]
     best = min(vals, key=lambda r: r["val_loss"]) if vals else None
-    manifest = {}
-    mpath = Path(cfg["data"]) / "manifest.json"
+    manifest = {}  # the first dataset's (a run may read several, all with the same settings checked)
+    sources = cfg["data"] if isinstance(cfg["data"], list) else [cfg["data"]]
+    mpath = Path(sources[0]) / "manifest.json"
     if mpath.is_file():
         manifest = json.loads(mpath.read_text())
-    return {"run": str(run), "cfg": cfg, "last": recs[-1], "best": best, "wall_s": wall, "manifest": manifest,
+    return {"run": str(run), "cfg": cfg, "data": " + ".join(sources), "last": recs[-1], "best": best, "wall_s": wall, "manifest": manifest,
             "cpu_s_per_step": recs[-1].get("cpu_s_per_step")}
 
 
@@ -76,14 +77,14 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
         c, t = s["cfg"], s["cfg"]["train"]
         hz = s["manifest"].get("control_hz", hcfg.get("control_hz", 50)) or 50
         best = s["best"] or {}
-        L.append(f"| {c['stage']} | `{c['data']}` | {c['frames']} | {c['episodes']} | {c['frames'] / hz / 3600:.2f} | "
+        L.append(f"| {c['stage']} | `{s['data']}` | {c['frames']} | {c['episodes']} | {c['frames'] / hz / 3600:.2f} | "
                  f"{s['last']['step']} | {t['batch_size']} x {c['world_size']} | {t['lr']:g} | {s['wall_s'] / 60:.1f} min | "
                  f"{_fmt(s['cpu_s_per_step'], 3) if s['cpu_s_per_step'] else '–'} | {_fmt(best.get('val_loss', '–'))} | "
                  f"{best.get('step', '–')} |")
     L.append("")
     for s in summaries:
         if s["manifest"].get("collect"):
-            L += [f"Collection settings of `{s['cfg']['data']}` (manifest \"collect\"):", "", "```json",
+            L += [f"Collection settings of `{s['data']}` (manifest \"collect\"):", "", "```json",
                   json.dumps(s["manifest"]["collect"], indent=2)[:4000], "```", ""]
     L += [f"Recipe (docs/training.md): AdamW, warm-up + cosine LR, EMA weights, per-action noise levels "
           f"(linear share below, the rest independent), {m['prediction']} loss. Per-stage settings:", ""]

@@ -22,7 +22,7 @@ import time
 from dataclasses import asdict
 from itertools import islice
 from pathlib import Path
-from typing import Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import torch
@@ -179,7 +179,7 @@ def model_from_checkpoint(ck: dict, use_ema: bool = True) -> DiT:
 # ----------------------------------------------------------------------------- the run
 
 class Trainer:
-    def __init__(self, recipe: Recipe, data_dir: str, out_dir: str, goal: str, dist_info: DistInfo,
+    def __init__(self, recipe: Recipe, data_dir: Union[str, Sequence[str]], out_dir: str, goal: str, dist_info: DistInfo,
                  steps: Optional[int] = None, init: Optional[str] = None, resume: bool = False,
                  progress: bool = True):
         self.di = dist_info
@@ -216,7 +216,7 @@ class Trainer:
         model_d = dict(recipe.model)
         for k, v in (("obs_dim", self.data.obs_dim), ("action_dim", self.data.action_dim)):
             if model_d.get(k, v) != v:
-                raise TrainError(f"{recipe.path}: model.{k} = {model_d[k]} but {data_dir} has {k} {v} for goal {goal}")
+                raise TrainError(f"{recipe.path}: model.{k} = {model_d[k]} but {self.data.source} has {k} {v} for goal {goal}")
             model_d[k] = v
         self.model_cfg = DiTConfig.from_dict(model_d)
         self.schedule = NoiseSchedule(ScheduleConfig.from_dict(recipe.schedule))
@@ -228,7 +228,7 @@ class Trainer:
         self.train_set = WindowDataset(self.data, train_eps, c.obs_horizon, c.action_horizon)
         self.val_set = WindowDataset(self.data, val_eps, c.obs_horizon, c.action_horizon)
         if len(self.train_set) < tc.batch_size * dist_info.world:
-            raise TrainError(f"{data_dir}: {len(self.train_set)} training windows, fewer than one global batch "
+            raise TrainError(f"{self.data.source}: {len(self.train_set)} training windows, fewer than one global batch "
                              f"({tc.batch_size} x {dist_info.world}); collect more data or lower batch_size")
 
         torch.manual_seed(tc.seed)  # same initial weights on every rank
@@ -299,7 +299,7 @@ class Trainer:
     def checkpoint(self) -> dict:
         noise_states = self.di.gather(self.noise.gen.get_state())
         return {"format": CKPT_FORMAT, "step": self.step, "goal": self.goal, "stage": self.stage,
-                "data": str(self.data.root), "recipe": self.recipe.to_dict(), "train": asdict(self.tc),
+                "data": self.data.source, "recipe": self.recipe.to_dict(), "train": asdict(self.tc),
                 "model_config": self.model_cfg.to_dict(), "model": self.model.state_dict(),
                 "ema": self.ema.state_dict(), "optimizer": self.opt.state_dict(),
                 "scheduler": self.sched.state_dict(), "rng": _rng_state(), "noise_rng": noise_states,
@@ -367,7 +367,7 @@ class Trainer:
         if self.di.is_main:
             self.out.mkdir(parents=True, exist_ok=True)
             info = {"recipe": self.recipe.to_dict(), "train": asdict(tc), "model": c.to_dict(), "goal": self.goal,
-                    "stage": self.stage, "data": str(self.data.root), "frames": self.data.frames,
+                    "stage": self.stage, "data": self.data.source, "frames": self.data.frames,
                     "episodes": self.data.num_episodes, "train_windows": len(self.train_set),
                     "val_windows": len(self.val_set), "num_params": num_params(self.model),
                     "world_size": self.di.world, "device": str(self.device), "init": self.init_info}
@@ -434,7 +434,8 @@ class Trainer:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="hdc_training.train", description="Train the HDC denoiser (docs/training.md).")
     ap.add_argument("--config", help="recipe JSON (training/configs/*.json); with --resume the run's own is used")
-    ap.add_argument("--data", required=True, help="dataset directory (manifest.json, shard-*/)")
+    ap.add_argument("--data", required=True, nargs="+",
+                    help="dataset directory (manifest.json, shard-*/); several are read as one dataset")
     ap.add_argument("--out", required=True, help="run directory (checkpoints, metrics.jsonl)")
     ap.add_argument("--goal", choices=["3point", "full"], default="3point")
     ap.add_argument("--steps", type=int, help="override the stage's step count")

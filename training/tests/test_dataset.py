@@ -122,6 +122,35 @@ def test_rejects_bad_manifest(tmp_path):
         HdcDataset(tmp_path / "nowhere", "3point")
 
 
+def test_several_directories_read_as_one_dataset(tmp_path):
+    shards, lengths = marked_shards()
+    a = write_dataset(tmp_path / "a", shards[:1])
+    b = write_dataset(tmp_path / "b", shards[1:])
+    both = HdcDataset([a, b], "3point")
+    one = HdcDataset(write_dataset(tmp_path / "one", shards), "3point")
+    assert both.frames == one.frames and both.num_episodes == one.num_episodes == len(lengths)
+    assert np.array_equal(both.episodes(), one.episodes())
+    assert both.source == [str(a), str(b)] and one.source == str(tmp_path / "one")
+    wa, wo = (WindowDataset(d, np.arange(d.num_episodes), T_O, T_A) for d in (both, one))
+    assert len(wa) == len(wo)
+    for i in range(len(wa)):
+        assert all(torch.equal(x, y) for x, y in zip(wa[i], wo[i]))
+
+
+def test_several_directories_must_agree(tmp_path):
+    a = write_dataset(tmp_path / "a", synthetic_shards(episodes=2, frames=20, shards=1))
+    b = write_dataset(tmp_path / "b", synthetic_shards(episodes=2, frames=20, shards=1), stage="posttrain")
+    with pytest.raises(DatasetError, match=r"b/manifest.json: field \"stage\" is 'posttrain' but .*a/manifest.json"):
+        HdcDataset([a, b], "3point")
+    c = write_dataset(tmp_path / "c", synthetic_shards(episodes=2, frames=20, shards=1), control_hz=100)
+    with pytest.raises(DatasetError, match="control_hz"):
+        HdcDataset([a, c], "3point")
+    with pytest.raises(DatasetError, match="nowhere/manifest.json: file missing"):
+        HdcDataset([a, tmp_path / "nowhere"], "3point")
+    with pytest.raises(DatasetError, match="no dataset directory"):
+        HdcDataset([], "3point")
+
+
 @pytest.mark.parametrize("fname,value,msg", [
     ("obs_3point.npy", np.zeros((10, 70), np.float32), r"obs_3point.npy: shape \[10, 70\], expected"),
     ("action.npy", np.zeros((10, 19), np.float64), "action.npy: dtype float64"),

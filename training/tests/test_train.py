@@ -192,6 +192,9 @@ def test_cli_errors_are_one_line(data_dirs, tmp_path, capsys):
     good.write_text(json.dumps(TINY))
     assert T.main(["--config", str(good), "--data", str(tmp_path / "none"), "--out", str(tmp_path / "r")]) == 2
     assert "manifest.json: file missing" in capsys.readouterr().err
+    assert T.main(["--config", str(good), "--data", str(data_dirs[0]), str(data_dirs[1]),
+                   "--out", str(tmp_path / "r")]) == 2
+    assert "datasets read together must agree" in capsys.readouterr().err
     assert T.main(["--config", str(good), "--data", str(data_dirs[0]), "--out", str(tmp_path / "r"),
                    "--goal", "full", "--steps", "3", "--no-progress"]) == 0
     assert T.load_checkpoint(tmp_path / "r" / "last.pt")["model_config"]["obs_dim"] == 251
