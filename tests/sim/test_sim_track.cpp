@@ -225,6 +225,8 @@ TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad
       {"hdc-track --policy nope --motion " + (dir / "motions" / "a.csv").string(), "nope"},
       {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() + " --env wet", "wet"},
       {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() + " --seed x", "--seed"},
+      {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() + " --seed -1", "--seed"},
+      {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() + " --seed 7x", "--seed"},
       {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() + " --fast", "--fast"},
       {"hdc-track --policy /nonexistent.safetensors --motion " + (dir / "motions" / "a.csv").string(), "/nonexistent.safetensors"},
       {"hdc-eval --policy reference_pd --motions /nonexistent_dir", "/nonexistent_dir"},

@@ -41,16 +41,24 @@ std::string Args::get_or(const std::string& key, const std::string& fallback) co
   return has(key) ? get(key) : fallback;
 }
 
+namespace {
+// Parses all of `v` with `parse` (a std::sto* call); false when it throws or leaves characters.
+template <class T, class Parse>
+bool parse_whole(const std::string& v, Parse parse, T& out) {
+  size_t used = 0;
+  try {
+    out = parse(v, &used);
+  } catch (...) {
+    return false;
+  }
+  return !v.empty() && used == v.size();
+}
+}  // namespace
+
 double Args::get_double(const std::string& key) const {
   const std::string& v = get(key);
-  size_t used = 0;
   double out = 0;
-  try {
-    out = std::stod(v, &used);
-  } catch (...) {
-    used = 0;
-  }
-  if (v.empty() || used != v.size() || !std::isfinite(out))
+  if (!parse_whole(v, [](const std::string& s, size_t* n) { return std::stod(s, n); }, out) || !std::isfinite(out))
     throw Error(Status::InvalidArgument, "--" + key + " needs a number, got '" + v + "'");
   return out;
 }
@@ -62,16 +70,20 @@ double Args::get_double_or(const std::string& key, double fallback) const {
 long Args::get_long(const std::string& key, long fallback, long lo, long hi) const {
   if (!has(key)) return fallback;
   const std::string& v = get(key);
-  size_t used = 0;
   long out = 0;
-  try {
-    out = std::stol(v, &used);
-  } catch (...) {
-    used = 0;
-  }
-  if (v.empty() || used != v.size() || out < lo || out > hi)
+  if (!parse_whole(v, [](const std::string& s, size_t* n) { return std::stol(s, n); }, out) || out < lo || out > hi)
     throw Error(Status::InvalidArgument,
                 "--" + key + " needs an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'");
+  return out;
+}
+
+uint64_t Args::get_u64(const std::string& key, uint64_t fallback) const {
+  if (!has(key)) return fallback;
+  const std::string& v = get(key);
+  uint64_t out = 0;
+  // stoull accepts " -1" (and wraps it), so any minus sign is rejected up front
+  if (v.find('-') != std::string::npos || !parse_whole(v, [](const std::string& s, size_t* n) { return std::stoull(s, n); }, out))
+    throw Error(Status::InvalidArgument, "--" + key + " needs a non-negative integer, got '" + v + "'");
   return out;
 }
 
@@ -80,21 +92,6 @@ int max_frames_arg(const Args& args, double control_dt) {
   const double t = args.get_double("max-seconds");
   if (!(t > 0)) throw Error(Status::InvalidArgument, "--max-seconds must be > 0");
   return static_cast<int>(std::floor(t / control_dt + 1e-9)) + 1;
-}
-
-uint64_t Args::get_u64(const std::string& key, uint64_t fallback) const {
-  if (!has(key)) return fallback;
-  const std::string& v = get(key);
-  size_t used = 0;
-  uint64_t out = 0;
-  try {
-    out = std::stoull(v, &used);
-  } catch (...) {
-    used = 0;
-  }
-  if (v.empty() || used != v.size() || v[0] == '-')
-    throw Error(Status::InvalidArgument, "--" + key + " needs a non-negative integer, got '" + v + "'");
-  return out;
 }
 
 ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
