@@ -184,14 +184,19 @@ typedef struct hdc_controller hdc_controller;
 typedef struct {
   uint64_t seed;          /* sampling noise seed (the buffer is re-seeded at every reset); default 0 */
   int32_t evals_per_tick; /* E, must divide N / T_a; 0 (default) = the model's inference.evals_per_tick */
+  /* Out-of-range input bounds, in standard deviations of the training data (> 0; default 10):
+   * normalized observation values are clipped to ±obs_clip, returned actions to
+   * act_mean ± action_clip·act_std (counted in hdc_controller_faults). */
+  float obs_clip;
+  float action_clip;
 } hdc_controller_params;
 
 /* Writes the defaults into *params (every field, including any added later). NULL is ignored. */
 HDC_API void hdc_controller_default_params(hdc_controller_params* params);
 /* Allocates a controller (workspace, history, buffer) for model; params may be NULL (the
  * defaults). *out = the new controller, NULL on failure. The controller keeps the model
- * alive. HDC_E_INVALID_ARGUMENT for a NULL model/out or an evals_per_tick that is negative or
- * does not divide N / T_a. Thread-safe with respect to the shared model. */
+ * alive. HDC_E_INVALID_ARGUMENT for a NULL model/out, an evals_per_tick that is negative or
+ * does not divide N / T_a, or an obs_clip / action_clip that is not > 0. Thread-safe with respect to the shared model. */
 HDC_API hdc_status hdc_controller_create(const hdc_model* model, const hdc_controller_params* params,
                                          hdc_controller** out);
 HDC_API void hdc_controller_free(hdc_controller* controller); /* NULL is fine */

@@ -33,8 +33,11 @@ extern "C" {
 
 void hdc_controller_default_params(hdc_controller_params* params) {
   if (!params) return;
-  params->seed = 0;
-  params->evals_per_tick = 0;
+  const hdc::ControllerParams defaults;  // one source for the defaults of both APIs
+  params->seed = defaults.seed;
+  params->evals_per_tick = defaults.evals_per_tick;
+  params->obs_clip = defaults.obs_clip;
+  params->action_clip = defaults.action_clip;
 }
 
 hdc_status hdc_controller_create(const hdc_model* model, const hdc_controller_params* params, hdc_controller** out) {
@@ -47,6 +50,8 @@ hdc_status hdc_controller_create(const hdc_model* model, const hdc_controller_pa
     if (params) {
       p.seed = params->seed;
       p.evals_per_tick = params->evals_per_tick;
+      p.obs_clip = params->obs_clip;
+      p.action_clip = params->action_clip;
     }
     *out = new hdc_controller{hdc::Controller(model->model, p)};
     return HDC_OK;

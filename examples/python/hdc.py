@@ -106,7 +106,8 @@ class _ModelInfo(ctypes.Structure):
 
 
 class _ControllerParams(ctypes.Structure):
-    _fields_ = [("seed", ctypes.c_uint64), ("evals_per_tick", ctypes.c_int32)]
+    _fields_ = [("seed", ctypes.c_uint64), ("evals_per_tick", ctypes.c_int32), ("obs_clip", ctypes.c_float),
+                ("action_clip", ctypes.c_float)]
 
 
 class _ControllerFaults(ctypes.Structure):
@@ -317,13 +318,19 @@ class Controller(_Handle):
 
     _free = _lib.hdc_controller_free
 
-    def __init__(self, model: Model, seed: int = 0, evals_per_tick: int = 0) -> None:
+    def __init__(self, model: Model, seed: int = 0, evals_per_tick: int = 0, obs_clip: Optional[float] = None,
+                 action_clip: Optional[float] = None) -> None:
+        """obs_clip / action_clip: out-of-range bounds in training-data std (None: the library's 10)."""
         super().__init__()
         buf = (ctypes.c_uint8 * _PARAMS_BYTES)()
         _lib.hdc_controller_default_params(ctypes.cast(buf, _vp))
         params = _ControllerParams.from_buffer(buf)
         params.seed = seed
         params.evals_per_tick = evals_per_tick
+        if obs_clip is not None:
+            params.obs_clip = obs_clip
+        if action_clip is not None:
+            params.action_clip = action_clip
         _check(_lib.hdc_controller_create(model._handle, ctypes.cast(buf, _vp), ctypes.byref(self._h)))
         self.obs_dim = model.info.obs_dim
         self.action_dim = model.info.action_dim

@@ -105,6 +105,8 @@ def test_errors_raise_with_the_library_message():
     m = hdc.Model(TINY)
     with pytest.raises(hdc.InvalidArgumentError, match="evals_per_tick"):
         hdc.Controller(m, evals_per_tick=3)  # must divide N / T_a = 2
+    with pytest.raises(hdc.InvalidArgumentError, match="obs_clip"):
+        hdc.Controller(m, obs_clip=0.0)
     ctl = hdc.Controller(m, seed=1)
     m.close()  # the controller keeps the model alive
     obs = np.linspace(-1, 1, 7)
@@ -172,6 +174,12 @@ def test_faults_and_size_check():
     assert np.isfinite(c.step(huge)).all()
     f = c.faults()
     assert f["nonfinite_obs"] == 1 and f["clipped_obs"] == 1 and a.shape == (19,)
+    tight = hdc.Controller(m, seed=1, obs_clip=1e-3, action_clip=1e-3)  # every value clipped
+    tight.reset(obs)
+    for _ in range(3):
+        tight.step(huge)
+    f = tight.faults()
+    assert f["clipped_obs"] == 4 and f["clipped_actions"] == 3
     robot = hdc.Robot(os.path.join(ROOT, "robots", "h1", "h1.json"))
     m.check_obs_builder(hdc.ObsBuilder(robot, "3point"))
     with pytest.raises(hdc.ShapeError, match="obs_dim is 71"):

@@ -150,6 +150,36 @@ int main(void) {
   EXPECT(faults.clipped_obs == 100);
   for (i = 0; i < AD; ++i) EXPECT(isfinite(lo[i]) && isfinite(hi[i]) && hi[i] - lo[i] < 1e3f);
 
+  /* The clip levels are the caller's: at 1e-3 std every tick clips every observation value
+   * and every action, and the actions stay in a band ~1e4 times narrower than above. */
+  {
+    hdc_controller_params p;
+    hdc_controller* tight = NULL;
+    float tlo[AD], thi[AD];
+    hdc_controller_default_params(&p);
+    p.obs_clip = 1e-3f;
+    p.action_clip = 1e-3f;
+    EXPECT(hdc_controller_create(m, &p, &tight) == HDC_OK);
+    for (i = 0; i < AD; ++i) {
+      tlo[i] = INFINITY;
+      thi[i] = -INFINITY;
+    }
+    frame(f, 0);
+    EXPECT(hdc_controller_reset(tight, f) == HDC_OK);
+    for (t = 1; t <= 20; ++t) {
+      frame(f, t);
+      EXPECT(hdc_controller_step(tight, f, act) == HDC_OK);
+      for (i = 0; i < AD; ++i) {
+        if (act[i] < tlo[i]) tlo[i] = act[i];
+        if (act[i] > thi[i]) thi[i] = act[i];
+      }
+    }
+    EXPECT(hdc_controller_faults_get(tight, &faults) == HDC_OK);
+    EXPECT(faults.clipped_obs == 21 && faults.clipped_actions == 20); /* 1 reset + 20 steps */
+    for (i = 0; i < AD; ++i) EXPECT(thi[i] - tlo[i] <= 1e-3f * (hi[i] - lo[i] + 1.0f));
+    hdc_controller_free(tight);
+  }
+
   /* Sudden goal jumps: the last three values (goal-like) jump by ±100 every 5 ticks. */
   frame(f, 0);
   EXPECT(hdc_controller_reset(a, f) == HDC_OK);

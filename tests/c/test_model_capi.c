@@ -57,7 +57,14 @@ int main(void) {
 
   /* Controllers. */
   hdc_controller_default_params(&p);
-  EXPECT(p.seed == 0 && p.evals_per_tick == 0);
+  EXPECT(p.seed == 0 && p.evals_per_tick == 0 && p.obs_clip == 10.0f && p.action_clip == 10.0f);
+  p.obs_clip = 0.0f; /* clip levels must be > 0 (NaN too) */
+  EXPECT(hdc_controller_create(m, &p, &a) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(a == NULL && strstr(hdc_last_error(), "obs_clip") != NULL);
+  p.obs_clip = 10.0f;
+  p.action_clip = NAN;
+  EXPECT(hdc_controller_create(m, &p, &a) == HDC_E_INVALID_ARGUMENT);
+  p.action_clip = 10.0f;
   p.evals_per_tick = 3; /* must divide N/T_a = 2 */
   EXPECT(hdc_controller_create(m, &p, &a) == HDC_E_INVALID_ARGUMENT);
   EXPECT(a == NULL);
