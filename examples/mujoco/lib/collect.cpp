@@ -241,19 +241,19 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
   json motion_names = json::array();
   for (const auto& f : motion_files) motion_names.push_back(fs::path(f).filename().string());
   json settings = {{"stage", collect_stage_name(opt.stage)},
-                         {"seed", opt.seed},
-                         {"episodes_per_shard", opt.episodes_per_shard},
-                         {"repeats", opt.repeats},
-                         {"episodes", E},
-                         {"max_seconds", opt.max_seconds},
-                         {"action_noise_max_rad", opt.effective_action_noise()},
-                         {"obs_noise_level", opt.effective_obs_noise()},
-                         {"domain_randomization", opt.domain_randomization},
-                         {"pushes", opt.pushes && opt.domain_randomization},
-                         {"push_max_vel", opt.push_max_vel},
-                         {"fall_trim_s", opt.fall_trim_s},
-                         {"drop_fallen", opt.drop_fallen},
-                         {"motions", motion_names}};
+                   {"seed", opt.seed},
+                   {"episodes_per_shard", opt.episodes_per_shard},
+                   {"repeats", opt.repeats},
+                   {"episodes", E},
+                   {"max_seconds", opt.max_seconds},
+                   {"action_noise_max_rad", opt.effective_action_noise()},
+                   {"obs_noise_level", opt.effective_obs_noise()},
+                   {"domain_randomization", opt.domain_randomization},
+                   {"pushes", opt.pushes && opt.domain_randomization},
+                   {"push_max_vel", opt.push_max_vel},
+                   {"fall_trim_s", opt.fall_trim_s},
+                   {"drop_fallen", opt.drop_fallen},
+                   {"motions", motion_names}};
   // Only when used, so manifests of white-noise datasets stay resumable.
   if (opt.action_noise_tau > 0) settings["action_noise_tau_s"] = opt.action_noise_tau;
 
