@@ -186,6 +186,25 @@ TEST_CASE("track: weights-file policy runs through Controller and ObservationBui
   fs::remove_all(dir);
 }
 
+// The shipped models fit the H1 and its goal sets, and the README's demo stays true: HDC-full
+// tracks the committed wave motion to the end (nominal simulator, seed 0, as hdc-track runs it).
+TEST_CASE("track: shipped weights load for the H1; HDC-full tracks the README demo motion", "[sim][track]") {
+  const auto ref = hdc::ReferenceMotion::load_csv(HDC_SOURCE_DIR "/examples/motions/train_00002_wave.csv", robot());
+  const SimOptions o = SimOptions::for_env(Env::Clean, 0);
+  {
+    ControllerPolicy p3(HDC_SOURCE_DIR "/weights/h1-3point.safetensors", robot(), false, ref, 0);
+    CHECK(p3.observation_builder().dim() == 71);
+  }
+  Sim sim(sim_model(), o);
+  ControllerPolicy p(HDC_SOURCE_DIR "/weights/h1-full.safetensors", robot(), false, ref, 0);
+  CHECK(p.observation_builder().dim() == 251);
+  const TrackResult r = track_motion(sim, p, ref, "wave");
+  INFO("fail_frame " << r.metrics.fail_frame << " of " << ref.num_frames());
+  CHECK(r.metrics.success);
+  CHECK(r.metrics.frames == ref.num_frames());
+  CHECK(r.metrics.sums.mpjpe_mm() < 20.0);  // hdc-track: 6.0 mm
+}
+
 TEST_CASE("track: weights for another robot or observation are refused by name", "[sim][track]") {
   const fs::path dir = temp_dir();
   const hdc::ReferenceMotion ref(wave_clip(0.2), robot(), 0.02);
