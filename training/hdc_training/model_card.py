@@ -46,7 +46,7 @@ def _run_summary(run: Path) -> dict:
     mpath = Path(sources[0]) / "manifest.json"
     if mpath.is_file():
         manifest = json.loads(mpath.read_text())
-    return {"run": str(run), "cfg": cfg, "data": " + ".join(sources), "last": recs[-1], "best": best, "wall_s": wall, "manifest": manifest,
+    return {"run": str(run), "cfg": cfg, "data": " + ".join(sources), "sources": sources, "last": recs[-1], "best": best, "wall_s": wall, "manifest": manifest,
             "cpu_s_per_step": recs[-1].get("cpu_s_per_step")}
 
 
@@ -84,7 +84,10 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
     L.append("")
     for s in summaries:
         if s["manifest"].get("collect"):
-            L += [f"Collection settings of `{s['data']}` (manifest \"collect\"):", "", "```json",
+            src = s["sources"]
+            which = f"`{src[0]}`" + (f", the first of the run's {len(src)} datasets (each folder's manifest has its own)"
+                                     if len(src) > 1 else "")
+            L += [f"Collection settings (manifest \"collect\") of {which}:", "", "```json",
                   json.dumps(s["manifest"]["collect"], indent=2)[:4000], "```", ""]
     L += [f"Recipe (docs/training.md): AdamW, warm-up + cosine LR, EMA weights, per-action noise levels "
           f"(linear share below, the rest independent), {m['prediction']} loss. Per-stage settings:", ""]
@@ -98,7 +101,7 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
     if open_loop is not None:
         ol = json.loads(Path(open_loop).read_text())
         L += ["## Open-loop check (hdc_training.evaluate)", "",
-              f"{ol['frames']} ticks of {ol['episodes']} held-out episodes of `{ol['data']}` replayed through the "
+              f"{ol['frames']} ticks of {ol['episodes']} held-out episodes of `{' + '.join(ol['data']) if isinstance(ol['data'], list) else ol['data']}` replayed through the "
               f"streaming controller ({'stochastic' if ol['stochastic'] else 'deterministic'}): action RMSE "
               f"**{ol['action_rmse_rad']:.4f} rad**, against {ol['mean_action_rmse_rad']:.4f} rad for the mean action.", ""]
     if evals:
