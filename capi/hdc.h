@@ -196,7 +196,8 @@ HDC_API void hdc_controller_default_params(hdc_controller_params* params);
 /* Allocates a controller (workspace, history, buffer) for model; params may be NULL (the
  * defaults). *out = the new controller, NULL on failure. The controller keeps the model
  * alive. HDC_E_INVALID_ARGUMENT for a NULL model/out, an evals_per_tick that is negative or
- * does not divide N / T_a, or an obs_clip / action_clip that is not > 0. Thread-safe with respect to the shared model. */
+ * does not divide N / T_a, or an obs_clip / action_clip that is not > 0. Thread-safe with
+ * respect to the shared model. */
 HDC_API hdc_status hdc_controller_create(const hdc_model* model, const hdc_controller_params* params,
                                          hdc_controller** out);
 HDC_API void hdc_controller_free(hdc_controller* controller); /* NULL is fine */

@@ -87,27 +87,22 @@ class HdcDataset:
         if goal not in GOALS:
             raise DatasetError(f"goal must be one of {GOALS}, got {goal!r}")
         self.goal = goal
-        self.manifests: List[dict] = []
         self.shards: List[Shard] = []
         self.frames = 0
-        first_where = ""
+        first: Optional[Tuple[str, dict]] = None  # (manifest path, the fields every folder must share)
         for root in self.roots:
             where = str(root / "manifest.json")
             m = self._read_manifest(root)
-            if not self.manifests:
+            shared = {"stage": m["stage"], "control_hz": m["control_hz"], "action_dim": m["action_dim"],
+                      f"obs_dims.{goal}": m["obs_dims"][goal]}
+            if first is None:
+                first = (where, shared)
                 self.stage, self.control_hz = m["stage"], m["control_hz"]
                 self.action_dim, self.obs_dim = m["action_dim"], m["obs_dims"][goal]
-                first_where = where
-            else:
-                for key, have in (("stage", self.stage), ("control_hz", self.control_hz),
-                                  ("action_dim", self.action_dim)):
-                    if m[key] != have:
-                        raise DatasetError(f"{where}: field \"{key}\" is {m[key]!r} but {first_where} has {have!r}; "
-                                           "datasets read together must agree")
-                if m["obs_dims"][goal] != self.obs_dim:
-                    raise DatasetError(f"{where}: field \"obs_dims.{goal}\" is {m['obs_dims'][goal]} but "
-                                       f"{first_where} has {self.obs_dim}; datasets read together must agree")
-            self.manifests.append(m)
+            for key, have in first[1].items():
+                if shared[key] != have:
+                    raise DatasetError(f"{where}: field \"{key}\" is {shared[key]!r} but {first[0]} has {have!r}; "
+                                       "datasets read together must agree")
             self._open_shards(root, m, check_finite)
 
     @property

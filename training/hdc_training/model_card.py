@@ -41,13 +41,18 @@ def _run_summary(run: Path) -> dict:
     wall += prev
     vals = [r for r in recs if "val_loss" in r]
     best = min(vals, key=lambda r: r["val_loss"]) if vals else None
-    manifest = {}  # the first dataset's (a run may read several, all with the same settings checked)
+    manifest = {}  # the first dataset's (a run may read several folders; each has its own manifest)
     sources = cfg["data"] if isinstance(cfg["data"], list) else [cfg["data"]]
     mpath = Path(sources[0]) / "manifest.json"
     if mpath.is_file():
         manifest = json.loads(mpath.read_text())
-    return {"run": str(run), "cfg": cfg, "data": " + ".join(sources), "sources": sources, "last": recs[-1], "best": best, "wall_s": wall, "manifest": manifest,
+    return {"run": str(run), "cfg": cfg, "data": _data_label(sources), "sources": sources, "last": recs[-1], "best": best, "wall_s": wall, "manifest": manifest,
             "cpu_s_per_step": recs[-1].get("cpu_s_per_step")}
+
+
+def _data_label(data) -> str:
+    """A run record's "data": one folder, or a list of folders read as one dataset."""
+    return " + ".join(data) if isinstance(data, list) else str(data)
 
 
 def _fmt(v, nd=4):
@@ -101,7 +106,7 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
     if open_loop is not None:
         ol = json.loads(Path(open_loop).read_text())
         L += ["## Open-loop check (hdc_training.evaluate)", "",
-              f"{ol['frames']} ticks of {ol['episodes']} held-out episodes of `{' + '.join(ol['data']) if isinstance(ol['data'], list) else ol['data']}` replayed through the "
+              f"{ol['frames']} ticks of {ol['episodes']} held-out episodes of `{_data_label(ol['data'])}` replayed through the "
               f"streaming controller ({'stochastic' if ol['stochastic'] else 'deterministic'}): action RMSE "
               f"**{ol['action_rmse_rad']:.4f} rad**, against {ol['mean_action_rmse_rad']:.4f} rad for the mean action.", ""]
     if evals:
