@@ -45,6 +45,8 @@ class TrainConfig:
     log_every: int = 50
     num_workers: int = 0
     seed: int = 0
+    obs_noise_fraction: float = 0.0  # share of training windows given observation noise (obs_noise.py)
+    obs_noise_level: float = 1.0     # its level (1 = the paper's scales, as hdc-eval's dr_noise)
 
     def validate(self, where: str) -> None:
         pos = ("batch_size", "steps", "val_every", "val_batches", "ckpt_every", "log_every")
@@ -65,6 +67,10 @@ class TrainConfig:
             raise ConfigError(f"{where}: \"std_floor\" must be > 0")
         if not 0 <= self.val_fraction < 1:
             raise ConfigError(f"{where}: \"val_fraction\" must be in [0, 1)")
+        if not 0 <= self.obs_noise_fraction <= 1:
+            raise ConfigError(f"{where}: \"obs_noise_fraction\" must be in [0, 1]")
+        if not self.obs_noise_level >= 0:
+            raise ConfigError(f"{where}: \"obs_noise_level\" must be >= 0")
 
 
 @dataclass

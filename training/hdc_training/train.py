@@ -36,6 +36,7 @@ from .dataset import DatasetError, HdcDataset, NormStats, WindowDataset, compute
 from .ema import EMA
 from .levels import sample_levels
 from .model import DiT, DiTConfig, num_params
+from . import obs_noise
 from .schedule import NoiseSchedule, ScheduleConfig
 
 CKPT_FORMAT = "hdc-train-ckpt-v1"
@@ -248,6 +249,8 @@ class Trainer:
             self.opt, lr_lambda_factory(tc.warmup_steps, tc.steps, tc.min_lr_ratio))
         self.noise = LevelNoiseSampler(tc.seed * 1000 + dist_info.rank, self.schedule.num_levels,
                                        c.action_horizon, c.action_dim, tc.linear_fraction)
+        # Drawn from the level sampler's generator (checkpointed), so resume stays exact.
+        self.obs_noise = obs_noise.make(c.obs_dim, c.action_dim, tc.obs_noise_fraction, tc.obs_noise_level)
         self.sampler = torch.utils.data.DistributedSampler(
             self.train_set, num_replicas=dist_info.world, rank=dist_info.rank, shuffle=True,
             seed=tc.seed, drop_last=True)
@@ -383,6 +386,8 @@ class Trainer:
         while self.step < stop:
             ts = time.perf_counter()
             obs, act = next(batches)
+            if self.obs_noise is not None:
+                obs = self.obs_noise(obs, self.noise.gen)
             obs = obs.to(self.device, non_blocking=True)
             act = act.to(self.device, non_blocking=True)
             levels, eps = self.noise(obs.shape[0], self.device)
