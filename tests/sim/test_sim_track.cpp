@@ -233,6 +233,10 @@ TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad
   CHECK(j["env"] == "dr");
   CHECK(j["per_motion"][0]["name"] == "a");
   for (const char* key : {"name", "success", "frames", "mpjpe_g_mm", "mpjpe_mm"}) CHECK(j["per_motion"][1].contains(key));
+  for (const auto& m : j["per_motion"]) {  // dr: U(30, 90) ms, applied in 5-ms sim steps
+    CHECK(m["latency_ms"].get<double>() >= 30.0 - 1e-9);
+    CHECK(m["latency_ms"].get<double>() <= 90.0 + 1e-9);
+  }
 
   std::tie(rc, out) = run_tool("hdc-track", "--policy reference_pd --motion " + (dir / "motions" / "a.csv").string());
   CHECK(rc == 0);

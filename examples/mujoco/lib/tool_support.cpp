@@ -179,6 +179,7 @@ nlohmann::json report_json(const EvalReport& r) {
                    {"frames", m.frames},
                    {"total_frames", m.total_frames},
                    {"fail_frame", m.fail_frame},
+                   {"latency_ms", m.latency_ms},
                    {"mpjpe_g_mm", num(m.sums.mpjpe_g_mm())},
                    {"mpjpe_mm", num(m.sums.mpjpe_mm())},
                    {"acc_mm", num(m.sums.acc_mm())},
