@@ -2,11 +2,14 @@
 
     python3 -m hdc_training.results --dir results [--policies oracle,h1-3point,h1-full]
         [--splits val,holdout] [--envs clean,dr,dr_noise] [--reference oracle] [--out F.md]
+    python3 -m hdc_training.results --by-latency results/h1-full-val-dr.json [...]
 
 Files are named LABEL-SPLIT-ENV.json (scripts/eval-matrix.sh). One table per split: a row per
 policy and setting with Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel (mm, mm/frame², mm/frame, pooled
 over all motions, as hdc-eval prints them) and the policy tick p50; plus the ratios to the
 reference policy (success ratio, E_mpjpe ratio) that the issue's targets are stated in.
+--by-latency splits one or more dr/dr_noise runs by each episode's control latency
+(per_motion latency_ms): success and mean tracked time per bin, the failure analysis for dr.
 """
 from __future__ import annotations
 
@@ -60,6 +63,27 @@ def table(dir_: Path, policies: List[str], split: str, envs: List[str], referenc
     return "\n".join(rows)
 
 
+def latency_table(files: List[Path], bin_ms: float = 20.0, control_hz: float = 50.0) -> str:
+    """Per latency bin [lo, lo + bin_ms): episodes, successes and the mean tracked time (s, frames
+    scored / control rate; a fall ends an episode, so under a time cap this is time to fall)."""
+    rows = ["| run | latency (ms) | episodes | Succ | mean tracked time (s) |", "|---|---|---|---|---|"]
+    for f in files:
+        try:
+            per = json.loads(Path(f).read_text())["per_motion"]
+            eps = [(float(m["latency_ms"]), bool(m["success"]), int(m["frames"])) for m in per]
+        except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError) as e:
+            raise ValueError(f"{f}: no per_motion latency_ms/success/frames ({e!r}; hdc-eval --json of this version?)") from None
+        bins: Dict[int, List[tuple]] = {}
+        for lat, ok, frames in eps:
+            bins.setdefault(int(lat // bin_ms), []).append((ok, frames))
+        for b in sorted(bins):
+            v = bins[b]
+            succ = sum(ok for ok, _ in v) / len(v)
+            t = sum(fr for _, fr in v) / len(v) / control_hz
+            rows.append(f"| {Path(f).stem} | {b * bin_ms:g}–{(b + 1) * bin_ms:g} | {len(v)} | {100 * succ:.1f}% | {t:.2f} |")
+    return "\n".join(rows)
+
+
 def render(dir_: Path, policies: List[str], splits: List[str], envs: List[str], reference: str) -> str:
     out: List[str] = []
     for s in splits:
@@ -69,15 +93,26 @@ def render(dir_: Path, policies: List[str], splits: List[str], envs: List[str], 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="hdc_training.results", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--dir", required=True, type=Path)
+    ap.add_argument("--dir", type=Path)
+    ap.add_argument("--by-latency", nargs="+", type=Path, metavar="JSON", help="latency bins of these hdc-eval runs")
+    ap.add_argument("--bin-ms", type=float, default=20.0)
     ap.add_argument("--policies", default="oracle,h1-3point,h1-full")
     ap.add_argument("--splits", default="val,holdout")
     ap.add_argument("--envs", default="clean,dr,dr_noise")
     ap.add_argument("--reference", default="oracle")
     ap.add_argument("--out", type=Path)
     a = ap.parse_args(argv)
+    if (a.dir is None) == (a.by_latency is None):
+        print("hdc-results: error: give --dir (Table 1) or --by-latency (latency bins)", file=sys.stderr)
+        return 2
+    if not a.bin_ms > 0:
+        print(f"hdc-results: error: --bin-ms must be > 0, got {a.bin_ms}", file=sys.stderr)
+        return 2
     try:
-        text = render(a.dir, a.policies.split(","), a.splits.split(","), a.envs.split(","), a.reference)
+        if a.by_latency:
+            text = latency_table(a.by_latency, a.bin_ms)
+        else:
+            text = render(a.dir, a.policies.split(","), a.splits.split(","), a.envs.split(","), a.reference)
     except ValueError as e:
         print(f"hdc-results: error: {e}", file=sys.stderr)
         return 2

@@ -39,3 +39,19 @@ def test_plot_reads_track_csv_and_rejects_unknown_joint(tmp_path: Path) -> None:
     assert out.stat().st_size > 1000
     assert plot_tracking.main(["--trajectory", f"x={csv}", "--joints", "b_joint", "--out", str(out)]) == 2
     assert plot_tracking.main(["--trajectory", str(csv), "--out", str(out)]) == 2
+
+
+def test_latency_bins(tmp_path: Path, capsys) -> None:
+    per = [{"name": "a", "success": True, "frames": 500, "latency_ms": 35.0},
+           {"name": "b", "success": False, "frames": 100, "latency_ms": 85.0},
+           {"name": "c", "success": False, "frames": 300, "latency_ms": 80.0}]
+    f = tmp_path / "h1-full-val-dr.json"
+    f.write_text(json.dumps({"per_motion": per}))
+    text = results.latency_table([f], bin_ms=20)
+    assert "| h1-full-val-dr | 20–40 | 1 | 100.0% | 10.00 |" in text
+    assert "| h1-full-val-dr | 80–100 | 2 | 0.0% | 4.00 |" in text
+    old = tmp_path / "old.json"
+    old.write_text(json.dumps({"per_motion": [{"name": "a", "success": True, "frames": 5}]}))
+    assert results.main(["--by-latency", str(old)]) == 2
+    assert "old.json" in capsys.readouterr().err
+    assert results.main([]) == 2
