@@ -167,10 +167,11 @@ TEST_CASE("track: weights-file policy runs through Controller and ObservationBui
   const fs::path dir = temp_dir();
   const std::string w = write_tiny_model((dir / "tiny_3point.safetensors").string(), "3point");
   const hdc::ReferenceMotion ref(wave_clip(0.4), robot(), 0.02);
-  const auto run = [&](Env env, uint64_t seed) {
-    const SimOptions o = SimOptions::for_env(env, seed);
+  const auto run = [&](Env env, uint64_t seed, double level = -1) {
+    SimOptions o = SimOptions::for_env(env, seed);
+    if (level >= 0) o.obs_noise_level = level;
     Sim sim(sim_model(), o);
-    ControllerPolicy p(w, robot(), o.obs_noise, ref, seed);
+    ControllerPolicy p(w, robot(), o.obs_noise_level, ref, seed);
     CHECK(p.observation_builder().dim() == 71);
     const TrackResult r = track_motion(sim, p, ref, "wave", 2);
     return std::make_pair(r.metrics, p.last_observation());
@@ -180,9 +181,11 @@ TEST_CASE("track: weights-file policy runs through Controller and ObservationBui
   CHECK(a.first.sums.mpjpe_g_mm() == b.first.sums.mpjpe_g_mm());
   CHECK(a.second == b.second);
   CHECK(a.second != n.second);  // dr_noise perturbs the observation
+  CHECK(run(Env::DrNoise, 4, 0.0).second == a.second);  // level 0: no noise
+  CHECK(run(Env::DrNoise, 4, 0.5).second != n.second);  // another level, another run
   // The full-body observation (J = 23) also loads.
   const std::string wf = write_tiny_model((dir / "tiny_full.safetensors").string(), "full");
-  CHECK(ControllerPolicy(wf, robot(), false, ref).observation_builder().dim() == 251);
+  CHECK(ControllerPolicy(wf, robot(), 0.0, ref).observation_builder().dim() == 251);
   fs::remove_all(dir);
 }
 
@@ -192,11 +195,11 @@ TEST_CASE("track: shipped weights load for the H1; HDC-full tracks the README de
   const auto ref = hdc::ReferenceMotion::load_csv(HDC_SOURCE_DIR "/examples/motions/train_00002_wave.csv", robot());
   const SimOptions o = SimOptions::for_env(Env::Clean, 0);
   {
-    ControllerPolicy p3(HDC_SOURCE_DIR "/weights/h1-3point.safetensors", robot(), false, ref, 0);
+    ControllerPolicy p3(HDC_SOURCE_DIR "/weights/h1-3point.safetensors", robot(), 0.0, ref, 0);
     CHECK(p3.observation_builder().dim() == 71);
   }
   Sim sim(sim_model(), o);
-  ControllerPolicy p(HDC_SOURCE_DIR "/weights/h1-full.safetensors", robot(), false, ref, 0);
+  ControllerPolicy p(HDC_SOURCE_DIR "/weights/h1-full.safetensors", robot(), 0.0, ref, 0);
   CHECK(p.observation_builder().dim() == 251);
   const TrackResult r = track_motion(sim, p, ref, "wave");
   INFO("fail_frame " << r.metrics.fail_frame << " of " << ref.num_frames());
@@ -209,7 +212,7 @@ TEST_CASE("track: weights for another robot or observation are refused by name",
   const fs::path dir = temp_dir();
   const hdc::ReferenceMotion ref(wave_clip(0.2), robot(), 0.02);
   const std::string w = write_tiny_model((dir / "g1.safetensors").string(), "3point", "unitree_g1");
-  CHECK_THROWS_WITH(ControllerPolicy(w, robot(), false, ref), Catch::Contains("robot") && Catch::Contains("unitree_g1"));
+  CHECK_THROWS_WITH(ControllerPolicy(w, robot(), 0.0, ref), Catch::Contains("robot") && Catch::Contains("unitree_g1"));
   fs::remove_all(dir);
 }
 
@@ -231,6 +234,7 @@ TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad
     CHECK(j.contains(key));
   CHECK(j["motions"] == 2);
   CHECK(j["env"] == "dr");
+  CHECK(j["obs_noise_level"] == 0.0);
   CHECK(j["per_motion"][0]["name"] == "a");
   for (const char* key : {"name", "success", "frames", "mpjpe_g_mm", "mpjpe_mm"}) CHECK(j["per_motion"][1].contains(key));
   for (const auto& m : j["per_motion"]) {  // dr: U(30, 90) ms, applied in 5-ms sim steps
@@ -253,6 +257,12 @@ TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad
       {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() + " --fast", "--fast"},
       {"hdc-track --policy /nonexistent.safetensors --motion " + (dir / "motions" / "a.csv").string(), "/nonexistent.safetensors"},
       {"hdc-eval --policy reference_pd --motions /nonexistent_dir", "/nonexistent_dir"},
+      {"hdc-eval --policy reference_pd --motions " + (dir / "motions").string() + " --env dr --obs-noise-level 0.5",
+       "--obs-noise-level needs --env dr_noise"},
+      {"hdc-eval --policy reference_pd --motions " + (dir / "motions").string() + " --env dr_noise --obs-noise-level -1",
+       "--obs-noise-level"},
+      {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() +
+           " --env dr_noise --obs-noise-level nan", "--obs-noise-level"},
       {"hdc-eval --policy reference_pd --motions " + dir.string(), "no .csv"},
       {"hdc-collect --motions " + (dir / "motions").string() + " --stage pretrain", "--out"},
       {"hdc-collect --motions " + (dir / "motions").string() + " --out " + (dir / "ds").string() +

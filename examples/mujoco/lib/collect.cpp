@@ -233,7 +233,7 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
   so.dr = opt.domain_randomization ? DrRanges::data() : DrRanges::none();
   if (!opt.pushes) so.dr.push_interval_s = 0.0;
   so.dr.push_max_vel = opt.push_max_vel;
-  so.obs_noise = false;  // observation noise goes into the recorded observations, below
+  so.obs_noise_level = 0;  // observation noise goes into the recorded observations, below
   auto sim_model = std::make_shared<const SimModel>(scene_path, RobotConfig::h1());
   if (std::abs(sim_model->model()->opt.timestep * so.decimation - dt) > 1e-9)
     throw Error(Status::InvalidArgument, "collect: scene timestep × decimation differs from the spec's control_dt");

@@ -52,18 +52,17 @@ BodySet check_model_observation(const Model& model, const std::string& source, c
 }
 
 ControllerPolicy::ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot,
-                                   bool obs_noise, const ReferenceMotion& shape_of, uint64_t seed)
-    : ControllerPolicy(Model::load(weights_path), weights_path, std::move(robot), obs_noise, shape_of, seed) {}
+                                   double obs_noise_level, const ReferenceMotion& shape_of, uint64_t seed)
+    : ControllerPolicy(Model::load(weights_path), weights_path, std::move(robot), obs_noise_level, shape_of, seed) {}
 
 ControllerPolicy::ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source,
-                                   std::shared_ptr<const RobotModel> robot, bool obs_noise,
+                                   std::shared_ptr<const RobotModel> robot, double obs_noise_level,
                                    const ReferenceMotion& shape_of, uint64_t seed)
     : name_(std::filesystem::path(source).filename().string()),
       model_(std::move(model)),
       builder_(robot, check_model_observation(*model_, source, robot->spec())),
       controller_(model_, controller_params(seed)),
-      noise_(builder_.layout()),
-      obs_noise_(obs_noise),
+      noise_(builder_.layout(), {}, obs_noise_level),
       sample_(shape_of.make_sample()),
       obs_(static_cast<size_t>(builder_.dim())),
       action_(static_cast<size_t>(model_->model_config().action_dim)) {}
@@ -78,7 +77,7 @@ Status ControllerPolicy::observe(Sim& sim, const ReferenceMotion& ref, int tick)
   ref.sample((tick + 1) * sim.control_dt(), sample_);  // the reference when the action acts
   const Status st = builder_.build(sim.state(), sample_, obs_.data());
   if (st != Status::Ok) return st;
-  if (obs_noise_) noise_.apply(obs_.data(), sim.obs_noise_rng());
+  if (noise_.level() > 0) noise_.apply(obs_.data(), sim.obs_noise_rng());
   return Status::Ok;
 }
 

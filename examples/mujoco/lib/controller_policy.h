@@ -24,8 +24,9 @@ BodySet check_model_observation(const Model& model, const std::string& source, c
 class ControllerPolicy final : public Policy {
  public:
   // Loads the weights (throws hdc::Error naming the file), checks them against the robot and
-  // sizes the observation. obs_noise: add the paper's noise to every observation.
-  ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot, bool obs_noise,
+  // sizes the observation. obs_noise_level > 0: add the paper's noise (hdc::ObservationNoise at
+  // that level) to every observation.
+  ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot, double obs_noise_level,
                    const ReferenceMotion& shape_of, uint64_t seed = 0);
   std::string name() const override { return name_; }
   Status reset(Sim& sim, const ReferenceMotion& ref) override;
@@ -37,7 +38,7 @@ class ControllerPolicy final : public Policy {
 
  private:
   ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
-                   bool obs_noise, const ReferenceMotion& shape_of, uint64_t seed);
+                   double obs_noise_level, const ReferenceMotion& shape_of, uint64_t seed);
   static ControllerParams controller_params(uint64_t seed);
   Status observe(Sim& sim, const ReferenceMotion& ref, int tick);
 
@@ -46,7 +47,6 @@ class ControllerPolicy final : public Policy {
   ObservationBuilder builder_;
   Controller controller_;
   ObservationNoise noise_;
-  bool obs_noise_;
   MotionSample sample_;
   std::vector<float> obs_, action_;
 };

@@ -159,7 +159,7 @@ SimOptions SimOptions::for_env(Env env, uint64_t seed) {
   SimOptions o;
   o.seed = seed;
   o.dr = env == Env::Clean ? DrRanges::none() : DrRanges::eval();
-  o.obs_noise = env == Env::DrNoise;
+  o.obs_noise_level = env == Env::DrNoise ? 1.0 : 0.0;
   return o;
 }
 

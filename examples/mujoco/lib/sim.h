@@ -92,7 +92,7 @@ struct SimOptions {
   static constexpr double kDt = 0.005;  // the sim step the scene must declare
   int decimation = 4;                   // sim steps per control tick (50 Hz)
   DrRanges dr = DrRanges::none();
-  bool obs_noise = false;               // the dr_noise setting: policies add observation noise
+  double obs_noise_level = 0;           // > 0: policies add observation noise at this level (dr_noise: 1)
   uint64_t seed = 0;
 
   // The settings of the tools' --env for evaluation (latency U(30, 90) ms, no pushes).

@@ -94,13 +94,22 @@ int max_frames_arg(const Args& args, double control_dt) {
   return static_cast<int>(std::floor(t / control_dt + 1e-9)) + 1;
 }
 
+double obs_noise_level_arg(const Args& args, Env env) {
+  if (!args.has("obs-noise-level")) return SimOptions::for_env(env, 0).obs_noise_level;
+  if (env != Env::DrNoise) throw Error(Status::InvalidArgument, "--obs-noise-level needs --env dr_noise");
+  const double level = args.get_double("obs-noise-level");
+  if (!(level >= 0 && level <= 10)) throw Error(Status::InvalidArgument, "--obs-noise-level must be in [0, 10]");
+  return level;
+}
+
 ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
-                          uint64_t seed) {
+                          uint64_t seed, double obs_noise_level) {
   ToolSetup t;
   t.robot = RobotModel::load(default_spec_path());
   t.motions = load_motions(motion_files, t.robot);
   t.sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(t.robot->spec()));
   t.options = SimOptions::for_env(env, seed);
+  if (obs_noise_level >= 0) t.options.obs_noise_level = obs_noise_level;
   t.sim = std::make_unique<Sim>(t.sim_model, t.options);
   t.policy = make_policy(policy_spec, {t.robot, t.sim_model, t.options}, t.motions.front());
   return t;
@@ -110,7 +119,7 @@ std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext
   if (spec == "oracle") return std::make_unique<OraclePolicy>(ctx.sim_model, shape_of);
   if (spec == "reference_pd") return std::make_unique<ReferencePdPolicy>(shape_of);
   if (spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0)
-    return std::make_unique<ControllerPolicy>(spec, ctx.robot, ctx.options.obs_noise, shape_of, ctx.options.seed);
+    return std::make_unique<ControllerPolicy>(spec, ctx.robot, ctx.options.obs_noise_level, shape_of, ctx.options.seed);
   throw Error(Status::InvalidArgument, "unknown policy '" + spec + "' (expected oracle, reference_pd or FILE.safetensors)");
 }
 
@@ -158,6 +167,7 @@ nlohmann::json report_json(const EvalReport& r) {
   j["policy"] = r.policy;
   j["env"] = r.env;
   j["seed"] = r.seed;
+  j["obs_noise_level"] = r.obs_noise_level;
   j["motions"] = p.motions;
   j["success_rate"] = p.success_rate;
   j["mpjpe_g_mm"] = num(p.all.mpjpe_g_mm());

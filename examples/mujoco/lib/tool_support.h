@@ -68,15 +68,20 @@ struct ToolSetup {
   std::unique_ptr<Sim> sim;
   std::unique_ptr<Policy> policy;
 };
-// Throws hdc::Error naming the bad motion file or policy.
+// Throws hdc::Error naming the bad motion file or policy. obs_noise_level >= 0 overrides the
+// environment's (dr_noise: 1).
 ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
-                          uint64_t seed);
+                          uint64_t seed, double obs_noise_level = -1);
+// --obs-noise-level L (dr_noise only, 0 ≤ L ≤ 10; the paper's scales times L) or the
+// environment's level. Throws hdc::Error(InvalidArgument) naming the flag.
+double obs_noise_level_arg(const Args& args, Env env);
 
 struct EvalReport {
   std::string policy, env;
   uint64_t seed = 0;
   std::vector<MotionResult> motions;
   std::vector<double> tick_seconds;  // all policy ticks of all motions
+  double obs_noise_level = 0;        // the level policies' observations were noised at
 };
 
 // design.md's JSON: policy, env, motions, success_rate, mpjpe_g_mm, mpjpe_mm, acc_mm, vel_mm,

@@ -2,9 +2,10 @@
 // (Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel, policy tick latency) and optionally JSON.
 //
 //   hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR
-//            [--env clean|dr|dr_noise] [--seed S] [--max-seconds T] [--json F]
+//            [--env clean|dr|dr_noise] [--obs-noise-level L] [--seed S] [--max-seconds T] [--json F]
 // Motion i of the (name-sorted) folder runs as episode i of the seed: its own DR sample.
 // --max-seconds T scores only the first T seconds of every motion (a shorter protocol).
+// --obs-noise-level L (dr_noise only) scales the paper's observation noise (1 = dr_noise as specified).
 #include <cstdio>
 #include <memory>
 
@@ -16,7 +17,7 @@ using namespace hdc::sim;
 
 static const char* kUsage =
     "usage: hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR "
-    "[--env clean|dr|dr_noise] [--seed S] [--max-seconds T] [--json F]";
+    "[--env clean|dr|dr_noise] [--obs-noise-level L] [--seed S] [--max-seconds T] [--json F]";
 
 namespace {
 void progress(size_t done, size_t total, const std::string& what, int failures) {
@@ -35,19 +36,19 @@ int main(int argc, char** argv) {
       std::puts(kUsage);
       return 0;
     }
-    const Args args(argc, argv, {"policy", "motions", "env", "seed", "max-seconds", "json"});
+    const Args args(argc, argv, {"policy", "motions", "env", "seed", "max-seconds", "json", "obs-noise-level"});
     const std::string policy_spec = args.get("policy");
     const Env env = parse_env(args.get_or("env", "clean"));
     const uint64_t seed = args.get_u64("seed", 0);
     const std::vector<std::string> files = list_motions(args.get("motions"));
 
-    ToolSetup setup = make_tool_setup(policy_spec, files, env, seed);
+    ToolSetup setup = make_tool_setup(policy_spec, files, env, seed, obs_noise_level_arg(args, env));
     const std::vector<hdc::ReferenceMotion>& motions = setup.motions;
     Sim& sim = *setup.sim;
     const auto& policy = setup.policy;
     const int max_frames = max_frames_arg(args, sim.control_dt());
 
-    EvalReport report{policy->name(), env_name(env), seed, {}, {}};
+    EvalReport report{policy->name(), env_name(env), seed, {}, {}, setup.options.obs_noise_level};
     int failures = 0;
     for (size_t i = 0; i < motions.size(); ++i) {
       progress(i, motions.size(), motion_name(files[i]), failures);
