@@ -55,6 +55,24 @@ TEST_CASE("soak: same seed, same trajectory; no NaN/Inf; a report with every fig
   CHECK(o1["nonfinite"]["actions"] == 0);
 }
 
+TEST_CASE("soak: a failed motion restarts, or with --skip-failed the next one starts", "[sim][soak]") {
+  const std::string model = HDC_TEST_DATA_DIR "/h1_tiny_3point.safetensors";  // untrained: it falls
+  const auto count_run = [](const nlohmann::json& j) {
+    int n = 0;
+    for (const auto& [name, e] : j["episodes_per_motion"].items()) n += e.get<long>() > 0 ? 1 : 0;
+    return n;
+  };
+  const auto stay = soak(model, 7), skip = soak(model, 7, "--skip-failed");
+  REQUIRE(stay["falls"].get<long>() + stay["lost"].get<long>() >= 2);
+  CHECK(stay["skip_failed"] == false);
+  CHECK(count_run(stay) == 1);  // the first motion, again and again
+  CHECK(skip["skip_failed"] == true);
+  CHECK(count_run(skip) >= 2);
+  long total = 0;
+  for (const auto& [name, e] : skip["episodes_per_motion"].items()) total += e.get<long>();
+  CHECK(total == skip["episodes"].get<long>());
+}
+
 TEST_CASE("soak: bad input exits non-zero with a one-line reason", "[sim][soak]") {
   const std::pair<std::string, std::string> bad[] = {
       {"--policy oracle", "--motions"},

@@ -3,12 +3,13 @@
 // trajectory.
 //
 //   hdc-soak --policy FILE.safetensors|oracle|reference_pd (--motions DIR | --motion CSV)
-//            [--minutes M (10)] [--env clean|dr|dr_noise] [--seed S] [--json F]
+//            [--minutes M (10)] [--env clean|dr|dr_noise] [--seed S] [--json F] [--skip-failed]
 //
 // The motions (a folder's, name-sorted) are chained and looped: each runs from its first frame
 // (track_motion, episode e of the seed); when the robot falls or loses the motion (design.md
 // "Metrics": pelvis below 0.5 m or mean body error above 0.5 m) the same motion restarts from
-// its start, and the fall is counted. It reports ticks, falls, non-finite values in the sim
+// its start, and the fall is counted; with --skip-failed the next motion starts instead (so a
+// motion the policy cannot track does not take over the run). It reports ticks, falls, non-finite values in the sim
 // state, the policy's observations and its targets (all must be 0), tick latency p50/p99/max
 // in the first vs the last minute (and p50 per minute), the mean tracking error per simulated minute, RSS
 // (/proc/self/statm) at start, after the first 10 s and at the end, and a trajectory hash:
@@ -31,7 +32,7 @@ using namespace hdc::sim;
 
 static const char* kUsage =
     "usage: hdc-soak --policy FILE.safetensors|oracle|reference_pd (--motions DIR | --motion CSV) "
-    "[--minutes M] [--env clean|dr|dr_noise] [--seed S] [--json F]";
+    "[--minutes M] [--env clean|dr|dr_noise] [--seed S] [--json F] [--skip-failed]";
 
 namespace {
 
@@ -133,7 +134,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     const double rss_start = rss_bytes();
-    const Args args(argc, argv, {"policy", "motions", "motion", "minutes", "env", "seed", "json"});
+    const Args args(argc, argv, {"policy", "motions", "motion", "minutes", "env", "seed", "json"}, {"skip-failed"});
+    const bool skip_failed = args.has("skip-failed");
     const std::string policy_spec = args.get("policy");
     if (args.has("motions") == args.has("motion")) throw hdc::Error(hdc::Status::InvalidArgument, "give one of --motions DIR or --motion CSV");
     const double minutes = args.has("minutes") ? args.get_double("minutes") : 10.0;
@@ -171,6 +173,7 @@ int main(int argc, char** argv) {
     const double rss_setup = rss_bytes();
     long ticks = 0, episodes = 0, completed = 0, falls = 0, lost = 0;
     size_t mi = 0;
+    std::vector<long> runs(motions.size(), 0);  // episodes started per motion
     const auto wall0 = Clock::now();
     while (ticks < total_ticks) {
       const hdc::ReferenceMotion& ref = motions[mi];
@@ -178,18 +181,15 @@ int main(int argc, char** argv) {
       const int max_frames = left + 1 < ref.num_frames() ? static_cast<int>(left + 1) : 0;
       const TrackResult r = track_motion(sim, probe, ref, motion_name(files[mi]), static_cast<uint64_t>(episodes), hook, max_frames);
       ++episodes;
+      ++runs[mi];
       const long n = static_cast<long>(r.tick_seconds.size());
       if (n == 0) throw hdc::Error(hdc::Status::State, "policy '" + inner->name() + "' failed at the first frame of '" + files[mi] + "'");
       ticks += n;
       s.time_offset += static_cast<double>(n) * dt;
-      if (r.metrics.success) {
-        if (max_frames == 0) ++completed;
-        mi = (mi + 1) % motions.size();  // chained; a failed motion restarts from its start
-      } else if (s.last_pelvis_z < MetricThresholds{}.min_pelvis_height) {
-        ++falls;
-      } else {
-        ++lost;
-      }
+      if (r.metrics.success && max_frames == 0) ++completed;
+      if (!r.metrics.success) ++(s.last_pelvis_z < MetricThresholds{}.min_pelvis_height ? falls : lost);
+      // chained; a failed motion restarts from its start unless --skip-failed
+      if (r.metrics.success || skip_failed) mi = (mi + 1) % motions.size();
       if (rss_warm == 0.0 && s.time_offset >= warmup_s) rss_warm = rss_bytes();
       rss_max = std::max(rss_max, rss_bytes());
     }
@@ -205,6 +205,10 @@ int main(int argc, char** argv) {
     j["env"] = env_name(env);
     j["seed"] = seed;
     j["motions"] = files.size();
+    j["skip_failed"] = skip_failed;
+    nlohmann::json per = nlohmann::json::object();
+    for (size_t i = 0; i < files.size(); ++i) per[motion_name(files[i])] = runs[i];
+    j["episodes_per_motion"] = per;
     j["sim_seconds"] = duration;
     j["wall_seconds"] = wall;
     j["ticks"] = ticks;
