@@ -111,11 +111,11 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
               f"**{ol['action_rmse_rad']:.4f} rad**, against {ol['mean_action_rmse_rad']:.4f} rad for the mean action.", ""]
     if evals:
         L += ["## Closed loop (hdc-eval)", "",
-              "| policy | env | motions | Succ | E_g-mpjpe (mm) | E_mpjpe (mm) | E_acc (mm/frame²) | E_vel (mm/frame) | tick p50 (ms) |",
+              "| hdc-eval --json file | env | motions | Succ | E_g-mpjpe (mm) | E_mpjpe (mm) | E_acc (mm/frame²) | E_vel (mm/frame) | tick p50 (ms) |",
               "|---|---|---|---|---|---|---|---|---|"]
-        for e in evals:
+        for e in evals:  # the file name says which motion set (scripts/eval-matrix.sh: LABEL-SPLIT-ENV.json)
             r = json.loads(Path(e).read_text())
-            L.append(f"| {r['policy']} | {r['env']} | {r['motions']} | {100 * r['success_rate']:.1f} % | "
+            L.append(f"| `{Path(e).name}` | {r['env']} | {r['motions']} | {100 * r['success_rate']:.1f} % | "
                      f"{r['mpjpe_g_mm']:.1f} | {r['mpjpe_mm']:.1f} | {r['acc_mm']:.2f} | {r['vel_mm']:.2f} | "
                      f"{r.get('tick_ms_p50', float('nan')):.3f} |")
         L.append("")

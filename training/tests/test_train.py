@@ -172,7 +172,11 @@ def test_export_round_trip(data_dirs, tmp_path):
         assert cfg["observation"]["joints"][0] == "left_hip_yaw_joint" and len(cfg["observation"]["joints"]) == 19
     # the model card reads the same files back
     from hdc_training.model_card import write_card
-    card = write_card(out, [tmp_path / "run"], tmp_path / "card.md")
+    ev = tmp_path / "h1-3point-val-dr.json"  # an hdc-eval --json row; its file name names the motion set
+    ev.write_text(json.dumps({"policy": "h1.safetensors", "env": "dr", "motions": 60, "success_rate": 0.25,
+                              "mpjpe_g_mm": 50.0, "mpjpe_mm": 30.0, "acc_mm": 1.0, "vel_mm": 4.0, "tick_ms_p50": 0.1}))
+    card = write_card(out, [tmp_path / "run"], tmp_path / "card.md", evals=[ev])
+    assert "| `h1-3point-val-dr.json` | dr | 60 | 25.0 % | 50.0 | 30.0 |" in card
     assert f"{sum(p.numel() for p in model.parameters()):,} parameters" in card
     assert f"| pretrain | `{data_dirs[0]}` | 1600 | 16 |" in card and f"{ck['best_val']:.4g}" in card
     spec["body_sets"]["3point"] = ["head"]  # 44 + 9 != 71

@@ -48,7 +48,7 @@ struct MotionResult {
   int frames = 0;        // frames scored
   int total_frames = 0;  // frames of the reference
   int fail_frame = -1;   // first failing frame, −1 if none
-  double latency_ms = 0; // the episode's control latency as applied (DR sample; 0 in clean)
+  double latency_ms = 0;  // the episode's control latency as applied (DR sample; 0 in clean)
   MetricSums sums;
 };
 

@@ -9,11 +9,12 @@
 // (track_motion, episode e of the seed); when the robot falls or loses the motion (design.md
 // "Metrics": pelvis below 0.5 m or mean body error above 0.5 m) the same motion restarts from
 // its start, and the fall is counted; with --skip-failed the next motion starts instead (so a
-// motion the policy cannot track does not take over the run). It reports ticks, falls, non-finite values in the sim
-// state, the policy's observations and its targets (all must be 0), tick latency p50/p99/max
-// in the first vs the last minute (and p50 per minute), the mean tracking error per simulated minute, RSS
-// (/proc/self/statm) at start, after the first 10 s and at the end, and a trajectory hash:
-// 64-bit FNV-1a over the bytes of every target the policy returned.
+// motion the policy cannot track does not take over the run). It reports ticks, falls,
+// non-finite values in the sim state, the policy's observations and its targets (all must be
+// 0), tick latency p50/p99/max in the first vs the last minute (and p50 per minute), the mean
+// tracking error per simulated minute, RSS (/proc/self/statm) at start, after the first 10 s
+// and at the end, episodes per motion, and a trajectory hash: 64-bit FNV-1a over the bytes of
+// every target the policy returned.
 #include <unistd.h>
 
 #include <chrono>
@@ -187,7 +188,12 @@ int main(int argc, char** argv) {
       ticks += n;
       s.time_offset += static_cast<double>(n) * dt;
       if (r.metrics.success && max_frames == 0) ++completed;
-      if (!r.metrics.success) ++(s.last_pelvis_z < MetricThresholds{}.min_pelvis_height ? falls : lost);
+      if (!r.metrics.success) {
+        if (s.last_pelvis_z < MetricThresholds{}.min_pelvis_height)
+          ++falls;
+        else
+          ++lost;
+      }
       // chained; a failed motion restarts from its start unless --skip-failed
       if (r.metrics.success || skip_failed) mi = (mi + 1) % motions.size();
       if (rss_warm == 0.0 && s.time_offset >= warmup_s) rss_warm = rss_bytes();
