@@ -53,6 +53,14 @@ TEST_CASE("soak: same seed, same trajectory; no NaN/Inf; a report with every fig
   CHECK(o1["trajectory_hash"] == o2["trajectory_hash"]);
   CHECK(o1["nonfinite"]["obs"].is_null());  // the oracle builds no observation
   CHECK(o1["nonfinite"]["actions"] == 0);
+  CHECK(o1["obs_noise_level"] == 0.0);
+  // --obs-noise-level as in hdc-eval: dr_noise at level 0 runs exactly dr, at 1 (its default) not.
+  const auto d = soak(model, 3, "--env dr"), n0 = soak(model, 3, "--env dr_noise --obs-noise-level 0"),
+             n1 = soak(model, 3, "--env dr_noise");
+  CHECK(n0["obs_noise_level"] == 0.0);
+  CHECK(n1["obs_noise_level"] == 1.0);
+  CHECK(n0["trajectory_hash"] == d["trajectory_hash"]);
+  CHECK(n1["trajectory_hash"] != d["trajectory_hash"]);
 }
 
 TEST_CASE("soak: a failed motion restarts, or with --skip-failed the next one starts", "[sim][soak]") {
@@ -80,6 +88,8 @@ TEST_CASE("soak: bad input exits non-zero with a one-line reason", "[sim][soak]"
       {"--policy oracle --motion " HDC_SOURCE_DIR "/examples/motions/train_00002_wave.csv --minutes -1", "--minutes"},
       {"--policy oracle --motion " HDC_SOURCE_DIR "/examples/motions/train_00002_wave.csv --minutes x", "--minutes"},
       {"--policy /nonexistent.safetensors --motions " HDC_SOURCE_DIR "/examples/motions", "/nonexistent.safetensors"},
+      {"--policy oracle --motions " HDC_SOURCE_DIR "/examples/motions --obs-noise-level 0.5", "--obs-noise-level needs --env dr_noise"},
+      {"--policy oracle --motions " HDC_SOURCE_DIR "/examples/motions --env dr_noise --obs-noise-level 11", "--obs-noise-level"},
   };
   for (const auto& [args, needle] : bad) {
     const auto [rc, out] = run_tool("hdc-soak", args);

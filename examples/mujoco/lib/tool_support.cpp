@@ -109,7 +109,7 @@ ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std:
   t.motions = load_motions(motion_files, t.robot);
   t.sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(t.robot->spec()));
   t.options = SimOptions::for_env(env, seed);
-  if (obs_noise_level >= 0) t.options.obs_noise_level = obs_noise_level;
+  t.options.obs_noise_level = obs_noise_level;
   t.sim = std::make_unique<Sim>(t.sim_model, t.options);
   t.policy = make_policy(policy_spec, {t.robot, t.sim_model, t.options}, t.motions.front());
   return t;

@@ -68,10 +68,9 @@ struct ToolSetup {
   std::unique_ptr<Sim> sim;
   std::unique_ptr<Policy> policy;
 };
-// Throws hdc::Error naming the bad motion file or policy. obs_noise_level >= 0 overrides the
-// environment's (dr_noise: 1).
+// Throws hdc::Error naming the bad motion file or policy. obs_noise_level: obs_noise_level_arg's.
 ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
-                          uint64_t seed, double obs_noise_level = -1);
+                          uint64_t seed, double obs_noise_level);
 // --obs-noise-level L (dr_noise only, 0 ≤ L ≤ 10; the paper's scales times L) or the
 // environment's level. Throws hdc::Error(InvalidArgument) naming the flag.
 double obs_noise_level_arg(const Args& args, Env env);
