@@ -205,6 +205,11 @@ def test_cli_errors_are_one_line(data_dirs, tmp_path, capsys):
 
 
 def test_shipped_recipes_load():
+    recipes = {p.name: T.load_recipe(p) for p in sorted((TRAINING_DIR / "configs").glob("*.json"))}
+    assert {"cpu.json", "cpu-long.json", "cpu-long-h16.json", "paper.json", "tiny.json"} <= recipes.keys()
+    # The T_o experiment differs from the shipped recipe in the history length only.
+    long, h16 = recipes["cpu-long.json"], recipes["cpu-long-h16.json"]
+    assert h16.model == {**long.model, "obs_horizon": 16} and h16.train == long.train
     for name in ("cpu.json", "cpu-fast.json", "paper.json", "tiny.json"):
         r = T.load_recipe(TRAINING_DIR / "configs" / name)
         assert name in ("tiny.json", "cpu-fast.json") or r.train.lr == 1.5e-4  # the paper's recipe
