@@ -211,12 +211,12 @@ def test_shipped_recipes_load():
     long, h16 = recipes["cpu-long.json"], recipes["cpu-long-h16.json"]
     assert h16.model == {**long.model, "obs_horizon": 16} and h16.train == long.train
     for name in ("cpu.json", "cpu-fast.json", "paper.json", "tiny.json"):
-        r = T.load_recipe(TRAINING_DIR / "configs" / name)
+        r = recipes[name]
         assert name in ("tiny.json", "cpu-fast.json") or r.train.lr == 1.5e-4  # the paper's recipe
         assert r.train.betas == (0.95, 0.999) and r.train.weight_decay == 1e-5
-    fast = T.load_recipe(TRAINING_DIR / "configs" / "cpu-fast.json")
+    fast = recipes["cpu-fast.json"]
     assert (fast.train.lr, fast.train.std_floor, fast.train.steps) == (1e-3, 0.05, 4000)
-    paper = T.load_recipe(TRAINING_DIR / "configs" / "paper.json").model
+    paper = recipes["paper.json"].model
     assert (paper["d_model"], paper["n_heads"], paper["n_enc_layers"], paper["ffn_dim"]) == (256, 8, 4, 1024)
     with pytest.raises(ConfigError, match="evals_per_tick"):
         recipe_from_dict({**TINY, "inference": {"evals_per_tick": 3, "primer": "zero"}})
