@@ -282,8 +282,16 @@ typedef struct hdc_obs_builder hdc_obs_builder;
  * HDC_E_INVALID_ARGUMENT for a NULL robot/out or an unknown set. */
 HDC_API hdc_status hdc_obs_builder_create(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out);
 HDC_API void hdc_obs_builder_free(hdc_obs_builder* builder); /* NULL is fine */
-/* obs_dim: 71 for 3-point, 251 for full; 0 for NULL. */
+/* obs_dim: 71 for 3-point, 251 for full (72 / 252 with the latency term); 0 for NULL. */
 HDC_API int32_t hdc_obs_builder_dim(const hdc_obs_builder* builder);
+/* The same for a model trained with the optional latency term (its hdc.config says
+ * "observation.latency": true; docs/design.md "Extensions to the contract"): the observation
+ * ends with one more value, the control latency in seconds (obs_dim 72 / 252). It starts at 0:
+ * set it with hdc_obs_builder_set_latency to the robot's measured observation-to-actuation delay. */
+HDC_API hdc_status hdc_obs_builder_create_with_latency(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out);
+/* HDC_E_STATE if the builder has no latency term, HDC_E_INVALID_ARGUMENT for NULL or a
+ * negative / non-finite value (the builder keeps its value). No allocation. */
+HDC_API hdc_status hdc_obs_builder_set_latency(hdc_obs_builder* builder, double seconds);
 /* ref_pos_xyz / ref_vel_xyz: 3 * J doubles, world frame, the goal set's bodies at the time the
  * action will act (t + one control period). Writes obs_dim floats to out. No heap allocation,
  * locking or I/O. Statuses: HDC_E_INVALID_ARGUMENT (a NULL pointer, a zero quaternion),

@@ -32,6 +32,22 @@ bool finite(const double* v, int n) {
   return true;
 }
 
+hdc_status create_builder(const char* fn, const hdc_robot* robot, hdc_body_set goal, bool latency, hdc_obs_builder** out) {
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  hdc::BodySet s;
+  HDC_CHECK_ARG(body_set(goal, s), fn, "goal = " + std::to_string(hdc::capi::enum_value(goal)) + " is not a hdc_body_set");
+  return hdc::capi::guarded(fn, [&] {
+    const int nb = robot->model->num_bodies(s);
+    auto b = std::unique_ptr<hdc_obs_builder>(new hdc_obs_builder{
+        hdc::ObservationBuilder(robot->model, s, latency), hdc::RobotState(robot->model->num_joints()),
+        Eigen::Matrix3Xd::Zero(3, nb), Eigen::Matrix3Xd::Zero(3, nb)});
+    *out = b.release();
+    return HDC_OK;
+  });
+}
+
 }  // namespace
 
 extern "C" {
@@ -83,21 +99,24 @@ hdc_status hdc_robot_body_positions(const hdc_robot* robot, hdc_body_set set, co
   });
 }
 
+
 hdc_status hdc_obs_builder_create(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out) {
-  static const char* fn = "hdc_obs_builder_create";
-  HDC_CHECK_ARG(out, fn, "out is NULL");
-  *out = nullptr;
-  HDC_CHECK_ARG(robot, fn, "robot is NULL");
-  hdc::BodySet s;
-  HDC_CHECK_ARG(body_set(goal, s), fn, "goal = " + std::to_string(hdc::capi::enum_value(goal)) + " is not a hdc_body_set");
-  return hdc::capi::guarded(fn, [&] {
-    const int nb = robot->model->num_bodies(s);
-    auto b = std::unique_ptr<hdc_obs_builder>(new hdc_obs_builder{
-        hdc::ObservationBuilder(robot->model, s), hdc::RobotState(robot->model->num_joints()),
-        Eigen::Matrix3Xd::Zero(3, nb), Eigen::Matrix3Xd::Zero(3, nb)});
-    *out = b.release();
-    return HDC_OK;
-  });
+  return create_builder("hdc_obs_builder_create", robot, goal, false, out);
+}
+
+hdc_status hdc_obs_builder_create_with_latency(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out) {
+  return create_builder("hdc_obs_builder_create_with_latency", robot, goal, true, out);
+}
+
+hdc_status hdc_obs_builder_set_latency(hdc_obs_builder* builder, double seconds) {
+  static const char* fn = "hdc_obs_builder_set_latency";
+  HDC_CHECK_ARG(builder, fn, "builder is NULL");
+  const hdc::Status st = builder->builder.set_latency(seconds);
+  if (st == hdc::Status::State)
+    return hdc::capi::fail(HDC_E_STATE, std::string(fn) + ": this builder has no latency term "
+                                                          "(create it with hdc_obs_builder_create_with_latency)");
+  HDC_CHECK_ARG(st == hdc::Status::Ok, fn, "seconds = " + std::to_string(seconds) + " must be finite and >= 0");
+  return HDC_OK;
 }
 
 void hdc_obs_builder_free(hdc_obs_builder* builder) { delete builder; }
@@ -146,9 +165,13 @@ hdc_status hdc_model_check_obs_builder(const hdc_model* model, const hdc_obs_bui
   HDC_CHECK_ARG(builder, fn, "builder is NULL");
   const hdc::ModelConfig& c = model->model->model_config();
   const int od = builder->builder.dim(), nj = static_cast<int>(builder->state.q.size());
-  if (c.obs_dim != od)
+  if (c.obs_dim != od) {
+    const char* hint = c.obs_dim == od + 1   ? " (a model with the latency term: use hdc_obs_builder_create_with_latency)"
+                       : c.obs_dim + 1 == od ? " (the model has no latency term: use hdc_obs_builder_create)"
+                                             : "";
     return hdc::capi::fail(HDC_E_SHAPE, std::string(fn) + ": the model's obs_dim is " + std::to_string(c.obs_dim) +
-                                            ", the observation builder writes " + std::to_string(od) + " values");
+                                            ", the observation builder writes " + std::to_string(od) + " values" + hint);
+  }
   if (c.action_dim != nj)
     return hdc::capi::fail(HDC_E_SHAPE, std::string(fn) + ": the model's action_dim is " + std::to_string(c.action_dim) +
                                             ", the robot has " + std::to_string(nj) + " joints");

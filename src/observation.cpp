@@ -11,9 +11,9 @@ Eigen::Matrix3d heading_inverse(const Eigen::Matrix3d& root) noexcept {
   return Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
-ObservationBuilder::ObservationBuilder(std::shared_ptr<const RobotModel> model, BodySet goal)
+ObservationBuilder::ObservationBuilder(std::shared_ptr<const RobotModel> model, BodySet goal, bool latency_term)
     : goal_(goal),
-      layout_(ObservationLayout::make(model ? model->num_joints() : 0, model ? model->num_bodies(goal) : 0)),
+      layout_(ObservationLayout::make(model ? model->num_joints() : 0, model ? model->num_bodies(goal) : 0, latency_term)),
       kin_(model ? std::move(model) : throw Error(Status::InvalidArgument, "ObservationBuilder: no robot model")),
       body_pos_(3, layout_.num_bodies),
       ref_pos_(3, layout_.num_bodies),
@@ -62,6 +62,7 @@ Status ObservationBuilder::build(const RobotState& s, const Eigen::Ref<const Eig
       out[l.goal_ref_vel + 3 * b + k] = static_cast<float>(u[k]);
     }
   }
+  if (l.latency >= 0) out[l.latency] = static_cast<float>(latency_s_);
   for (int i = 0; i < l.dim; ++i)
     if (!std::isfinite(out[i])) return Status::NonFinite;
   return Status::Ok;

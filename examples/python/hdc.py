@@ -160,6 +160,8 @@ _sig("hdc_robot_num_joints", ctypes.c_int32, _vp)
 _sig("hdc_robot_num_bodies", ctypes.c_int32, _vp, ctypes.c_int)
 _sig("hdc_robot_body_positions", _status, _vp, ctypes.c_int, _f64p, _f64p, _f64p, _f64p)
 _sig("hdc_obs_builder_create", _status, _vp, ctypes.c_int, ctypes.POINTER(_vp))
+_sig("hdc_obs_builder_create_with_latency", _status, _vp, ctypes.c_int, ctypes.POINTER(_vp))
+_sig("hdc_obs_builder_set_latency", _status, _vp, ctypes.c_double)
 _sig("hdc_obs_builder_free", None, _vp)
 _sig("hdc_obs_builder_dim", ctypes.c_int32, _vp)
 _sig("hdc_obs_builder_build", _status, _vp, ctypes.POINTER(_RobotState), _f64p, _f64p, _f32p)
@@ -401,12 +403,21 @@ class ObsBuilder(_Handle):
 
     _free = _lib.hdc_obs_builder_free
 
-    def __init__(self, robot: Robot, goal: Union[str, int] = "3point") -> None:
+    def __init__(self, robot: Robot, goal: Union[str, int] = "3point", latency: Optional[float] = None) -> None:
+        """latency: seconds; builds the observation with the latency term (models whose
+        hdc.config says "observation.latency": true), None without it."""
         super().__init__()
-        _check(_lib.hdc_obs_builder_create(robot._handle, _body_set(goal), ctypes.byref(self._h)))
+        create = _lib.hdc_obs_builder_create if latency is None else _lib.hdc_obs_builder_create_with_latency
+        _check(create(robot._handle, _body_set(goal), ctypes.byref(self._h)))
+        if latency is not None:
+            self.set_latency(latency)
         self.dim = int(_lib.hdc_obs_builder_dim(self._h))
         self.num_joints = robot.num_joints
         self.num_bodies = robot.num_bodies(goal)
+
+    def set_latency(self, seconds: float) -> None:
+        """The value of the latency term (the robot's measured control latency, s)."""
+        _check(_lib.hdc_obs_builder_set_latency(self._handle, float(seconds)))
 
     def build(self, root_pos, root_quat_wxyz, q, qd, imu_gyro, imu_quat_wxyz, ref_pos, ref_vel,
               out: Optional[np.ndarray] = None) -> np.ndarray:

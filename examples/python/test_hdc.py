@@ -156,6 +156,19 @@ def test_obs_builder_dims_and_layout():
             with pytest.raises(hdc.InvalidArgumentError, match="quaternion is zero"):
                 b.build(example.HOME_ROOT_POS, np.zeros(4), q, np.zeros(19), np.zeros(3), example.HOME_QUAT, home,
                         np.zeros((nb, 3)))
+        # The optional latency term: one more value, the latency in seconds; plain builders refuse it.
+        home = robot.body_positions("full", example.HOME_ROOT_POS, example.HOME_QUAT, q)
+        args = (example.HOME_ROOT_POS, example.HOME_QUAT, q, np.zeros(19), [0.1, 0.2, 0.3], example.HOME_QUAT, home,
+                np.zeros((23, 3)))
+        lat = hdc.ObsBuilder(robot, "full", latency=0.04)
+        assert lat.dim == 252
+        o = lat.build(*args)
+        assert np.array_equal(o[:251], full.build(*args)) and o[251] == np.float32(0.04)
+        with pytest.raises(hdc.InvalidArgumentError, match="finite and >= 0"):
+            lat.set_latency(-0.01)
+        with pytest.raises(hdc.StateError, match="no latency term"):
+            full.set_latency(0.04)
+        lat.close()
         three.close()
         full.close()
 
@@ -184,6 +197,8 @@ def test_faults_and_size_check():
     m.check_obs_builder(hdc.ObsBuilder(robot, "3point"))
     with pytest.raises(hdc.ShapeError, match="obs_dim is 71"):
         m.check_obs_builder(hdc.ObsBuilder(robot, "full"))
+    with pytest.raises(hdc.ShapeError, match="has no latency term"):
+        m.check_obs_builder(hdc.ObsBuilder(robot, "3point", latency=0.03))
 
 
 def test_schedule_and_log():

@@ -8,9 +8,14 @@
 //                    (heading of its x axis), p_j robot body positions by FK from the state,
 //                    p̂_j, v̂_j the reference at the time the action will act (t + control_dt).
 //   3-point (J = 3): 71 values; full (J = 23): 251.
+//   Optional term "latency" (docs/design.md, "Extensions to the contract"): one more value at
+//   the end, the control latency in seconds (the time from observation to the target acting,
+//   a constant of the robot's pipeline, set with set_latency()). A model's hdc.config
+//   "observation.latency": true says it was trained with it; obs_dim is then 72 / 252.
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <memory>
 
 #include "hdc/error.h"
@@ -26,9 +31,10 @@ struct ObservationLayout {
   int dof_pos = 0, dof_vel = 0, ang_vel = 0, gravity = 0;  // s_t terms
   int goal = 0;                                              // start of g_t
   int goal_pos_diff = 0, goal_ref_pos = 0, goal_ref_vel = 0;  // the three 3·J groups
+  int latency = -1;                                           // the latency term, -1 if absent
   int state_dim = 0, goal_dim = 0, dim = 0;
 
-  static ObservationLayout make(int num_joints, int num_bodies) noexcept {
+  static ObservationLayout make(int num_joints, int num_bodies, bool latency_term = false) noexcept {
     ObservationLayout l;
     l.num_joints = num_joints;
     l.num_bodies = num_bodies;
@@ -42,6 +48,7 @@ struct ObservationLayout {
     l.goal_ref_vel = l.goal_ref_pos + 3 * num_bodies;
     l.goal_dim = 9 * num_bodies;
     l.dim = l.state_dim + l.goal_dim;
+    if (latency_term) l.latency = l.dim++;
     return l;
   }
 };
@@ -52,9 +59,21 @@ Eigen::Matrix3d heading_inverse(const Eigen::Matrix3d& root) noexcept;
 // One builder per robot / thread (it owns an FK workspace); the model is shared.
 class ObservationBuilder {
  public:
-  ObservationBuilder(std::shared_ptr<const RobotModel> model, BodySet goal);
+  // latency_term: append the latency term (layout().latency); its value starts at 0 s.
+  ObservationBuilder(std::shared_ptr<const RobotModel> model, BodySet goal, bool latency_term = false);
 
   BodySet goal_set() const noexcept { return goal_; }
+  bool has_latency_term() const noexcept { return layout_.latency >= 0; }
+  // The value build() writes into the latency term: the control latency in seconds.
+  // Status::InvalidArgument (nothing changed) if it is negative or not finite, Status::State if
+  // the layout has no latency term.
+  Status set_latency(double seconds) noexcept {
+    if (!has_latency_term()) return Status::State;
+    if (!(seconds >= 0.0) || !std::isfinite(seconds)) return Status::InvalidArgument;
+    latency_s_ = seconds;
+    return Status::Ok;
+  }
+  double latency() const noexcept { return latency_s_; }
   const ObservationLayout& layout() const noexcept { return layout_; }
   int dim() const noexcept { return layout_.dim; }
   int num_bodies() const noexcept { return layout_.num_bodies; }
@@ -78,6 +97,7 @@ class ObservationBuilder {
   Kinematics kin_;
   Eigen::Matrix3Xd body_pos_, ref_pos_, ref_vel_;  // workspaces
   std::vector<int> pick_;                          // goal-set columns in the full set
+  double latency_s_ = 0.0;
 };
 
 }  // namespace hdc

@@ -13,10 +13,10 @@ static int has(const char* text, const char* part) { return strstr(text, part) !
 int main(void) {
   const char* spec = HDC_SOURCE_DIR "/robots/h1/h1.json";
   hdc_robot* robot = NULL;
-  hdc_obs_builder *three = NULL, *full = NULL;
+  hdc_obs_builder *three = NULL, *full = NULL, *lat = NULL;
   double q[19] = {0}, qd[19] = {0}, pos[3] = {0, 0, 0}, quat[4] = {1, 0, 0, 0}, gyro[3] = {0.1, -0.2, 0.3};
   double xyz[3 * 23], ref_vel[3 * 23];
-  float obs[251];
+  float obs[251], obs_lat[252];
   hdc_robot_state state;
   int i;
 
@@ -63,6 +63,8 @@ int main(void) {
   EXPECT(hdc_obs_builder_dim(three) == 71);
   EXPECT(hdc_obs_builder_dim(full) == 251);
   EXPECT(hdc_obs_builder_dim(NULL) == 0);
+  EXPECT(hdc_obs_builder_create_with_latency(NULL, HDC_BODIES_FULL, &lat) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_obs_builder_create_with_latency(robot, HDC_BODIES_FULL, &lat) == HDC_OK);
 
   /* Reference = the robot's own bodies: Δp = 0, p̂ − p_root = body offsets, v̂ as given. */
   for (i = 0; i < 19; ++i) q[i] = 0.01 * i, qd[i] = -0.02 * i;
@@ -92,6 +94,20 @@ int main(void) {
   qd[0] = INFINITY;
   EXPECT(hdc_obs_builder_build(three, &state, xyz, ref_vel, obs) == HDC_E_NONFINITE);
   EXPECT(has(hdc_last_error(), "NaN/Inf"));
+
+  /* The optional latency term: the same values plus one, set once; plain builders refuse it. */
+  qd[0] = 0;
+  EXPECT(hdc_obs_builder_dim(lat) == 252);
+  EXPECT(hdc_obs_builder_set_latency(full, 0.05) == HDC_E_STATE);
+  EXPECT(has(hdc_last_error(), "hdc_obs_builder_create_with_latency"));
+  EXPECT(hdc_obs_builder_set_latency(lat, -1.0) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_obs_builder_set_latency(NULL, 0.05) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_obs_builder_set_latency(lat, 0.05) == HDC_OK);
+  EXPECT(hdc_obs_builder_build(full, &state, xyz, ref_vel, obs) == HDC_OK);
+  EXPECT(hdc_obs_builder_build(lat, &state, xyz, ref_vel, obs_lat) == HDC_OK);
+  for (i = 0; i < 251; ++i) EXPECT(obs_lat[i] == obs[i]);
+  EXPECT(obs_lat[251] == 0.05f);
+  hdc_obs_builder_free(lat);
 
   hdc_obs_builder_free(three);
   hdc_obs_builder_free(full);

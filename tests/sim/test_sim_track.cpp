@@ -55,11 +55,13 @@ fs::path temp_dir() {
 }
 
 // A tiny random DiT with the design.md tensor names and an observation section for the H1.
-std::string write_tiny_model(const std::string& path, const std::string& goal, const std::string& robot_name = "unitree_h1") {
+// latency: the model's "observation.latency" (a JSON value, null = absent); true adds one obs value.
+std::string write_tiny_model(const std::string& path, const std::string& goal, const std::string& robot_name = "unitree_h1",
+                             const nlohmann::json& latency = nullptr) {
   const int d = 16, ffn = 32, to = 2, ta = 2, ad = 19;
   const auto& spec = robot()->spec();
   const int J = goal == "3point" ? 3 : 23;
-  const int od = 44 + 9 * J;
+  const int od = 44 + 9 * J + (latency == true ? 1 : 0);
   hdc::Rng rng(5);
   std::map<std::string, hdc::Tensor> t;
   const auto add = [&](const std::string& name, std::vector<int64_t> shape, double scale, double offset = 0) {
@@ -118,6 +120,7 @@ std::string write_tiny_model(const std::string& path, const std::string& goal, c
   nlohmann::json obs = {{"goal", goal}, {"imu_body", "torso_link"}};
   for (const auto& j : spec.joints) obs["joints"].push_back(j.name);
   obs["bodies"] = goal == "3point" ? spec.three_point : spec.full;
+  if (!latency.is_null()) obs["latency"] = latency;
   const nlohmann::json cfg = {
       {"model", {{"obs_dim", od}, {"action_dim", ad}, {"obs_horizon", to}, {"action_horizon", ta}, {"d_model", d},
                  {"n_heads", 2}, {"n_enc_layers", 1}, {"n_dec_layers", 1}, {"ffn_dim", ffn}, {"prediction", "x0"}}},
@@ -206,6 +209,29 @@ TEST_CASE("track: shipped weights load for the H1; HDC-full tracks the README de
   CHECK(r.metrics.success);
   CHECK(r.metrics.frames == ref.num_frames());
   CHECK(r.metrics.sums.mpjpe_mm() < 20.0);  // hdc-track: 6.0 mm
+}
+
+TEST_CASE("track: a model with the latency term is told each episode's latency, or a fixed one", "[sim][track]") {
+  const fs::path dir = temp_dir();
+  const std::string w = write_tiny_model((dir / "lat.safetensors").string(), "3point", "unitree_h1", true);
+  const hdc::ReferenceMotion ref(wave_clip(0.2), robot(), 0.02);
+  Sim sim(sim_model(), SimOptions::for_env(Env::Dr, 4));
+  ControllerPolicy p(w, robot(), 0.0, ref, 4);
+  REQUIRE(p.observation_builder().dim() == 72);
+  track_motion(sim, p, ref, "wave", 2);
+  CHECK(sim.dr().latency_s >= 0.03);
+  CHECK(p.last_observation()[71] == static_cast<float>(sim.dr().latency_s));
+  ControllerPolicy told(w, robot(), 0.0, ref, 4, 0.05);
+  track_motion(sim, told, ref, "wave", 3);
+  CHECK(told.last_observation()[71] == 0.05f);
+  CHECK(std::vector<float>(p.last_observation().begin(), p.last_observation().begin() + 71) !=
+        std::vector<float>(71, 0.0f));
+  // "latency" must be a boolean, and obs_dim must count the term.
+  const std::string bad = write_tiny_model((dir / "bad.safetensors").string(), "3point", "unitree_h1", "yes");
+  CHECK_THROWS_WITH(ControllerPolicy(bad, robot(), 0.0, ref), Catch::Contains("observation.latency"));
+  const std::string off = write_tiny_model((dir / "off.safetensors").string(), "3point", "unitree_h1", false);
+  CHECK(ControllerPolicy(off, robot(), 0.0, ref).observation_builder().dim() == 71);
+  fs::remove_all(dir);
 }
 
 TEST_CASE("track: weights for another robot or observation are refused by name", "[sim][track]") {

@@ -231,3 +231,36 @@ TEST_CASE("observation noise: per-term uniform scales, seeded, configurable", "[
   custom.dof_vel = -0.1;
   CHECK_THROWS_AS(hdc::ObservationNoise(l, custom), hdc::Error);
 }
+
+TEST_CASE("observation: the optional latency term is one last value, set once, never noised", "[observation]") {
+  hdc::Rng rng(5);
+  hdc::ObservationBuilder plain(h1(), hdc::BodySet::Full), lat(h1(), hdc::BodySet::Full, true);
+  CHECK_FALSE(plain.has_latency_term());
+  CHECK(plain.layout().latency == -1);
+  CHECK(plain.set_latency(0.05) == hdc::Status::State);
+  REQUIRE(lat.has_latency_term());
+  CHECK(lat.dim() == 252);
+  CHECK(lat.layout().latency == 251);
+  CHECK(hdc::ObservationLayout::make(19, 3, true).dim == 72);
+  CHECK(lat.latency() == 0.0);
+  CHECK(lat.set_latency(-0.01) == hdc::Status::InvalidArgument);
+  CHECK(lat.set_latency(std::nan("")) == hdc::Status::InvalidArgument);
+  CHECK(lat.latency() == 0.0);  // a rejected value changes nothing
+  REQUIRE(lat.set_latency(0.06) == hdc::Status::Ok);
+  const hdc::RobotState s = random_state(rng);
+  const hdc::MotionSample ref = random_reference(rng);
+  std::vector<float> a(251), b(252);
+  REQUIRE(plain.build(s, ref, a.data()) == hdc::Status::Ok);
+  {
+    hdc_test::AllocationScope scope;
+    REQUIRE(lat.build(s, ref, b.data()) == hdc::Status::Ok);
+    CHECK(scope.count() == 0);
+  }
+  CHECK(std::vector<float>(b.begin(), b.begin() + 251) == a);  // the DESIGN.md terms are unchanged
+  CHECK(b[251] == 0.06f);
+  const hdc::ObservationNoise noise(lat.layout());
+  std::vector<float> n = b;
+  noise.apply(n.data(), rng);
+  CHECK(n[251] == 0.06f);  // a property of the pipeline, not a sensor reading
+  CHECK(n[0] != b[0]);
+}

@@ -2,7 +2,12 @@
 
     {"model": {DESIGN.md "model" keys; obs_dim/action_dim may be left out: they come from the data},
      "schedule": {DESIGN.md "schedule" keys}, "inference": {DESIGN.md "inference" keys},
-     "train": {TrainConfig fields}, "posttrain": {TrainConfig fields overridden for stage 2}}
+     "train": {TrainConfig fields}, "posttrain": {TrainConfig fields overridden for stage 2},
+     "observation": {"latency": true | false}   (optional; default false)}
+
+"observation.latency" appends the control latency term to every observation frame
+(docs/design.md, "Extensions to the contract"); it becomes the model file's
+hdc.config "observation.latency" and obs_dim grows by one.
 
 Unknown keys are errors, so a typo cannot silently fall back to a default.
 """
@@ -81,6 +86,12 @@ class Recipe:
     train: TrainConfig
     posttrain: Dict[str, Any] = field(default_factory=dict)
     path: str = "<dict>"
+    observation: Dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def latency(self) -> bool:
+        """The "latency" observation term is on."""
+        return bool(self.observation.get("latency", False))
 
     def for_stage(self, stage: str) -> TrainConfig:
         """The train block with the "posttrain" overrides applied for stage "posttrain"."""
@@ -92,7 +103,8 @@ class Recipe:
 
     def to_dict(self) -> Dict[str, Any]:
         return {"model": dict(self.model), "schedule": dict(self.schedule), "inference": dict(self.inference),
-                "train": dataclasses.asdict(self.train), "posttrain": dict(self.posttrain)}
+                "train": dataclasses.asdict(self.train), "posttrain": dict(self.posttrain),
+                "observation": dict(self.observation)}
 
 
 def _coerce(d: Dict[str, Any], where: str) -> Dict[str, Any]:
@@ -122,7 +134,7 @@ def recipe_from_dict(d: Dict[str, Any], path: str = "<dict>") -> Recipe:
     if not isinstance(d, dict):
         raise ConfigError(f"{path}: top level must be an object")
     for k in d:
-        if k not in ("model", "schedule", "inference", "train", "posttrain", "comment"):
+        if k not in ("model", "schedule", "inference", "train", "posttrain", "observation", "comment"):
             raise ConfigError(f"{path}: unknown top-level key \"{k}\"")
     for k in ("model", "schedule", "inference"):
         if k not in d:
@@ -144,7 +156,15 @@ def recipe_from_dict(d: Dict[str, Any], path: str = "<dict>") -> Recipe:
     post = d.get("posttrain", {})
     if not isinstance(post, dict):
         raise ConfigError(f"{path}: posttrain must be an object")
-    r = Recipe(dict(d["model"]), dict(d["schedule"]), dict(d["inference"]), train, dict(post), path)
+    obs = d.get("observation", {})
+    if not isinstance(obs, dict):
+        raise ConfigError(f"{path}: \"observation\" must be an object")
+    for k, v in obs.items():
+        if k != "latency":
+            raise ConfigError(f"{path}: observation: unknown key \"{k}\" (known: latency)")
+        if not isinstance(v, bool):
+            raise ConfigError(f"{path}: observation: \"latency\" must be true/false, got {v!r}")
+    r = Recipe(dict(d["model"]), dict(d["schedule"]), dict(d["inference"]), train, dict(post), path, dict(obs))
     r.for_stage("posttrain")  # validate the overrides now, not hours later
     return r
 

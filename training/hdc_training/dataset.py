@@ -5,6 +5,11 @@ Every frame t of an episode holds the observation o_t and the oracle's clean act
 that tick. A sample anchored at t is (o_{t-T_o+1} .. o_t, oldest first; a_t .. a_{t+T_a-1}).
 Observations before the episode start are the episode's first observation repeated (exactly
 what the C++ controller's reset does); no window crosses an episode end.
+
+Observation term "latency" (docs/design.md, "Extensions to the contract"): with latency=True
+every frame gets one more value, the episode's control latency in seconds, read from the
+shard's episodes.json (dr.latency_s; 0 without domain randomization). The recorded .npy files
+are the same either way, so one collected dataset serves both layouts.
 """
 from __future__ import annotations
 
@@ -32,10 +37,18 @@ class Shard:
     obs: np.ndarray  # [frames, obs_dim] float32 (memory-mapped)
     action: np.ndarray  # [frames, action_dim] float32 (memory-mapped)
     episode_ends: np.ndarray  # [episodes] int64, exclusive shard-local end rows
+    latency: Optional[np.ndarray] = None  # [frames] float32 seconds: the "latency" term, if used
 
     @property
     def frames(self) -> int:
         return int(self.obs.shape[0])
+
+    def obs_rows(self, rows: np.ndarray) -> np.ndarray:
+        """Observation rows [len(rows), obs_dim] float32 (a copy), the latency term appended if used."""
+        base = np.asarray(self.obs[rows], dtype=np.float32)
+        if self.latency is None:
+            return base
+        return np.concatenate([base, self.latency[rows][:, None]], axis=1)
 
 
 def _require(d: dict, key: str, kind, where: str):
@@ -78,7 +91,8 @@ class HdcDataset:
     scans every value once.
     """
 
-    def __init__(self, roots: Union[str, Path, Sequence[Union[str, Path]]], goal: str, check_finite: bool = True):
+    def __init__(self, roots: Union[str, Path, Sequence[Union[str, Path]]], goal: str, check_finite: bool = True,
+                 latency: bool = False):
         if isinstance(roots, (str, Path)):
             roots = [roots]
         self.roots: List[Path] = [Path(r) for r in roots]
@@ -87,6 +101,7 @@ class HdcDataset:
         if goal not in GOALS:
             raise DatasetError(f"goal must be one of {GOALS}, got {goal!r}")
         self.goal = goal
+        self.latency = latency
         self.shards: List[Shard] = []
         self.frames = 0
         first: Optional[Tuple[str, dict]] = None  # (manifest path, the fields every folder must share)
@@ -98,7 +113,8 @@ class HdcDataset:
             if first is None:
                 first = (where, shared)
                 self.stage, self.control_hz = m["stage"], m["control_hz"]
-                self.action_dim, self.obs_dim = m["action_dim"], m["obs_dims"][goal]
+                self.action_dim, self.recorded_obs_dim = m["action_dim"], m["obs_dims"][goal]
+                self.obs_dim = self.recorded_obs_dim + (1 if latency else 0)
             for key, have in first[1].items():
                 if shared[key] != have:
                     raise DatasetError(f"{where}: field \"{key}\" is {shared[key]!r} but {first[0]} has {have!r}; "
@@ -148,7 +164,7 @@ class HdcDataset:
             frames = _require(s, "frames", int, sw)
             episodes = _require(s, "episodes", int, sw)
             d = root / name
-            obs = _load_npy(d / f"obs_{goal}.npy", np.float32, self.obs_dim, frames)
+            obs = _load_npy(d / f"obs_{goal}.npy", np.float32, self.recorded_obs_dim, frames)
             act = _load_npy(d / "action.npy", np.float32, self.action_dim, frames)
             ends = _load_npy(d / "episode_ends.npy", np.int64, None, episodes)
             epath = d / "episode_ends.npy"
@@ -166,7 +182,8 @@ class HdcDataset:
                     if bad.any():
                         r, c = np.argwhere(bad)[0]
                         raise DatasetError(f"{d / fname}: non-finite value at row {r}, column {c}")
-            self.shards.append(Shard(f"{root}/{name}", self.frames, obs, act, ends))
+            lat = _episode_latency(d / "episodes.json", ends) if self.latency else None
+            self.shards.append(Shard(f"{root}/{name}", self.frames, obs, act, ends, lat))
             self.frames += frames
 
     @property
@@ -181,6 +198,32 @@ class HdcDataset:
             for a, b in zip(starts, s.episode_ends):
                 rows.append((si, int(a), int(b)))
         return np.asarray(rows, dtype=np.int64).reshape(-1, 3)
+
+
+def _episode_latency(path: Path, ends: np.ndarray) -> np.ndarray:
+    """Per-frame latency [frames] float32 (s) from a shard's episodes.json (kept episodes, in order)."""
+    if not path.is_file():
+        raise DatasetError(f"{path}: file missing (the \"latency\" observation term reads dr.latency_s from it)")
+    try:
+        d = json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise DatasetError(f"{path}: invalid JSON at line {e.lineno}: {e.msg}") from None
+    eps = d.get("episodes") if isinstance(d, dict) else None
+    if not isinstance(eps, list):
+        raise DatasetError(f"{path}: field \"episodes\" missing or not a list")
+    kept = [e for e in eps if isinstance(e, dict) and not e.get("dropped", False)]
+    if len(kept) != len(ends):
+        raise DatasetError(f"{path}: {len(kept)} kept episodes, episode_ends.npy has {len(ends)}")
+    out = np.zeros(int(ends[-1]) if len(ends) else 0, dtype=np.float32)
+    start = 0
+    for i, (e, end) in enumerate(zip(kept, ends)):
+        dr = e.get("dr", {})
+        lat = dr.get("latency_s", 0.0) if isinstance(dr, dict) else None
+        if not isinstance(lat, (int, float)) or isinstance(lat, bool) or not np.isfinite(lat) or lat < 0:
+            raise DatasetError(f"{path}: episodes[{e.get('episode', i)}].dr.latency_s must be a number >= 0, got {lat!r}")
+        out[start:int(end)] = lat
+        start = int(end)
+    return out
 
 
 def split_episodes(num_episodes: int, val_fraction: float, seed: int) -> Tuple[np.ndarray, np.ndarray]:
@@ -225,8 +268,8 @@ def compute_norm_stats(data: HdcDataset, episode_ids: Sequence[int], std_floor: 
     n = 0
     for si, a, b in eps:
         s = data.shards[si]
-        for k, arr in enumerate((s.obs, s.action)):
-            x = np.asarray(arr[a:b], dtype=np.float64)
+        for k, x in enumerate((s.obs_rows(np.arange(a, b)), s.action[a:b])):
+            x = np.asarray(x, dtype=np.float64)
             sums[k] += x.sum(0)
             sqs[k] += np.square(x).sum(0)
         n += int(b - a)
@@ -286,7 +329,7 @@ class WindowDataset(torch.utils.data.Dataset):
         for si in np.unique(shard):
             sel = np.nonzero(shard == si)[0]
             s = self.data.shards[si]
-            obs[sel] = s.obs[obs_rows[sel].reshape(-1)].reshape(len(sel), self.obs_horizon, -1)
+            obs[sel] = s.obs_rows(obs_rows[sel].reshape(-1)).reshape(len(sel), self.obs_horizon, -1)
             act[sel] = s.action[act_rows[sel].reshape(-1)].reshape(len(sel), self.action_horizon, -1)
         obs_t, act_t = torch.from_numpy(obs), torch.from_numpy(act)
         if single:

@@ -46,7 +46,7 @@ def evaluate_open_loop(model: DiT, config: dict, data: HdcDataset, episode_ids: 
             break
         shard = data.shards[si]
         b = min(int(b), int(a) + max_frames - n)
-        obs = np.array(shard.obs[a:b])  # a writable copy of the memory-mapped rows
+        obs = shard.obs_rows(np.arange(a, b))  # a writable copy of the memory-mapped rows
         labels = np.asarray(shard.action[a:b], dtype=np.float64)
         policy.reset(obs[0])
         pred = np.stack([policy.step(o).numpy() for o in obs]).astype(np.float64)
@@ -82,7 +82,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             path = run / "last.pt"
         ck = load_checkpoint(path)
         model = model_from_checkpoint(ck)
-        data = HdcDataset(a.data, ck["goal"])
+        data = HdcDataset(a.data, ck["goal"], latency=bool(ck["recipe"].get("observation", {}).get("latency", False)))
         if a.episodes == "val":
             _, ids = split_episodes(data.num_episodes, ck["train"]["val_fraction"], ck["train"]["seed"])
             if len(ids) == 0:

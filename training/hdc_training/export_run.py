@@ -27,8 +27,11 @@ STATE_DIM = 44  # q, q̇ (19 each), ω (3), gravity (3): DESIGN.md "Observation"
 DTYPES = {"f32": torch.float32, "f16": torch.float16, "bf16": torch.bfloat16}
 
 
-def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_dim: int) -> dict:
-    """hdc.config "observation", "robot" and "control_hz" from the robot spec, checked against the model."""
+def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_dim: int, latency: bool = False) -> dict:
+    """hdc.config "observation", "robot" and "control_hz" from the robot spec, checked against the model.
+
+    latency: the model's frames end with the control latency term ("observation.latency": true).
+    """
     p = Path(robot_spec)
     if not p.is_file():
         raise TrainError(f"{p}: robot spec missing (pass --robot)")
@@ -41,11 +44,14 @@ def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_di
         raise TrainError(f"{p}: cannot read joints/body_sets.{goal}/imu_body/robot/control_dt ({e!r})") from None
     if len(joints) != action_dim:
         raise TrainError(f"{p}: {len(joints)} joints but the model has action_dim {action_dim}")
-    if obs_dim != STATE_DIM + 9 * len(bodies):
-        raise TrainError(f"{p}: goal {goal} has {len(bodies)} bodies -> obs_dim {STATE_DIM + 9 * len(bodies)}, "
-                         f"the model has {obs_dim}")
-    return {"observation": {"goal": goal, "joints": joints, "bodies": bodies, "imu_body": imu},
-            "robot": robot, "control_hz": int(round(1.0 / control_dt))}
+    want = STATE_DIM + 9 * len(bodies) + (1 if latency else 0)
+    if obs_dim != want:
+        raise TrainError(f"{p}: goal {goal} has {len(bodies)} bodies{' and the latency term' if latency else ''} -> "
+                         f"obs_dim {want}, the model has {obs_dim}")
+    obs = {"goal": goal, "joints": joints, "bodies": bodies, "imu_body": imu}
+    if latency:
+        obs["latency"] = True
+    return {"observation": obs, "robot": robot, "control_hz": int(round(1.0 / control_dt))}
 
 
 def export_run(run: str | Path, out: str | Path, ckpt: str = "best", robot_spec: str | Path = DEFAULT_ROBOT,
@@ -62,7 +68,8 @@ def export_run(run: str | Path, out: str | Path, ckpt: str = "best", robot_spec:
     c = model.config
     recipe = ck["recipe"]
     if check_observation:
-        extra = observation_block(robot_spec, ck["goal"], c.obs_dim, c.action_dim)
+        latency = bool(recipe.get("observation", {}).get("latency", False))
+        extra = observation_block(robot_spec, ck["goal"], c.obs_dim, c.action_dim, latency)
         if extra["control_hz"] != ck["control_hz"]:
             raise TrainError(f"{robot_spec}: control rate {extra['control_hz']} Hz, the training data was "
                              f"{ck['control_hz']} Hz")

@@ -13,6 +13,7 @@ run settings), metrics.jsonl, last.pt (resume point), best.pt (lowest EMA valida
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -194,7 +195,7 @@ class Trainer:
             if resume_ck["goal"] != goal:
                 raise TrainError(f"{self.out / 'last.pt'}: run trains goal {resume_ck['goal']!r}, --goal is {goal!r}")
             stored = recipe_from_dict(resume_ck["recipe"], str(self.out / "last.pt"))
-            for block in ("model", "schedule", "inference"):
+            for block in ("model", "schedule", "inference", "observation"):
                 if getattr(stored, block) != getattr(recipe, block):
                     raise TrainError(f"--resume: the recipe's \"{block}\" block differs from the run's "
                                      f"({self.out / 'last.pt'}); resume with the run's recipe")
@@ -202,7 +203,7 @@ class Trainer:
         elif (self.out / "last.pt").exists():
             raise TrainError(f"{self.out}: already holds a run (last.pt); pass --resume or pick another --out")
 
-        self.data = HdcDataset(data_dir, goal)
+        self.data = HdcDataset(data_dir, goal, latency=recipe.latency)
         self.stage = self.data.stage
         self.recipe = recipe
         tc: TrainConfig = recipe.for_stage(self.stage)
@@ -250,7 +251,8 @@ class Trainer:
         self.noise = LevelNoiseSampler(tc.seed * 1000 + dist_info.rank, self.schedule.num_levels,
                                        c.action_horizon, c.action_dim, tc.linear_fraction)
         # Drawn from the level sampler's generator (checkpointed), so resume stays exact.
-        self.obs_noise = obs_noise.make(c.obs_dim, c.action_dim, tc.obs_noise_fraction, tc.obs_noise_level)
+        self.obs_noise = obs_noise.make(c.obs_dim, c.action_dim, tc.obs_noise_fraction, tc.obs_noise_level,
+                                        latency=recipe.latency)
         self.sampler = torch.utils.data.DistributedSampler(
             self.train_set, num_replicas=dist_info.world, rank=dist_info.rank, shuffle=True,
             seed=tc.seed, drop_last=True)
@@ -272,10 +274,18 @@ class Trainer:
             src, _ = load_safetensors(path)
         else:
             src = model_from_checkpoint(load_checkpoint(path), use_ema=True)
-        if src.config != self.model_cfg:
+        widen = self.recipe.latency and src.config == dataclasses.replace(self.model_cfg, obs_dim=self.model_cfg.obs_dim - 1)
+        if src.config != self.model_cfg and not widen:
             raise TrainError(f"--init {path}: its model config {src.config.to_dict()} differs from this run's "
                              f"{self.model_cfg.to_dict()}")
-        self.model.load_state_dict(src.state_dict())
+        state = src.state_dict()
+        if widen:  # a model without the latency term: its extra obs_emb column starts at 0 (same function)
+            state = {k: v.clone() for k, v in state.items()}
+            w = state["obs_emb.weight"]
+            state["obs_emb.weight"] = torch.cat([w, torch.zeros(w.shape[0], 1, dtype=w.dtype)], dim=1)
+            for k, fill in (("norm.obs_mean", 0.0), ("norm.obs_std", 1.0)):
+                state[k] = torch.cat([state[k], torch.full((1,), fill, dtype=state[k].dtype)])
+        self.model.load_state_dict(state)
         self.init_info = str(path)
 
     def _restore(self, ck: dict) -> None:

@@ -184,3 +184,49 @@ def test_rejects_nonfinite_and_missing_files(tmp_path):
     HdcDataset(root, "3point", check_finite=False)  # the other goal's file is not needed
     with pytest.raises(DatasetError, match="obs_full.npy: file missing"):
         HdcDataset(root, "full", check_finite=False)
+
+
+def test_latency_term_is_each_episodes_latency(tmp_path):
+    shards, lengths = marked_shards()
+    lat = [[0.01, 0.02, 0.03], [0.0, 0.09]]
+    for s, l in zip(shards, lat):
+        s["latency_s"] = l
+    root = write_dataset(tmp_path / "d", shards)
+    plain, data = HdcDataset(root, "full"), HdcDataset(root, "full", latency=True)
+    assert (plain.obs_dim, data.obs_dim) == (251, 252)
+    ws = WindowDataset(data, np.arange(data.num_episodes), T_O, T_A)
+    flat = [v for l in lat for v in l]
+    for i in range(0, len(ws), 3):
+        obs, act = ws[i]
+        ep = int(act[0, 0].item() - 0.5) // 1000
+        assert obs.shape == (T_O, 252)
+        assert torch.all(obs[:, :251] == obs[:, :1])  # the recorded columns are untouched
+        assert torch.allclose(obs[:, 251], torch.tensor(flat[ep], dtype=torch.float32))
+    stats = compute_norm_stats(data, np.arange(data.num_episodes), 1e-3)
+    frames = np.repeat(flat, lengths)
+    assert stats.obs_mean.shape == (252,) and np.isclose(stats.obs_mean[251], frames.mean(), atol=1e-6)
+    assert np.isclose(stats.obs_std[251], frames.std(), atol=1e-6)
+
+
+def test_latency_term_errors_name_the_file(tmp_path):
+    shards, _ = marked_shards()
+    root = write_dataset(tmp_path / "none", shards)  # no episodes.json
+    with pytest.raises(DatasetError, match=r"shard-00000/episodes.json: file missing"):
+        HdcDataset(root, "3point", latency=True)
+    shards[0]["latency_s"], shards[1]["latency_s"] = [0.01, 0.02], [0.0, 0.09]  # shard 0 has 3 episodes
+    root = write_dataset(tmp_path / "short", shards)
+    with pytest.raises(DatasetError, match=r"shard-00000/episodes.json: 2 kept episodes, episode_ends.npy has 3"):
+        HdcDataset(root, "3point", latency=True)
+    shards[0]["latency_s"] = [0.01, -0.02, 0.03]
+    root = write_dataset(tmp_path / "neg", shards)
+    with pytest.raises(DatasetError, match=r"episodes\[1\].dr.latency_s must be a number >= 0"):
+        HdcDataset(root, "3point", latency=True)
+    # Dropped episodes (hdc-collect --drop-fallen) are listed but hold no rows: skipped.
+    shards[0]["latency_s"] = [0.01, 0.02, 0.03]
+    root = write_dataset(tmp_path / "dropped", shards)
+    p = root / "shard-00000" / "episodes.json"
+    d = json.loads(p.read_text())
+    d["episodes"].insert(1, {"episode": 9, "dropped": True, "dr": {"latency_s": 0.5}})
+    p.write_text(json.dumps(d))
+    data = HdcDataset(root, "3point", latency=True)
+    assert float(data.shards[0].latency[7]) == pytest.approx(0.02)  # episode 1 starts at row 7

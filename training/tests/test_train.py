@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 
@@ -286,3 +287,57 @@ def test_ema_tracks_with_warmup_decay():
         ema.update(m)
     assert torch.allclose(ema.model.weight, torch.ones(2, 3), atol=1e-6)
     assert not any(p.requires_grad for p in ema.model.parameters())
+
+
+def with_latency(shards, seed=0):
+    rng = np.random.default_rng(seed)
+    for s in shards:
+        s["latency_s"] = rng.uniform(0.0, 0.09, len(s["episode_ends"]))
+    return shards
+
+
+def test_latency_term_trains_exports_and_widens_a_plain_model(data_dirs, tmp_path):
+    lat_data = write_dataset(tmp_path / "lat", with_latency(synthetic_shards(episodes=16, frames=100, shards=2, seed=0)))
+    d = copy.deepcopy(TINY)
+    d["observation"] = {"latency": True}
+    rc = recipe_from_dict(d, "tiny-latency")
+    # --init from a model without the term: same weights, a zero obs_emb column, so the same function.
+    trainer(recipe(steps=10), data_dirs[0], tmp_path / "plain").run()
+    src = T.model_from_checkpoint(T.load_checkpoint(tmp_path / "plain" / "last.pt"))
+    tr = trainer(rc, lat_data, tmp_path / "run", init=str(tmp_path / "plain" / "last.pt"))
+    assert tr.model_cfg.obs_dim == 72
+    w = tr.model.state_dict()["obs_emb.weight"]
+    assert torch.equal(w[:, :71], src.state_dict()["obs_emb.weight"]) and torch.all(w[:, 71] == 0)
+    g = torch.Generator().manual_seed(0)
+    obs = torch.randn(3, 2, 72, generator=g)
+    noisy = torch.randn(3, 4, 19, generator=g)
+    levels = torch.randint(1, 9, (3, 4), generator=g)
+    tr.model.eval()
+    with torch.no_grad():
+        a = tr.model(obs, noisy, levels)
+        obs[:, :, 71] = 5.0
+        assert torch.allclose(a, tr.model(obs, noisy, levels))
+        assert torch.allclose(a, src.eval()(obs[:, :, :71], noisy, levels), atol=1e-6)
+    tr.run()
+    spec = {"robot": "unitree_h1", "imu_body": "torso_link", "control_dt": 0.02,
+            "joints": [{"name": f"j{i}"} for i in range(19)],
+            "body_sets": {"3point": ["left_hand", "right_hand", "head"], "full": [f"b{i}" for i in range(23)]}}
+    (tmp_path / "robot.json").write_text(json.dumps(spec))
+    cfg = export_run(tmp_path / "run", tmp_path / "m.safetensors", robot_spec=tmp_path / "robot.json")
+    assert cfg["observation"]["latency"] is True and cfg["model"]["obs_dim"] == 72
+    # The term cannot be switched on or off by --resume, nor read from data that lack it.
+    with pytest.raises(T.TrainError, match="observation"):
+        T.Trainer(recipe(), str(lat_data), str(tmp_path / "run"), "3point", T.DistInfo("cpu"), progress=False,
+                  resume=True)
+    with pytest.raises(T.DatasetError, match="episodes.json: file missing"):
+        trainer(rc, data_dirs[0], tmp_path / "nolat")
+
+
+def test_recipe_observation_block_is_checked():
+    for bad, msg in (({"latency": 1}, "must be true/false"), ({"lag": True}, "unknown key \"lag\""),
+                     ([], "must be an object")):
+        d = copy.deepcopy(TINY)
+        d["observation"] = bad
+        with pytest.raises(ConfigError, match=msg):
+            recipe_from_dict(d, "r")
+    assert not recipe().latency and recipe_from_dict({**copy.deepcopy(TINY), "observation": {"latency": True}}).latency

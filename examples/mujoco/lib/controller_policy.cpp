@@ -7,7 +7,7 @@
 
 namespace hdc::sim {
 
-BodySet check_model_observation(const Model& model, const std::string& source, const RobotSpec& spec) {
+ModelObservation check_model_observation(const Model& model, const std::string& source, const RobotSpec& spec) {
   const HdcConfig& c = model.config();
   const auto fail = [&](const std::string& what) {
     throw Error(Status::Format, "weights '" + source + "': hdc.config " + what);
@@ -43,29 +43,42 @@ BodySet check_model_observation(const Model& model, const std::string& source, c
       fail("\"observation.joints\"[" + std::to_string(j) + "] is '" + joints[static_cast<size_t>(j)] + "', the robot's is '" + spec.joints[static_cast<size_t>(j)].name + "'");
   if (str_list("bodies") != spec.bodies(set)) fail("\"observation.bodies\" differ from the robot's " + goal + " body set");
   if (!o.contains("imu_body") || o["imu_body"] != spec.imu_body) fail("\"observation.imu_body\" is not '" + spec.imu_body + "'");
-  const ObservationLayout l = ObservationLayout::make(spec.num_joints(), static_cast<int>(spec.bodies(set).size()));
+  bool latency = false;
+  if (o.contains("latency")) {
+    if (!o["latency"].is_boolean()) fail("\"observation.latency\" must be true or false");
+    latency = o["latency"].get<bool>();
+  }
+  const ObservationLayout l = ObservationLayout::make(spec.num_joints(), static_cast<int>(spec.bodies(set).size()), latency);
   if (model.model_config().obs_dim != l.dim)
-    fail("model.obs_dim is " + std::to_string(model.model_config().obs_dim) + ", the " + goal + " observation has " + std::to_string(l.dim));
+    fail("model.obs_dim is " + std::to_string(model.model_config().obs_dim) + ", the " + goal + " observation" +
+         (latency ? " with the latency term" : "") + " has " + std::to_string(l.dim));
   if (model.model_config().action_dim != spec.num_joints())
     fail("model.action_dim is " + std::to_string(model.model_config().action_dim) + ", the robot has " + std::to_string(spec.num_joints()) + " joints");
-  return set;
+  return {set, latency};
 }
 
 ControllerPolicy::ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot,
-                                   double obs_noise_level, const ReferenceMotion& shape_of, uint64_t seed)
-    : ControllerPolicy(Model::load(weights_path), weights_path, std::move(robot), obs_noise_level, shape_of, seed) {}
+                                   double obs_noise_level, const ReferenceMotion& shape_of, uint64_t seed,
+                                   double told_latency_s)
+    : ControllerPolicy(Model::load(weights_path), weights_path, std::move(robot), obs_noise_level, shape_of, seed,
+                       told_latency_s) {}
 
 ControllerPolicy::ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source,
                                    std::shared_ptr<const RobotModel> robot, double obs_noise_level,
-                                   const ReferenceMotion& shape_of, uint64_t seed)
+                                   const ReferenceMotion& shape_of, uint64_t seed, double told_latency_s)
     : name_(std::filesystem::path(source).filename().string()),
       model_(std::move(model)),
-      builder_(robot, check_model_observation(*model_, source, robot->spec())),
+      terms_(check_model_observation(*model_, source, robot->spec())),
+      builder_(robot, terms_.goal, terms_.latency),
       controller_(model_, controller_params(seed)),
       noise_(builder_.layout(), {}, obs_noise_level),
       sample_(shape_of.make_sample()),
       obs_(static_cast<size_t>(builder_.dim())),
-      action_(static_cast<size_t>(model_->model_config().action_dim)) {}
+      action_(static_cast<size_t>(model_->model_config().action_dim)),
+      told_latency_s_(told_latency_s) {
+  if (!std::isfinite(told_latency_s_))
+    throw Error(Status::InvalidArgument, "ControllerPolicy: the told latency must be finite (< 0: the true one)");
+}
 
 ControllerParams ControllerPolicy::controller_params(uint64_t seed) {
   ControllerParams p;
@@ -82,6 +95,10 @@ Status ControllerPolicy::observe(Sim& sim, const ReferenceMotion& ref, int tick)
 }
 
 Status ControllerPolicy::reset(Sim& sim, const ReferenceMotion& ref) {
+  if (builder_.has_latency_term()) {
+    const Status ls = builder_.set_latency(told_latency_s_ >= 0 ? told_latency_s_ : sim.dr().latency_s);
+    if (ls != Status::Ok) return ls;
+  }
   const Status st = observe(sim, ref, 0);
   return st == Status::Ok ? controller_.reset(obs_.data()) : st;
 }

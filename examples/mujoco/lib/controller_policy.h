@@ -16,18 +16,25 @@
 
 namespace hdc::sim {
 
+// What a model's "observation" section asks the ObservationBuilder for.
+struct ModelObservation {
+  BodySet goal = BodySet::ThreePoint;
+  bool latency = false;  // "observation.latency": the frames end with the latency term
+};
+
 // Checks the weights file's "robot", "control_hz" and "observation" sections against the robot
 // spec (design.md: required by the tools that build observations) and returns the goal body
-// set. Throws hdc::Error(Format) naming the file and the first mismatching field.
-BodySet check_model_observation(const Model& model, const std::string& source, const RobotSpec& spec);
+// set and terms. Throws hdc::Error(Format) naming the file and the first mismatching field.
+ModelObservation check_model_observation(const Model& model, const std::string& source, const RobotSpec& spec);
 
 class ControllerPolicy final : public Policy {
  public:
   // Loads the weights (throws hdc::Error naming the file), checks them against the robot and
   // sizes the observation. obs_noise_level > 0: add the paper's noise (hdc::ObservationNoise at
-  // that level) to every observation.
+  // that level) to every observation. A model with the latency term is told told_latency_s,
+  // or (< 0) each episode's true control latency (the Sim's DrSample, as the oracle is told).
   ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot, double obs_noise_level,
-                   const ReferenceMotion& shape_of, uint64_t seed = 0);
+                   const ReferenceMotion& shape_of, uint64_t seed = 0, double told_latency_s = -1.0);
   std::string name() const override { return name_; }
   Status reset(Sim& sim, const ReferenceMotion& ref) override;
   Status act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) override;
@@ -38,17 +45,19 @@ class ControllerPolicy final : public Policy {
 
  private:
   ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
-                   double obs_noise_level, const ReferenceMotion& shape_of, uint64_t seed);
+                   double obs_noise_level, const ReferenceMotion& shape_of, uint64_t seed, double told_latency_s);
   static ControllerParams controller_params(uint64_t seed);
   Status observe(Sim& sim, const ReferenceMotion& ref, int tick);
 
   std::string name_;
   std::shared_ptr<const Model> model_;
+  ModelObservation terms_;  // before builder_: it is built from it
   ObservationBuilder builder_;
   Controller controller_;
   ObservationNoise noise_;
   MotionSample sample_;
   std::vector<float> obs_, action_;
+  double told_latency_s_;
 };
 
 }  // namespace hdc::sim

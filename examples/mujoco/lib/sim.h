@@ -93,6 +93,9 @@ struct SimOptions {
   int decimation = 4;                   // sim steps per control tick (50 Hz)
   DrRanges dr = DrRanges::none();
   double obs_noise_level = 0;           // > 0: policies add observation noise at this level (dr_noise: 1)
+  // What a model with the latency term is told (hdc-eval --policy-latency-ms); < 0: each
+  // episode's true latency (DrSample::latency_s), as the oracle is told.
+  double policy_latency_s = -1;
   uint64_t seed = 0;
 
   // The settings of the tools' --env for evaluation (latency U(30, 90) ms, no pushes).

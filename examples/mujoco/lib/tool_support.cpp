@@ -102,14 +102,22 @@ double obs_noise_level_arg(const Args& args, Env env) {
   return level;
 }
 
+double policy_latency_arg(const Args& args) {
+  if (!args.has("policy-latency-ms")) return -1.0;
+  const double ms = args.get_double("policy-latency-ms");
+  if (!(ms >= 0 && ms <= 1000)) throw Error(Status::InvalidArgument, "--policy-latency-ms must be in [0, 1000]");
+  return ms * 1e-3;
+}
+
 ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
-                          uint64_t seed, double obs_noise_level) {
+                          uint64_t seed, double obs_noise_level, double policy_latency_s) {
   ToolSetup t;
   t.robot = RobotModel::load(default_spec_path());
   t.motions = load_motions(motion_files, t.robot);
   t.sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(t.robot->spec()));
   t.options = SimOptions::for_env(env, seed);
   t.options.obs_noise_level = obs_noise_level;
+  t.options.policy_latency_s = policy_latency_s;
   t.sim = std::make_unique<Sim>(t.sim_model, t.options);
   t.policy = make_policy(policy_spec, {t.robot, t.sim_model, t.options}, t.motions.front());
   return t;
@@ -119,7 +127,8 @@ std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext
   if (spec == "oracle") return std::make_unique<OraclePolicy>(ctx.sim_model, shape_of);
   if (spec == "reference_pd") return std::make_unique<ReferencePdPolicy>(shape_of);
   if (spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0)
-    return std::make_unique<ControllerPolicy>(spec, ctx.robot, ctx.options.obs_noise_level, shape_of, ctx.options.seed);
+    return std::make_unique<ControllerPolicy>(spec, ctx.robot, ctx.options.obs_noise_level, shape_of, ctx.options.seed,
+                                              ctx.options.policy_latency_s);
   throw Error(Status::InvalidArgument, "unknown policy '" + spec + "' (expected oracle, reference_pd or FILE.safetensors)");
 }
 
@@ -168,6 +177,7 @@ nlohmann::json report_json(const EvalReport& r) {
   j["env"] = r.env;
   j["seed"] = r.seed;
   j["obs_noise_level"] = r.obs_noise_level;
+  if (r.policy_latency_s >= 0) j["policy_latency_ms"] = r.policy_latency_s * 1e3;
   j["motions"] = p.motions;
   j["success_rate"] = p.success_rate;
   j["mpjpe_g_mm"] = num(p.all.mpjpe_g_mm());
