@@ -282,16 +282,26 @@ typedef struct hdc_obs_builder hdc_obs_builder;
  * HDC_E_INVALID_ARGUMENT for a NULL robot/out or an unknown set. */
 HDC_API hdc_status hdc_obs_builder_create(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out);
 HDC_API void hdc_obs_builder_free(hdc_obs_builder* builder); /* NULL is fine */
-/* obs_dim: 71 for 3-point, 251 for full (72 / 252 with the latency term); 0 for NULL. */
+/* obs_dim: 71 for 3-point, 251 for full, plus the optional terms; 0 for NULL. */
 HDC_API int32_t hdc_obs_builder_dim(const hdc_obs_builder* builder);
-/* The same for a model trained with the optional latency term (its hdc.config says
- * "observation.latency": true; docs/design.md "Extensions to the contract"): the observation
- * ends with one more value, the control latency in seconds (obs_dim 72 / 252). It starts at 0:
- * set it with hdc_obs_builder_set_latency to the robot's measured observation-to-actuation delay. */
-HDC_API hdc_status hdc_obs_builder_create_with_latency(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out);
-/* HDC_E_STATE if the builder has no latency term, HDC_E_INVALID_ARGUMENT for NULL or a
- * negative / non-finite value (the builder keeps its value). No allocation. */
+/* J, the goal bodies that hdc_obs_builder_build's reference arrays hold: 3 or 23; 0 for NULL. */
+HDC_API int32_t hdc_obs_builder_num_bodies(const hdc_obs_builder* builder);
+/* The builder a model was trained with: the goal set and the optional terms of its hdc.config
+ * "observation" section (docs/design.md "Extensions to the contract"): "latency" appends the
+ * control latency in seconds (1 value), "prev_action" the joint targets commanded at the
+ * previous tick (num_joints values), in that order. HDC_E_FORMAT if the model has no
+ * "observation" section or its goal is not "3point" / "full"; INVALID_ARGUMENT for NULL. */
+HDC_API hdc_status hdc_obs_builder_create_for_model(const hdc_robot* robot, const hdc_model* model,
+                                                    hdc_obs_builder** out);
+/* The latency term's value: the robot's measured delay from observation to the target acting
+ * (it starts at 0). HDC_E_STATE if the builder has no latency term, HDC_E_INVALID_ARGUMENT for
+ * NULL or a negative / non-finite value (the builder keeps its value). No allocation. */
 HDC_API hdc_status hdc_obs_builder_set_latency(hdc_obs_builder* builder, double seconds);
+/* The previous-action term's value (num_joints floats, it starts at 0): call it with the
+ * measured q before the reset observation and with the controller's output after every step.
+ * HDC_E_STATE if the builder has no such term, HDC_E_INVALID_ARGUMENT for NULL,
+ * HDC_E_NONFINITE for a NaN/Inf (the builder keeps its value). No allocation. */
+HDC_API hdc_status hdc_obs_builder_set_prev_action(hdc_obs_builder* builder, const float* targets);
 /* ref_pos_xyz / ref_vel_xyz: 3 * J doubles, world frame, the goal set's bodies at the time the
  * action will act (t + one control period). Writes obs_dim floats to out. No heap allocation,
  * locking or I/O. Statuses: HDC_E_INVALID_ARGUMENT (a NULL pointer, a zero quaternion),

@@ -32,7 +32,8 @@ bool finite(const double* v, int n) {
   return true;
 }
 
-hdc_status create_builder(const char* fn, const hdc_robot* robot, hdc_body_set goal, bool latency, hdc_obs_builder** out) {
+hdc_status create_builder(const char* fn, const hdc_robot* robot, hdc_body_set goal, hdc::ObservationTerms terms,
+                          hdc_obs_builder** out) {
   HDC_CHECK_ARG(out, fn, "out is NULL");
   *out = nullptr;
   HDC_CHECK_ARG(robot, fn, "robot is NULL");
@@ -41,7 +42,7 @@ hdc_status create_builder(const char* fn, const hdc_robot* robot, hdc_body_set g
   return hdc::capi::guarded(fn, [&] {
     const int nb = robot->model->num_bodies(s);
     auto b = std::unique_ptr<hdc_obs_builder>(new hdc_obs_builder{
-        hdc::ObservationBuilder(robot->model, s, latency), hdc::RobotState(robot->model->num_joints()),
+        hdc::ObservationBuilder(robot->model, s, terms), hdc::RobotState(robot->model->num_joints()),
         Eigen::Matrix3Xd::Zero(3, nb), Eigen::Matrix3Xd::Zero(3, nb)});
     *out = b.release();
     return HDC_OK;
@@ -101,11 +102,22 @@ hdc_status hdc_robot_body_positions(const hdc_robot* robot, hdc_body_set set, co
 
 
 hdc_status hdc_obs_builder_create(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out) {
-  return create_builder("hdc_obs_builder_create", robot, goal, false, out);
+  return create_builder("hdc_obs_builder_create", robot, goal, {}, out);
 }
 
-hdc_status hdc_obs_builder_create_with_latency(const hdc_robot* robot, hdc_body_set goal, hdc_obs_builder** out) {
-  return create_builder("hdc_obs_builder_create_with_latency", robot, goal, true, out);
+hdc_status hdc_obs_builder_create_for_model(const hdc_robot* robot, const hdc_model* model, hdc_obs_builder** out) {
+  static const char* fn = "hdc_obs_builder_create_for_model";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  const hdc::HdcConfig& c = model->model->config();
+  if (c.observation_json.empty())
+    return hdc::capi::fail(HDC_E_FORMAT, std::string(fn) + ": the model's hdc.config has no \"observation\" section");
+  if (c.observation_goal != "3point" && c.observation_goal != "full")
+    return hdc::capi::fail(HDC_E_FORMAT, std::string(fn) + ": the model's observation.goal is \"" + c.observation_goal +
+                                             "\" (expected 3point or full)");
+  return create_builder(fn, robot, c.observation_goal == "3point" ? HDC_BODIES_3POINT : HDC_BODIES_FULL,
+                        c.observation_terms, out);
 }
 
 hdc_status hdc_obs_builder_set_latency(hdc_obs_builder* builder, double seconds) {
@@ -114,14 +126,28 @@ hdc_status hdc_obs_builder_set_latency(hdc_obs_builder* builder, double seconds)
   const hdc::Status st = builder->builder.set_latency(seconds);
   if (st == hdc::Status::State)
     return hdc::capi::fail(HDC_E_STATE, std::string(fn) + ": this builder has no latency term "
-                                                          "(create it with hdc_obs_builder_create_with_latency)");
+                                                          "(create it with hdc_obs_builder_create_for_model)");
   HDC_CHECK_ARG(st == hdc::Status::Ok, fn, "seconds = " + std::to_string(seconds) + " must be finite and >= 0");
+  return HDC_OK;
+}
+
+hdc_status hdc_obs_builder_set_prev_action(hdc_obs_builder* builder, const float* targets) {
+  static const char* fn = "hdc_obs_builder_set_prev_action";
+  HDC_CHECK_ARG(builder, fn, "builder is NULL");
+  HDC_CHECK_ARG(targets, fn, "targets is NULL");
+  const hdc::Status st = builder->builder.set_prev_action(targets);
+  if (st == hdc::Status::State)
+    return hdc::capi::fail(HDC_E_STATE, std::string(fn) + ": this builder has no prev_action term "
+                                                          "(create it with hdc_obs_builder_create_for_model)");
+  if (st == hdc::Status::NonFinite) return hdc::capi::fail(HDC_E_NONFINITE, std::string(fn) + ": targets hold a NaN/Inf");
   return HDC_OK;
 }
 
 void hdc_obs_builder_free(hdc_obs_builder* builder) { delete builder; }
 
 int32_t hdc_obs_builder_dim(const hdc_obs_builder* builder) { return builder ? builder->builder.dim() : 0; }
+
+int32_t hdc_obs_builder_num_bodies(const hdc_obs_builder* builder) { return builder ? builder->builder.num_bodies() : 0; }
 
 hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state* state, const double* ref_pos_xyz,
                                  const double* ref_vel_xyz, float* out) {
@@ -166,9 +192,9 @@ hdc_status hdc_model_check_obs_builder(const hdc_model* model, const hdc_obs_bui
   const hdc::ModelConfig& c = model->model->model_config();
   const int od = builder->builder.dim(), nj = static_cast<int>(builder->state.q.size());
   if (c.obs_dim != od) {
-    const char* hint = c.obs_dim == od + 1   ? " (a model with the latency term: use hdc_obs_builder_create_with_latency)"
-                       : c.obs_dim + 1 == od ? " (the model has no latency term: use hdc_obs_builder_create)"
-                                             : "";
+    const char* hint = (c.obs_dim > od && c.obs_dim <= od + 1 + nj) || (od > c.obs_dim && od <= c.obs_dim + 1 + nj)
+                           ? " (optional observation terms differ: use hdc_obs_builder_create_for_model)"
+                           : "";
     return hdc::capi::fail(HDC_E_SHAPE, std::string(fn) + ": the model's obs_dim is " + std::to_string(c.obs_dim) +
                                             ", the observation builder writes " + std::to_string(od) + " values" + hint);
   }

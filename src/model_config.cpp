@@ -159,8 +159,16 @@ HdcConfig parse_hdc_config(const std::string& text) {
     if (!(c.control_hz > 0.0)) bad("control_hz must be > 0, got " + j.at("control_hz").dump());
   }
   if (j.contains("observation")) {
-    if (!j.at("observation").is_object()) bad("\"observation\" must be an object");
-    c.observation_json = j.at("observation").dump();
+    const json& o = j.at("observation");
+    if (!o.is_object()) bad("\"observation\" must be an object");
+    c.observation_json = o.dump();
+    if (o.contains("goal")) c.observation_goal = get_string(o, "observation", "goal");
+    for (auto [key, flag] : {std::pair<const char*, bool*>{"latency", &c.observation_terms.latency},
+                             {"prev_action", &c.observation_terms.prev_action}}) {
+      if (!o.contains(key)) continue;
+      if (!o.at(key).is_boolean()) bad(std::string("observation.") + key + " must be true or false, got " + o.at(key).dump());
+      *flag = o.at(key).get<bool>();
+    }
   }
   c.validate();
   return c;

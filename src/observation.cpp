@@ -11,13 +11,14 @@ Eigen::Matrix3d heading_inverse(const Eigen::Matrix3d& root) noexcept {
   return Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
 }
 
-ObservationBuilder::ObservationBuilder(std::shared_ptr<const RobotModel> model, BodySet goal, bool latency_term)
+ObservationBuilder::ObservationBuilder(std::shared_ptr<const RobotModel> model, BodySet goal, ObservationTerms terms)
     : goal_(goal),
-      layout_(ObservationLayout::make(model ? model->num_joints() : 0, model ? model->num_bodies(goal) : 0, latency_term)),
+      layout_(ObservationLayout::make(model ? model->num_joints() : 0, model ? model->num_bodies(goal) : 0, terms)),
       kin_(model ? std::move(model) : throw Error(Status::InvalidArgument, "ObservationBuilder: no robot model")),
       body_pos_(3, layout_.num_bodies),
       ref_pos_(3, layout_.num_bodies),
-      ref_vel_(3, layout_.num_bodies) {
+      ref_vel_(3, layout_.num_bodies),
+      prev_action_(Eigen::VectorXd::Zero(layout_.num_joints)) {
   // Positions of the goal bodies inside the full set, for build(state, MotionSample).
   const auto& full = kin_.model().body_frames(BodySet::Full);
   for (int f : kin_.model().body_frames(goal_)) {
@@ -63,8 +64,27 @@ Status ObservationBuilder::build(const RobotState& s, const Eigen::Ref<const Eig
     }
   }
   if (l.latency >= 0) out[l.latency] = static_cast<float>(latency_s_);
+  if (l.prev_action >= 0)
+    for (int j = 0; j < nj; ++j) out[l.prev_action + j] = static_cast<float>(prev_action_[j]);
   for (int i = 0; i < l.dim; ++i)
     if (!std::isfinite(out[i])) return Status::NonFinite;
+  return Status::Ok;
+}
+
+Status ObservationBuilder::set_prev_action(const Eigen::Ref<const Eigen::VectorXd>& targets) noexcept {
+  if (!has_prev_action_term()) return Status::State;
+  if (targets.size() != layout_.num_joints) return Status::Shape;
+  if (!targets.allFinite()) return Status::NonFinite;
+  prev_action_ = targets;
+  return Status::Ok;
+}
+
+Status ObservationBuilder::set_prev_action(const float* targets) noexcept {
+  if (!has_prev_action_term()) return Status::State;
+  if (!targets) return Status::Shape;
+  for (int j = 0; j < layout_.num_joints; ++j)
+    if (!std::isfinite(targets[j])) return Status::NonFinite;
+  for (int j = 0; j < layout_.num_joints; ++j) prev_action_[j] = targets[j];
   return Status::Ok;
 }
 

@@ -160,10 +160,12 @@ _sig("hdc_robot_num_joints", ctypes.c_int32, _vp)
 _sig("hdc_robot_num_bodies", ctypes.c_int32, _vp, ctypes.c_int)
 _sig("hdc_robot_body_positions", _status, _vp, ctypes.c_int, _f64p, _f64p, _f64p, _f64p)
 _sig("hdc_obs_builder_create", _status, _vp, ctypes.c_int, ctypes.POINTER(_vp))
-_sig("hdc_obs_builder_create_with_latency", _status, _vp, ctypes.c_int, ctypes.POINTER(_vp))
+_sig("hdc_obs_builder_create_for_model", _status, _vp, _vp, ctypes.POINTER(_vp))
 _sig("hdc_obs_builder_set_latency", _status, _vp, ctypes.c_double)
+_sig("hdc_obs_builder_set_prev_action", _status, _vp, _f32p)
 _sig("hdc_obs_builder_free", None, _vp)
 _sig("hdc_obs_builder_dim", ctypes.c_int32, _vp)
+_sig("hdc_obs_builder_num_bodies", ctypes.c_int32, _vp)
 _sig("hdc_obs_builder_build", _status, _vp, ctypes.POINTER(_RobotState), _f64p, _f64p, _f32p)
 _sig("hdc_model_check_obs_builder", _status, _vp, _vp)
 
@@ -403,21 +405,26 @@ class ObsBuilder(_Handle):
 
     _free = _lib.hdc_obs_builder_free
 
-    def __init__(self, robot: Robot, goal: Union[str, int] = "3point", latency: Optional[float] = None) -> None:
-        """latency: seconds; builds the observation with the latency term (models whose
-        hdc.config says "observation.latency": true), None without it."""
+    def __init__(self, robot: Robot, goal: Union[str, int] = "3point", model: Optional["Model"] = None) -> None:
+        """model: build what that model was trained with instead (its goal set and optional
+        observation terms: latency, prev_action; hdc_obs_builder_create_for_model)."""
         super().__init__()
-        create = _lib.hdc_obs_builder_create if latency is None else _lib.hdc_obs_builder_create_with_latency
-        _check(create(robot._handle, _body_set(goal), ctypes.byref(self._h)))
-        if latency is not None:
-            self.set_latency(latency)
+        if model is None:
+            _check(_lib.hdc_obs_builder_create(robot._handle, _body_set(goal), ctypes.byref(self._h)))
+        else:
+            _check(_lib.hdc_obs_builder_create_for_model(robot._handle, model._handle, ctypes.byref(self._h)))
         self.dim = int(_lib.hdc_obs_builder_dim(self._h))
         self.num_joints = robot.num_joints
-        self.num_bodies = robot.num_bodies(goal)
+        self.num_bodies = int(_lib.hdc_obs_builder_num_bodies(self._h))
 
     def set_latency(self, seconds: float) -> None:
         """The value of the latency term (the robot's measured control latency, s)."""
         _check(_lib.hdc_obs_builder_set_latency(self._handle, float(seconds)))
+
+    def set_prev_action(self, targets) -> None:
+        """The value of the previous-action term: q at reset, then each step's output."""
+        a = _array(targets, np.float32, self.num_joints, "targets")
+        _check(_lib.hdc_obs_builder_set_prev_action(self._handle, _ptr(a, _f32p)))
 
     def build(self, root_pos, root_quat_wxyz, q, qd, imu_gyro, imu_quat_wxyz, ref_pos, ref_vel,
               out: Optional[np.ndarray] = None) -> np.ndarray:

@@ -23,6 +23,7 @@ import hdc  # noqa: E402
 
 ROOT = os.path.normpath(os.path.join(HERE, "..", ".."))
 MODEL = os.path.join(ROOT, "tests", "data", "h1_tiny_3point.safetensors")
+TERMS_MODEL = os.path.join(ROOT, "tests", "data", "h1_tiny_full_terms.safetensors")
 TINY = os.path.join(ROOT, "tests", "data", "parity", "tiny_x0.safetensors")  # obs 7, actions 3, T_o 2, T_a 4, N 8
 SPEC = os.path.join(ROOT, "robots", "h1", "h1.json")
 
@@ -156,18 +157,25 @@ def test_obs_builder_dims_and_layout():
             with pytest.raises(hdc.InvalidArgumentError, match="quaternion is zero"):
                 b.build(example.HOME_ROOT_POS, np.zeros(4), q, np.zeros(19), np.zeros(3), example.HOME_QUAT, home,
                         np.zeros((nb, 3)))
-        # The optional latency term: one more value, the latency in seconds; plain builders refuse it.
+        # A model's own builder, with the optional terms (latency, then the previous action).
         home = robot.body_positions("full", example.HOME_ROOT_POS, example.HOME_QUAT, q)
         args = (example.HOME_ROOT_POS, example.HOME_QUAT, q, np.zeros(19), [0.1, 0.2, 0.3], example.HOME_QUAT, home,
                 np.zeros((23, 3)))
-        lat = hdc.ObsBuilder(robot, "full", latency=0.04)
-        assert lat.dim == 252
+        with hdc.Model(TERMS_MODEL) as tm:
+            lat = hdc.ObsBuilder(robot, model=tm)
+            tm.check_obs_builder(lat)
+        assert lat.dim == 271 and lat.num_bodies == 23
+        lat.set_latency(0.04)
+        lat.set_prev_action(q + 0.1)
         o = lat.build(*args)
         assert np.array_equal(o[:251], full.build(*args)) and o[251] == np.float32(0.04)
+        assert np.array_equal(o[252:], (q + 0.1).astype(np.float32))
         with pytest.raises(hdc.InvalidArgumentError, match="finite and >= 0"):
             lat.set_latency(-0.01)
         with pytest.raises(hdc.StateError, match="no latency term"):
             full.set_latency(0.04)
+        with pytest.raises(hdc.StateError, match="no prev_action term"):
+            full.set_prev_action(q)
         lat.close()
         three.close()
         full.close()
@@ -197,8 +205,9 @@ def test_faults_and_size_check():
     m.check_obs_builder(hdc.ObsBuilder(robot, "3point"))
     with pytest.raises(hdc.ShapeError, match="obs_dim is 71"):
         m.check_obs_builder(hdc.ObsBuilder(robot, "full"))
-    with pytest.raises(hdc.ShapeError, match="has no latency term"):
-        m.check_obs_builder(hdc.ObsBuilder(robot, "3point", latency=0.03))
+    assert hdc.ObsBuilder(robot, model=m).dim == 71  # the plain model's own builder
+    with hdc.Model(TERMS_MODEL) as tm, pytest.raises(hdc.ShapeError, match="optional observation terms differ"):
+        tm.check_obs_builder(hdc.ObsBuilder(robot, "full"))
 
 
 def test_schedule_and_log():

@@ -36,6 +36,13 @@ struct InferenceConfig {
   Primer primer = Primer::Zero;
 };
 
+// The optional observation terms a model was trained with: hdc.config "observation.latency" /
+// "observation.prev_action" (booleans, absent = false; observation.h has the layout).
+struct ObservationTerms {
+  bool latency = false;
+  bool prev_action = false;
+};
+
 struct HdcConfig {
   ModelConfig model;
   ScheduleConfig schedule;
@@ -44,6 +51,8 @@ struct HdcConfig {
   std::string robot;
   double control_hz = 0.0;
   std::string observation_json;  // the "observation" object as JSON text, "" if absent
+  std::string observation_goal;  // its "goal" string ("3point" / "full"), "" if absent
+  ObservationTerms observation_terms;
   std::string json;              // the full hdc.config text as read (or as written by to_json)
 
   // Cross-field checks: N % T_a == 0, E divides N/T_a, schedule constructible.

@@ -8,10 +8,12 @@
 //                    (heading of its x axis), p_j robot body positions by FK from the state,
 //                    p̂_j, v̂_j the reference at the time the action will act (t + control_dt).
 //   3-point (J = 3): 71 values; full (J = 23): 251.
-//   Optional term "latency" (docs/design.md, "Extensions to the contract"): one more value at
-//   the end, the control latency in seconds (the time from observation to the target acting,
-//   a constant of the robot's pipeline, set with set_latency()). A model's hdc.config
-//   "observation.latency": true says it was trained with it; obs_dim is then 72 / 252.
+//   Optional terms after g_t, in this order (docs/design.md, "Extensions to the contract"); a
+//   model's hdc.config "observation" says which it was trained with ("latency": true, ...):
+//     latency (1):      the control latency in seconds (observation to the target acting, a
+//                       constant of the robot's pipeline): set_latency();
+//     prev_action (nj): the joint targets commanded at the previous tick (the policy's own
+//                       output; at reset the measured q): set_prev_action() after every step.
 #pragma once
 
 #include <Eigen/Core>
@@ -20,6 +22,7 @@
 
 #include "hdc/error.h"
 #include "hdc/kinematics.h"
+#include "hdc/model_config.h"  // ObservationTerms
 #include "hdc/motion.h"
 #include "hdc/robot_state.h"
 
@@ -31,10 +34,10 @@ struct ObservationLayout {
   int dof_pos = 0, dof_vel = 0, ang_vel = 0, gravity = 0;  // s_t terms
   int goal = 0;                                              // start of g_t
   int goal_pos_diff = 0, goal_ref_pos = 0, goal_ref_vel = 0;  // the three 3·J groups
-  int latency = -1;                                           // the latency term, -1 if absent
+  int latency = -1, prev_action = -1;                         // optional terms, -1 if absent
   int state_dim = 0, goal_dim = 0, dim = 0;
 
-  static ObservationLayout make(int num_joints, int num_bodies, bool latency_term = false) noexcept {
+  static ObservationLayout make(int num_joints, int num_bodies, ObservationTerms terms = {}) noexcept {
     ObservationLayout l;
     l.num_joints = num_joints;
     l.num_bodies = num_bodies;
@@ -48,7 +51,11 @@ struct ObservationLayout {
     l.goal_ref_vel = l.goal_ref_pos + 3 * num_bodies;
     l.goal_dim = 9 * num_bodies;
     l.dim = l.state_dim + l.goal_dim;
-    if (latency_term) l.latency = l.dim++;
+    if (terms.latency) l.latency = l.dim++;
+    if (terms.prev_action) {
+      l.prev_action = l.dim;
+      l.dim += num_joints;
+    }
     return l;
   }
 };
@@ -59,8 +66,8 @@ Eigen::Matrix3d heading_inverse(const Eigen::Matrix3d& root) noexcept;
 // One builder per robot / thread (it owns an FK workspace); the model is shared.
 class ObservationBuilder {
  public:
-  // latency_term: append the latency term (layout().latency); its value starts at 0 s.
-  ObservationBuilder(std::shared_ptr<const RobotModel> model, BodySet goal, bool latency_term = false);
+  // terms: the optional terms to append; the latency starts at 0 s, the previous action at 0.
+  ObservationBuilder(std::shared_ptr<const RobotModel> model, BodySet goal, ObservationTerms terms = {});
 
   BodySet goal_set() const noexcept { return goal_; }
   bool has_latency_term() const noexcept { return layout_.latency >= 0; }
@@ -74,6 +81,13 @@ class ObservationBuilder {
     return Status::Ok;
   }
   double latency() const noexcept { return latency_s_; }
+  bool has_prev_action_term() const noexcept { return layout_.prev_action >= 0; }
+  // The value build() writes into the previous-action term: num_joints targets (rad). Call it
+  // with the measured q at reset and with the commanded targets after every control step.
+  // Status::Shape (wrong size), NonFinite or State (no such term) leave the value unchanged.
+  Status set_prev_action(const Eigen::Ref<const Eigen::VectorXd>& targets) noexcept;
+  Status set_prev_action(const float* targets) noexcept;  // num_joints floats
+  const Eigen::VectorXd& prev_action() const noexcept { return prev_action_; }
   const ObservationLayout& layout() const noexcept { return layout_; }
   int dim() const noexcept { return layout_.dim; }
   int num_bodies() const noexcept { return layout_.num_bodies; }
@@ -98,6 +112,7 @@ class ObservationBuilder {
   Eigen::Matrix3Xd body_pos_, ref_pos_, ref_vel_;  // workspaces
   std::vector<int> pick_;                          // goal-set columns in the full set
   double latency_s_ = 0.0;
+  Eigen::VectorXd prev_action_;
 };
 
 }  // namespace hdc

@@ -16,7 +16,8 @@ int main(void) {
   hdc_obs_builder *three = NULL, *full = NULL, *lat = NULL;
   double q[19] = {0}, qd[19] = {0}, pos[3] = {0, 0, 0}, quat[4] = {1, 0, 0, 0}, gyro[3] = {0.1, -0.2, 0.3};
   double xyz[3 * 23], ref_vel[3 * 23];
-  float obs[251], obs_lat[252];
+  float obs[251], obs_lat[271], prev[19];
+  hdc_model* terms_model = NULL;
   hdc_robot_state state;
   int i;
 
@@ -63,8 +64,15 @@ int main(void) {
   EXPECT(hdc_obs_builder_dim(three) == 71);
   EXPECT(hdc_obs_builder_dim(full) == 251);
   EXPECT(hdc_obs_builder_dim(NULL) == 0);
-  EXPECT(hdc_obs_builder_create_with_latency(NULL, HDC_BODIES_FULL, &lat) == HDC_E_INVALID_ARGUMENT);
-  EXPECT(hdc_obs_builder_create_with_latency(robot, HDC_BODIES_FULL, &lat) == HDC_OK);
+  /* A model with both optional terms gets its builder from its own hdc.config. */
+  EXPECT(hdc_model_load(HDC_TEST_DATA_DIR "/h1_tiny_full_terms.safetensors", &terms_model) == HDC_OK);
+  EXPECT(hdc_obs_builder_create_for_model(robot, NULL, &lat) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_obs_builder_create_for_model(NULL, terms_model, &lat) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_obs_builder_create_for_model(robot, terms_model, &lat) == HDC_OK);
+  EXPECT(hdc_model_check_obs_builder(terms_model, lat) == HDC_OK);
+  EXPECT(hdc_model_check_obs_builder(terms_model, full) == HDC_E_SHAPE);
+  EXPECT(has(hdc_last_error(), "hdc_obs_builder_create_for_model"));
+  hdc_model_free(terms_model);
 
   /* Reference = the robot's own bodies: Δp = 0, p̂ − p_root = body offsets, v̂ as given. */
   for (i = 0; i < 19; ++i) q[i] = 0.01 * i, qd[i] = -0.02 * i;
@@ -95,18 +103,28 @@ int main(void) {
   EXPECT(hdc_obs_builder_build(three, &state, xyz, ref_vel, obs) == HDC_E_NONFINITE);
   EXPECT(has(hdc_last_error(), "NaN/Inf"));
 
-  /* The optional latency term: the same values plus one, set once; plain builders refuse it. */
+  /* The optional terms: the same values, then the latency and the previous action; plain
+   * builders refuse them. */
   qd[0] = 0;
-  EXPECT(hdc_obs_builder_dim(lat) == 252);
+  EXPECT(hdc_obs_builder_dim(lat) == 251 + 1 + 19);
+  EXPECT(hdc_obs_builder_num_bodies(lat) == 23 && hdc_obs_builder_num_bodies(three) == 3);
+  EXPECT(hdc_obs_builder_num_bodies(NULL) == 0);
   EXPECT(hdc_obs_builder_set_latency(full, 0.05) == HDC_E_STATE);
-  EXPECT(has(hdc_last_error(), "hdc_obs_builder_create_with_latency"));
+  EXPECT(has(hdc_last_error(), "hdc_obs_builder_create_for_model"));
+  EXPECT(hdc_obs_builder_set_prev_action(full, prev) == HDC_E_STATE);
   EXPECT(hdc_obs_builder_set_latency(lat, -1.0) == HDC_E_INVALID_ARGUMENT);
   EXPECT(hdc_obs_builder_set_latency(NULL, 0.05) == HDC_E_INVALID_ARGUMENT);
   EXPECT(hdc_obs_builder_set_latency(lat, 0.05) == HDC_OK);
+  for (i = 0; i < 19; ++i) prev[i] = 0.1f * (float)i;
+  EXPECT(hdc_obs_builder_set_prev_action(lat, prev) == HDC_OK);
+  prev[3] = NAN;
+  EXPECT(hdc_obs_builder_set_prev_action(lat, prev) == HDC_E_NONFINITE);  /* kept the last good one */
+  EXPECT(hdc_obs_builder_set_prev_action(lat, NULL) == HDC_E_INVALID_ARGUMENT);
   EXPECT(hdc_obs_builder_build(full, &state, xyz, ref_vel, obs) == HDC_OK);
   EXPECT(hdc_obs_builder_build(lat, &state, xyz, ref_vel, obs_lat) == HDC_OK);
   for (i = 0; i < 251; ++i) EXPECT(obs_lat[i] == obs[i]);
   EXPECT(obs_lat[251] == 0.05f);
+  for (i = 0; i < 19; ++i) EXPECT(obs_lat[252 + i] == 0.1f * (float)i);
   hdc_obs_builder_free(lat);
 
   hdc_obs_builder_free(three);

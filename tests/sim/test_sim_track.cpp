@@ -228,7 +228,7 @@ TEST_CASE("track: a model with the latency term is told each episode's latency, 
         std::vector<float>(71, 0.0f));
   // "latency" must be a boolean, and obs_dim must count the term.
   const std::string bad = write_tiny_model((dir / "bad.safetensors").string(), "3point", "unitree_h1", "yes");
-  CHECK_THROWS_WITH(ControllerPolicy(bad, robot(), 0.0, ref), Catch::Contains("observation.latency"));
+  CHECK_THROWS_WITH(ControllerPolicy(bad, robot(), 0.0, ref), Catch::Contains("observation.latency") && Catch::Contains("bad.safetensors"));
   const std::string off = write_tiny_model((dir / "off.safetensors").string(), "3point", "unitree_h1", false);
   CHECK(ControllerPolicy(off, robot(), 0.0, ref).observation_builder().dim() == 71);
   fs::remove_all(dir);

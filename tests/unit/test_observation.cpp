@@ -234,14 +234,14 @@ TEST_CASE("observation noise: per-term uniform scales, seeded, configurable", "[
 
 TEST_CASE("observation: the optional latency term is one last value, set once, never noised", "[observation]") {
   hdc::Rng rng(5);
-  hdc::ObservationBuilder plain(h1(), hdc::BodySet::Full), lat(h1(), hdc::BodySet::Full, true);
+  hdc::ObservationBuilder plain(h1(), hdc::BodySet::Full), lat(h1(), hdc::BodySet::Full, {true, false});
   CHECK_FALSE(plain.has_latency_term());
   CHECK(plain.layout().latency == -1);
   CHECK(plain.set_latency(0.05) == hdc::Status::State);
   REQUIRE(lat.has_latency_term());
   CHECK(lat.dim() == 252);
   CHECK(lat.layout().latency == 251);
-  CHECK(hdc::ObservationLayout::make(19, 3, true).dim == 72);
+  CHECK(hdc::ObservationLayout::make(19, 3, {true, false}).dim == 72);
   CHECK(lat.latency() == 0.0);
   CHECK(lat.set_latency(-0.01) == hdc::Status::InvalidArgument);
   CHECK(lat.set_latency(std::nan("")) == hdc::Status::InvalidArgument);

@@ -3,11 +3,12 @@
     {"model": {DESIGN.md "model" keys; obs_dim/action_dim may be left out: they come from the data},
      "schedule": {DESIGN.md "schedule" keys}, "inference": {DESIGN.md "inference" keys},
      "train": {TrainConfig fields}, "posttrain": {TrainConfig fields overridden for stage 2},
-     "observation": {"latency": true | false}   (optional; default false)}
+     "observation": {"latency": bool, "prev_action": bool}   (optional; default false)}
 
-"observation.latency" appends the control latency term to every observation frame
-(docs/design.md, "Extensions to the contract"); it becomes the model file's
-hdc.config "observation.latency" and obs_dim grows by one.
+"observation.latency" / "observation.prev_action" append the control latency (1 value) / the
+previous tick's commanded joint targets (action_dim values) to every observation frame
+(dataset.py, docs/design.md "Extensions to the contract"); they become the model file's
+hdc.config "observation" keys of the same names and obs_dim grows accordingly.
 
 Unknown keys are errors, so a typo cannot silently fall back to a default.
 """
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Dict, Tuple
 
+from .dataset import EXTRA_TERMS
 from .export import validate_inference
 from .levels import check_levels_config
 from .model import DiTConfig
@@ -89,9 +91,9 @@ class Recipe:
     observation: Dict[str, Any] = field(default_factory=dict)
 
     @property
-    def latency(self) -> bool:
-        """The "latency" observation term is on."""
-        return bool(self.observation.get("latency", False))
+    def terms(self) -> Tuple[str, ...]:
+        """The extra observation terms that are on, in layout order."""
+        return terms_of(self.observation)
 
     def for_stage(self, stage: str) -> TrainConfig:
         """The train block with the "posttrain" overrides applied for stage "posttrain"."""
@@ -105,6 +107,11 @@ class Recipe:
         return {"model": dict(self.model), "schedule": dict(self.schedule), "inference": dict(self.inference),
                 "train": dataclasses.asdict(self.train), "posttrain": dict(self.posttrain),
                 "observation": dict(self.observation)}
+
+
+def terms_of(observation: Dict[str, Any]) -> Tuple[str, ...]:
+    """The extra observation terms an "observation" block (recipe or hdc.config) turns on, in layout order."""
+    return tuple(t for t in EXTRA_TERMS if observation.get(t, False) is True)
 
 
 def _coerce(d: Dict[str, Any], where: str) -> Dict[str, Any]:
@@ -160,10 +167,10 @@ def recipe_from_dict(d: Dict[str, Any], path: str = "<dict>") -> Recipe:
     if not isinstance(obs, dict):
         raise ConfigError(f"{path}: \"observation\" must be an object")
     for k, v in obs.items():
-        if k != "latency":
-            raise ConfigError(f"{path}: observation: unknown key \"{k}\" (known: latency)")
+        if k not in EXTRA_TERMS:
+            raise ConfigError(f"{path}: observation: unknown key \"{k}\" (known: {', '.join(EXTRA_TERMS)})")
         if not isinstance(v, bool):
-            raise ConfigError(f"{path}: observation: \"latency\" must be true/false, got {v!r}")
+            raise ConfigError(f"{path}: observation: \"{k}\" must be true/false, got {v!r}")
     r = Recipe(dict(d["model"]), dict(d["schedule"]), dict(d["inference"]), train, dict(post), path, dict(obs))
     r.for_stage("posttrain")  # validate the overrides now, not hours later
     return r

@@ -6,10 +6,15 @@ that tick. A sample anchored at t is (o_{t-T_o+1} .. o_t, oldest first; a_t .. a
 Observations before the episode start are the episode's first observation repeated (exactly
 what the C++ controller's reset does); no window crosses an episode end.
 
-Observation term "latency" (docs/design.md, "Extensions to the contract"): with latency=True
-every frame gets one more value, the episode's control latency in seconds, read from the
-shard's episodes.json (dr.latency_s; 0 without domain randomization). The recorded .npy files
-are the same either way, so one collected dataset serves both layouts.
+Optional observation terms (docs/design.md, "Extensions to the contract"), appended after
+[s_t, g_t] in the order of EXTRA_TERMS:
+  "latency"      1 value: the episode's control latency in seconds, from the shard's
+                 episodes.json (dr.latency_s; 0 without domain randomization);
+  "prev_action"  action_dim values: the joint targets the policy commanded at the previous
+                 tick, i.e. the previous frame's label (the oracle's own command; action noise is
+                 an actuator-side disturbance it does not know), and at an episode's first frame
+                 that frame's joint positions (what the PD holds at reset).
+The recorded .npy files are the same either way, so one collected dataset serves every layout.
 """
 from __future__ import annotations
 
@@ -23,6 +28,7 @@ import torch
 
 FORMAT = "hdc-dataset-v1"
 GOALS = ("3point", "full")
+EXTRA_TERMS = ("latency", "prev_action")
 STAGES = ("pretrain", "posttrain")
 
 
@@ -38,17 +44,27 @@ class Shard:
     action: np.ndarray  # [frames, action_dim] float32 (memory-mapped)
     episode_ends: np.ndarray  # [episodes] int64, exclusive shard-local end rows
     latency: Optional[np.ndarray] = None  # [frames] float32 seconds: the "latency" term, if used
+    prev_row: Optional[np.ndarray] = None  # [frames] int64: the previous frame's row, -1 at an episode start
 
     @property
     def frames(self) -> int:
         return int(self.obs.shape[0])
 
     def obs_rows(self, rows: np.ndarray) -> np.ndarray:
-        """Observation rows [len(rows), obs_dim] float32 (a copy), the latency term appended if used."""
+        """Observation rows [len(rows), obs_dim] float32 (a copy), the extra terms appended if used."""
+        rows = np.asarray(rows, dtype=np.int64)
         base = np.asarray(self.obs[rows], dtype=np.float32)
-        if self.latency is None:
-            return base
-        return np.concatenate([base, self.latency[rows][:, None]], axis=1)
+        parts = [base]
+        if self.latency is not None:
+            parts.append(self.latency[rows][:, None])
+        if self.prev_row is not None:
+            nj = self.action.shape[1]
+            prev = self.prev_row[rows]
+            a = base[:, :nj].copy()  # q (dof_pos leads the observation) where the episode starts
+            has = prev >= 0
+            a[has] = self.action[prev[has]]
+            parts.append(a)
+        return parts[0] if len(parts) == 1 else np.concatenate(parts, axis=1)
 
 
 def _require(d: dict, key: str, kind, where: str):
@@ -92,7 +108,7 @@ class HdcDataset:
     """
 
     def __init__(self, roots: Union[str, Path, Sequence[Union[str, Path]]], goal: str, check_finite: bool = True,
-                 latency: bool = False):
+                 terms: Sequence[str] = ()):
         if isinstance(roots, (str, Path)):
             roots = [roots]
         self.roots: List[Path] = [Path(r) for r in roots]
@@ -101,7 +117,10 @@ class HdcDataset:
         if goal not in GOALS:
             raise DatasetError(f"goal must be one of {GOALS}, got {goal!r}")
         self.goal = goal
-        self.latency = latency
+        bad = [t for t in terms if t not in EXTRA_TERMS]
+        if bad or list(terms) != [t for t in EXTRA_TERMS if t in terms]:
+            raise DatasetError(f"observation terms {list(terms)}: expected a subset of {EXTRA_TERMS}, in that order")
+        self.terms = tuple(terms)
         self.shards: List[Shard] = []
         self.frames = 0
         first: Optional[Tuple[str, dict]] = None  # (manifest path, the fields every folder must share)
@@ -114,7 +133,7 @@ class HdcDataset:
                 first = (where, shared)
                 self.stage, self.control_hz = m["stage"], m["control_hz"]
                 self.action_dim, self.recorded_obs_dim = m["action_dim"], m["obs_dims"][goal]
-                self.obs_dim = self.recorded_obs_dim + (1 if latency else 0)
+                self.obs_dim = self.recorded_obs_dim + term_dims(self.terms, self.action_dim)
             for key, have in first[1].items():
                 if shared[key] != have:
                     raise DatasetError(f"{where}: field \"{key}\" is {shared[key]!r} but {first[0]} has {have!r}; "
@@ -182,8 +201,12 @@ class HdcDataset:
                     if bad.any():
                         r, c = np.argwhere(bad)[0]
                         raise DatasetError(f"{d / fname}: non-finite value at row {r}, column {c}")
-            lat = _episode_latency(d / "episodes.json", ends) if self.latency else None
-            self.shards.append(Shard(f"{root}/{name}", self.frames, obs, act, ends, lat))
+            lat = _episode_latency(d / "episodes.json", ends) if "latency" in self.terms else None
+            prev = None
+            if "prev_action" in self.terms:
+                prev = np.arange(frames, dtype=np.int64) - 1
+                prev[np.concatenate([[0], ends[:-1]]).astype(np.int64) if episodes else []] = -1
+            self.shards.append(Shard(f"{root}/{name}", self.frames, obs, act, ends, lat, prev))
             self.frames += frames
 
     @property
@@ -198,6 +221,11 @@ class HdcDataset:
             for a, b in zip(starts, s.episode_ends):
                 rows.append((si, int(a), int(b)))
         return np.asarray(rows, dtype=np.int64).reshape(-1, 3)
+
+
+def term_dims(terms: Sequence[str], action_dim: int) -> int:
+    """Values the extra observation terms add to each frame."""
+    return sum(1 if t == "latency" else action_dim for t in terms)
 
 
 def _episode_latency(path: Path, ends: np.ndarray) -> np.ndarray:

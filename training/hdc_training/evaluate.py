@@ -22,6 +22,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from .config import terms_of
 from .dataset import DatasetError, HdcDataset, split_episodes
 from .model import DiT
 from .streaming import StreamingPolicy
@@ -82,7 +83,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             path = run / "last.pt"
         ck = load_checkpoint(path)
         model = model_from_checkpoint(ck)
-        data = HdcDataset(a.data, ck["goal"], latency=bool(ck["recipe"].get("observation", {}).get("latency", False)))
+        data = HdcDataset(a.data, ck["goal"], terms=terms_of(ck["recipe"].get("observation", {})))
         if a.episodes == "val":
             _, ids = split_episodes(data.num_episodes, ck["train"]["val_fraction"], ck["train"]["seed"])
             if len(ids) == 0:

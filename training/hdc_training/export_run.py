@@ -17,6 +17,8 @@ from typing import Optional, Sequence
 
 import torch
 
+from .config import terms_of
+from .dataset import term_dims
 from .export import export_safetensors, load_safetensors
 from .model import DiT
 from .train import TrainError, load_checkpoint, model_from_checkpoint
@@ -27,10 +29,12 @@ STATE_DIM = 44  # q, q̇ (19 each), ω (3), gravity (3): DESIGN.md "Observation"
 DTYPES = {"f32": torch.float32, "f16": torch.float16, "bf16": torch.bfloat16}
 
 
-def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_dim: int, latency: bool = False) -> dict:
+def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_dim: int,
+                      terms: Sequence[str] = ()) -> dict:
     """hdc.config "observation", "robot" and "control_hz" from the robot spec, checked against the model.
 
-    latency: the model's frames end with the control latency term ("observation.latency": true).
+    terms: the extra observation terms the model's frames end with (dataset.EXTRA_TERMS), each
+    written as "observation.TERM": true.
     """
     p = Path(robot_spec)
     if not p.is_file():
@@ -44,13 +48,14 @@ def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_di
         raise TrainError(f"{p}: cannot read joints/body_sets.{goal}/imu_body/robot/control_dt ({e!r})") from None
     if len(joints) != action_dim:
         raise TrainError(f"{p}: {len(joints)} joints but the model has action_dim {action_dim}")
-    want = STATE_DIM + 9 * len(bodies) + (1 if latency else 0)
+    want = STATE_DIM + 9 * len(bodies) + term_dims(terms, action_dim)
     if obs_dim != want:
-        raise TrainError(f"{p}: goal {goal} has {len(bodies)} bodies{' and the latency term' if latency else ''} -> "
-                         f"obs_dim {want}, the model has {obs_dim}")
+        with_terms = f" and the terms {list(terms)}" if terms else ""
+        raise TrainError(f"{p}: goal {goal} has {len(bodies)} bodies{with_terms} -> obs_dim {want}, "
+                         f"the model has {obs_dim}")
     obs = {"goal": goal, "joints": joints, "bodies": bodies, "imu_body": imu}
-    if latency:
-        obs["latency"] = True
+    for t in terms:
+        obs[t] = True
     return {"observation": obs, "robot": robot, "control_hz": int(round(1.0 / control_dt))}
 
 
@@ -68,8 +73,8 @@ def export_run(run: str | Path, out: str | Path, ckpt: str = "best", robot_spec:
     c = model.config
     recipe = ck["recipe"]
     if check_observation:
-        latency = bool(recipe.get("observation", {}).get("latency", False))
-        extra = observation_block(robot_spec, ck["goal"], c.obs_dim, c.action_dim, latency)
+        extra = observation_block(robot_spec, ck["goal"], c.obs_dim, c.action_dim,
+                                  terms_of(recipe.get("observation", {})))
         if extra["control_hz"] != ck["control_hz"]:
             raise TrainError(f"{robot_spec}: control rate {extra['control_hz']} Hz, the training data was "
                              f"{ck['control_hz']} Hz")

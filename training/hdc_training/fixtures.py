@@ -7,9 +7,11 @@ DIR/NAME.cases.safetensors with F32 tensors
   stream_obs [ticks + 1, obs_dim] (raw; the first resets), stream_actions [ticks, action_dim]
   (raw actions of StreamingPolicy with stochastic=False and the model's evals_per_tick).
 
-Set "h1" instead writes one small random model shaped for the H1 (3-point goals: obs 71,
-19 actions, hdc.config "observation" from robots/h1/h1.json, action statistics = the home pose)
-and no cases: tests/data/h1_tiny_3point.safetensors, the model the C and Python examples run on.
+Set "h1" instead writes small random models shaped for the H1 (hdc.config "observation" from
+robots/h1/h1.json, action statistics = the home pose) and no cases:
+tests/data/h1_tiny_3point.safetensors (3-point goals, obs 71), the model the C and Python
+examples run on, and tests/data/h1_tiny_full_terms.safetensors (full goals with the optional
+latency and prev_action terms, obs 271) for the observation-builder tests.
 
 Usage: python3 -m hdc_training.fixtures --out DIR [--set tiny|paper|h1|all]
 """
@@ -59,6 +61,13 @@ SETS: Dict[str, List[dict]] = {
     "h1": [
         dict(name="h1_tiny_3point", seed=31, cases=False, h1_goal="3point",
              model=DiTConfig(obs_dim=71, action_dim=19, obs_horizon=2, action_horizon=4, d_model=16, n_heads=2,
+                             n_enc_layers=1, n_dec_layers=1, ffn_dim=32, prediction="x0"),
+             schedule=dict(num_levels=8, beta_schedule="squaredcos_cap_v2", beta_start=1e-4, beta_end=0.02,
+                           clip_sample=0.0),
+             inference=dict(evals_per_tick=1, primer="zero")),
+        # Full goal with both optional observation terms (latency, prev_action): 251 + 1 + 19.
+        dict(name="h1_tiny_full_terms", seed=32, cases=False, h1_goal="full", h1_terms=("latency", "prev_action"),
+             model=DiTConfig(obs_dim=271, action_dim=19, obs_horizon=2, action_horizon=4, d_model=16, n_heads=2,
                              n_enc_layers=1, n_dec_layers=1, ffn_dim=32, prediction="x0"),
              schedule=dict(num_levels=8, beta_schedule="squaredcos_cap_v2", beta_start=1e-4, beta_end=0.02,
                            clip_sample=0.0),
@@ -113,6 +122,7 @@ def write_fixture(spec: dict, out_dir: str, batch: int = 6, ticks: int = 50) -> 
         m.norm.act_mean.copy_(h1_home())
         m.norm.act_std.fill_(0.05)
         extra = h1_metadata(spec["h1_goal"])
+        extra["observation"].update({t: True for t in spec.get("h1_terms", ())})
     hdc_config = export_safetensors(m, path, spec["schedule"], spec["inference"], extra)
     if not spec.get("cases", True):
         return

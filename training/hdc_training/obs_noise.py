@@ -16,11 +16,12 @@ import torch
 SCALES = {"dof_pos": 0.01, "dof_vel": 0.1, "ang_vel": 0.5, "gravity": 0.1, "goal": 0.05}
 
 
-def scale_vector(obs_dim: int, num_joints: int, latency: bool = False) -> torch.Tensor:
-    """Per-element scale for the DESIGN.md layout [q (J), q̇ (J), ω (3), gravity (3), goal (rest)];
-    latency: the last element is the latency term, which is not a sensor and gets no noise."""
+def scale_vector(obs_dim: int, num_joints: int, extra_dims: int = 0) -> torch.Tensor:
+    """Per-element scale for the DESIGN.md layout [q (J), q̇ (J), ω (3), gravity (3), goal, extra];
+    the last extra_dims values are the optional terms (latency, previous action): not sensor
+    readings, so no noise."""
     state_dim = 2 * num_joints + 6
-    if num_joints <= 0 or obs_dim - (1 if latency else 0) <= state_dim:
+    if num_joints <= 0 or extra_dims < 0 or obs_dim - extra_dims <= state_dim:
         raise ValueError(f"observation of {obs_dim} floats cannot hold {num_joints} joints, ω, gravity and a goal")
     s = torch.empty(obs_dim)
     s[:num_joints] = SCALES["dof_pos"]
@@ -28,8 +29,8 @@ def scale_vector(obs_dim: int, num_joints: int, latency: bool = False) -> torch.
     s[2 * num_joints:2 * num_joints + 3] = SCALES["ang_vel"]
     s[2 * num_joints + 3:state_dim] = SCALES["gravity"]
     s[state_dim:] = SCALES["goal"]
-    if latency:
-        s[-1] = 0.0
+    if extra_dims:
+        s[obs_dim - extra_dims:] = 0.0
     return s
 
 
@@ -38,12 +39,12 @@ class ObservationNoise:
     (every observation of a chosen window, independently per element, as at run time where
     each tick's observation is noised once)."""
 
-    def __init__(self, obs_dim: int, num_joints: int, fraction: float, level: float, latency: bool = False):
+    def __init__(self, obs_dim: int, num_joints: int, fraction: float, level: float, extra_dims: int = 0):
         if not 0.0 <= fraction <= 1.0:
             raise ValueError(f"obs_noise_fraction must be in [0, 1], got {fraction}")
         if not level >= 0.0:
             raise ValueError(f"obs_noise_level must be >= 0, got {level}")
-        self.scale = scale_vector(obs_dim, num_joints, latency) * level
+        self.scale = scale_vector(obs_dim, num_joints, extra_dims) * level
         self.fraction = fraction
 
     @property
@@ -61,7 +62,7 @@ class ObservationNoise:
 
 
 def make(obs_dim: int, num_joints: int, fraction: float, level: float,
-         latency: bool = False) -> Optional[ObservationNoise]:
+         extra_dims: int = 0) -> Optional[ObservationNoise]:
     """None when the recipe asks for no augmentation (so the noise streams stay as before)."""
-    aug = ObservationNoise(obs_dim, num_joints, fraction, level, latency)
+    aug = ObservationNoise(obs_dim, num_joints, fraction, level, extra_dims)
     return aug if aug.enabled else None

@@ -32,8 +32,9 @@ import torch.nn.functional as F
 from torch import nn
 from tqdm import tqdm
 
-from .config import ConfigError, Recipe, TrainConfig, load_recipe, recipe_from_dict
-from .dataset import DatasetError, HdcDataset, NormStats, WindowDataset, compute_norm_stats, split_episodes
+from .config import ConfigError, Recipe, TrainConfig, load_recipe, recipe_from_dict, terms_of
+from .dataset import (DatasetError, HdcDataset, NormStats, WindowDataset, compute_norm_stats, split_episodes,
+                      term_dims)
 from .ema import EMA
 from .levels import sample_levels
 from .model import DiT, DiTConfig, num_params
@@ -203,7 +204,7 @@ class Trainer:
         elif (self.out / "last.pt").exists():
             raise TrainError(f"{self.out}: already holds a run (last.pt); pass --resume or pick another --out")
 
-        self.data = HdcDataset(data_dir, goal, latency=recipe.latency)
+        self.data = HdcDataset(data_dir, goal, terms=recipe.terms)
         self.stage = self.data.stage
         self.recipe = recipe
         tc: TrainConfig = recipe.for_stage(self.stage)
@@ -252,7 +253,7 @@ class Trainer:
                                        c.action_horizon, c.action_dim, tc.linear_fraction)
         # Drawn from the level sampler's generator (checkpointed), so resume stays exact.
         self.obs_noise = obs_noise.make(c.obs_dim, c.action_dim, tc.obs_noise_fraction, tc.obs_noise_level,
-                                        latency=recipe.latency)
+                                        extra_dims=term_dims(recipe.terms, c.action_dim))
         self.sampler = torch.utils.data.DistributedSampler(
             self.train_set, num_replicas=dist_info.world, rank=dist_info.rank, shuffle=True,
             seed=tc.seed, drop_last=True)
@@ -271,20 +272,29 @@ class Trainer:
     def _init_from(self, path: str) -> None:
         if str(path).endswith(".safetensors"):
             from .export import load_safetensors
-            src, _ = load_safetensors(path)
+            src, cfg = load_safetensors(path)
+            src_terms = terms_of(cfg.get("observation", {}))
         else:
-            src = model_from_checkpoint(load_checkpoint(path), use_ema=True)
-        widen = self.recipe.latency and src.config == dataclasses.replace(self.model_cfg, obs_dim=self.model_cfg.obs_dim - 1)
+            ck = load_checkpoint(path)
+            src, src_terms = model_from_checkpoint(ck, use_ema=True), terms_of(ck["recipe"].get("observation", {}))
+        # A model whose observation lacks some trailing extra terms of this run's (the same
+        # network otherwise) is widened: its obs_emb gets zero columns for them, so step 0
+        # computes exactly its function, and training learns to use the new inputs.
+        terms = self.recipe.terms
+        extra = self.model_cfg.obs_dim - src.config.obs_dim
+        widen = (extra > 0 and terms[:len(src_terms)] == src_terms
+                 and extra == term_dims(terms[len(src_terms):], self.model_cfg.action_dim)
+                 and src.config == dataclasses.replace(self.model_cfg, obs_dim=src.config.obs_dim))
         if src.config != self.model_cfg and not widen:
-            raise TrainError(f"--init {path}: its model config {src.config.to_dict()} differs from this run's "
-                             f"{self.model_cfg.to_dict()}")
+            raise TrainError(f"--init {path}: its model config {src.config.to_dict()} (observation terms "
+                             f"{list(src_terms)}) differs from this run's {self.model_cfg.to_dict()} (terms {list(terms)})")
         state = src.state_dict()
-        if widen:  # a model without the latency term: its extra obs_emb column starts at 0 (same function)
+        if widen:
             state = {k: v.clone() for k, v in state.items()}
             w = state["obs_emb.weight"]
-            state["obs_emb.weight"] = torch.cat([w, torch.zeros(w.shape[0], 1, dtype=w.dtype)], dim=1)
+            state["obs_emb.weight"] = torch.cat([w, torch.zeros(w.shape[0], extra, dtype=w.dtype)], dim=1)
             for k, fill in (("norm.obs_mean", 0.0), ("norm.obs_std", 1.0)):
-                state[k] = torch.cat([state[k], torch.full((1,), fill, dtype=state[k].dtype)])
+                state[k] = torch.cat([state[k], torch.full((extra,), fill, dtype=state[k].dtype)])
         self.model.load_state_dict(state)
         self.init_info = str(path)
 

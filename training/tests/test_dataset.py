@@ -192,7 +192,7 @@ def test_latency_term_is_each_episodes_latency(tmp_path):
     for s, l in zip(shards, lat):
         s["latency_s"] = l
     root = write_dataset(tmp_path / "d", shards)
-    plain, data = HdcDataset(root, "full"), HdcDataset(root, "full", latency=True)
+    plain, data = HdcDataset(root, "full"), HdcDataset(root, "full", terms=("latency",))
     assert (plain.obs_dim, data.obs_dim) == (251, 252)
     ws = WindowDataset(data, np.arange(data.num_episodes), T_O, T_A)
     flat = [v for l in lat for v in l]
@@ -212,15 +212,15 @@ def test_latency_term_errors_name_the_file(tmp_path):
     shards, _ = marked_shards()
     root = write_dataset(tmp_path / "none", shards)  # no episodes.json
     with pytest.raises(DatasetError, match=r"shard-00000/episodes.json: file missing"):
-        HdcDataset(root, "3point", latency=True)
+        HdcDataset(root, "3point", terms=("latency",))
     shards[0]["latency_s"], shards[1]["latency_s"] = [0.01, 0.02], [0.0, 0.09]  # shard 0 has 3 episodes
     root = write_dataset(tmp_path / "short", shards)
     with pytest.raises(DatasetError, match=r"shard-00000/episodes.json: 2 kept episodes, episode_ends.npy has 3"):
-        HdcDataset(root, "3point", latency=True)
+        HdcDataset(root, "3point", terms=("latency",))
     shards[0]["latency_s"] = [0.01, -0.02, 0.03]
     root = write_dataset(tmp_path / "neg", shards)
     with pytest.raises(DatasetError, match=r"episodes\[1\].dr.latency_s must be a number >= 0"):
-        HdcDataset(root, "3point", latency=True)
+        HdcDataset(root, "3point", terms=("latency",))
     # Dropped episodes (hdc-collect --drop-fallen) are listed but hold no rows: skipped.
     shards[0]["latency_s"] = [0.01, 0.02, 0.03]
     root = write_dataset(tmp_path / "dropped", shards)
@@ -228,5 +228,26 @@ def test_latency_term_errors_name_the_file(tmp_path):
     d = json.loads(p.read_text())
     d["episodes"].insert(1, {"episode": 9, "dropped": True, "dr": {"latency_s": 0.5}})
     p.write_text(json.dumps(d))
-    data = HdcDataset(root, "3point", latency=True)
+    data = HdcDataset(root, "3point", terms=("latency",))
     assert float(data.shards[0].latency[7]) == pytest.approx(0.02)  # episode 1 starts at row 7
+
+
+def test_prev_action_term_is_the_previous_label_or_the_first_q(tmp_path):
+    shards, lengths = marked_shards()
+    for s in shards:
+        s["latency_s"] = [0.04] * len(s["episode_ends"])
+    root = write_dataset(tmp_path / "d", shards)
+    data = HdcDataset(root, "3point", terms=("latency", "prev_action"))
+    assert data.obs_dim == 71 + 1 + 19
+    s = data.shards[0]
+    rows = s.obs_rows(np.arange(s.frames))
+    # Shard 0 holds episodes of 7, 2 and 10 frames; obs = 1000·episode + frame, label = that + 0.5.
+    starts = {0, 7, 9}
+    for r in range(s.frames):
+        want = s.obs[r, 0] if r in starts else s.action[r - 1, 0]
+        assert rows[r, 72] == want and np.all(rows[r, 72:] == rows[r, 72])
+        assert rows[r, 71] == np.float32(0.04) and np.array_equal(rows[r, :71], s.obs[r])
+    with pytest.raises(DatasetError, match="in that order"):
+        HdcDataset(root, "3point", terms=("prev_action", "latency"))
+    with pytest.raises(DatasetError, match="subset"):
+        HdcDataset(root, "3point", terms=("past",))

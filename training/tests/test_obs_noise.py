@@ -83,9 +83,9 @@ def test_training_sees_the_noise_and_resumes_exactly(tmp_path):
 
 
 def test_latency_term_gets_no_noise():
-    s = scale_vector(72, 19, latency=True)
+    s = scale_vector(72, 19, extra_dims=1)
     assert s[-1] == 0 and torch.equal(s[:71], scale_vector(71, 19))
-    aug = ObservationNoise(72, 19, 1.0, 1.0, latency=True)
+    aug = ObservationNoise(72, 19, 1.0, 1.0, extra_dims=1)
     obs = torch.full((4, 2, 72), 0.05)
     out = aug(obs, torch.Generator().manual_seed(0))
     assert torch.all(out[..., 71] == 0.05) and not torch.equal(out[..., :71], obs[..., :71])

@@ -331,6 +331,14 @@ def test_latency_term_trains_exports_and_widens_a_plain_model(data_dirs, tmp_pat
                   resume=True)
     with pytest.raises(T.DatasetError, match="episodes.json: file missing"):
         trainer(rc, data_dirs[0], tmp_path / "nolat")
+    # Widened once more by the previous-action term (19 values after the latency term); a model
+    # with the terms in another order cannot be.
+    d["observation"] = {"latency": True, "prev_action": True}
+    both = trainer(recipe_from_dict(d, "both"), lat_data, tmp_path / "both", init=str(tmp_path / "m.safetensors"))
+    assert both.model_cfg.obs_dim == 91 and torch.all(both.model.state_dict()["obs_emb.weight"][:, 72:] == 0)
+    d["observation"] = {"prev_action": True}
+    with pytest.raises(T.TrainError, match="observation terms"):
+        trainer(recipe_from_dict(d, "pa"), lat_data, tmp_path / "pa", init=str(tmp_path / "m.safetensors"))
 
 
 def test_recipe_observation_block_is_checked():
@@ -340,4 +348,4 @@ def test_recipe_observation_block_is_checked():
         d["observation"] = bad
         with pytest.raises(ConfigError, match=msg):
             recipe_from_dict(d, "r")
-    assert not recipe().latency and recipe_from_dict({**copy.deepcopy(TINY), "observation": {"latency": True}}).latency
+    assert recipe().terms == () and recipe_from_dict({**copy.deepcopy(TINY), "observation": {"prev_action": True, "latency": True}}).terms == ("latency", "prev_action")

@@ -43,18 +43,15 @@ ModelObservation check_model_observation(const Model& model, const std::string& 
       fail("\"observation.joints\"[" + std::to_string(j) + "] is '" + joints[static_cast<size_t>(j)] + "', the robot's is '" + spec.joints[static_cast<size_t>(j)].name + "'");
   if (str_list("bodies") != spec.bodies(set)) fail("\"observation.bodies\" differ from the robot's " + goal + " body set");
   if (!o.contains("imu_body") || o["imu_body"] != spec.imu_body) fail("\"observation.imu_body\" is not '" + spec.imu_body + "'");
-  bool latency = false;
-  if (o.contains("latency")) {
-    if (!o["latency"].is_boolean()) fail("\"observation.latency\" must be true or false");
-    latency = o["latency"].get<bool>();
-  }
-  const ObservationLayout l = ObservationLayout::make(spec.num_joints(), static_cast<int>(spec.bodies(set).size()), latency);
+  const ObservationTerms terms = c.observation_terms;  // parse_hdc_config checked the flags
+  const ObservationLayout l = ObservationLayout::make(spec.num_joints(), static_cast<int>(spec.bodies(set).size()), terms);
   if (model.model_config().obs_dim != l.dim)
     fail("model.obs_dim is " + std::to_string(model.model_config().obs_dim) + ", the " + goal + " observation" +
-         (latency ? " with the latency term" : "") + " has " + std::to_string(l.dim));
+         (terms.latency ? " with the latency term" : "") + (terms.prev_action ? " with the prev_action term" : "") +
+         " has " + std::to_string(l.dim));
   if (model.model_config().action_dim != spec.num_joints())
     fail("model.action_dim is " + std::to_string(model.model_config().action_dim) + ", the robot has " + std::to_string(spec.num_joints()) + " joints");
-  return {set, latency};
+  return {set, terms};
 }
 
 ControllerPolicy::ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot,
@@ -69,7 +66,7 @@ ControllerPolicy::ControllerPolicy(std::shared_ptr<const Model> model, const std
     : name_(std::filesystem::path(source).filename().string()),
       model_(std::move(model)),
       terms_(check_model_observation(*model_, source, robot->spec())),
-      builder_(robot, terms_.goal, terms_.latency),
+      builder_(robot, terms_.goal, terms_.terms),
       controller_(model_, controller_params(seed)),
       noise_(builder_.layout(), {}, obs_noise_level),
       sample_(shape_of.make_sample()),
@@ -99,6 +96,10 @@ Status ControllerPolicy::reset(Sim& sim, const ReferenceMotion& ref) {
     const Status ls = builder_.set_latency(told_latency_s_ >= 0 ? told_latency_s_ : sim.dr().latency_s);
     if (ls != Status::Ok) return ls;
   }
+  if (builder_.has_prev_action_term()) {
+    const Status ps = builder_.set_prev_action(sim.state().q);  // what the PD holds at reset
+    if (ps != Status::Ok) return ps;
+  }
   const Status st = observe(sim, ref, 0);
   return st == Status::Ok ? controller_.reset(obs_.data()) : st;
 }
@@ -108,6 +109,7 @@ Status ControllerPolicy::act(Sim& sim, const ReferenceMotion& ref, int tick, Eig
   if (st != Status::Ok) return st;
   st = controller_.step(obs_.data(), action_.data());
   if (st != Status::Ok) return st;
+  if (builder_.has_prev_action_term()) builder_.set_prev_action(action_.data());  // finite: step() was Ok
   for (Eigen::Index j = 0; j < targets.size(); ++j) targets[j] = action_[static_cast<size_t>(j)];
   return Status::Ok;
 }

@@ -19,7 +19,7 @@ namespace hdc::sim {
 // What a model's "observation" section asks the ObservationBuilder for.
 struct ModelObservation {
   BodySet goal = BodySet::ThreePoint;
-  bool latency = false;  // "observation.latency": the frames end with the latency term
+  ObservationTerms terms;  // "observation.latency" / "observation.prev_action"
 };
 
 // Checks the weights file's "robot", "control_hz" and "observation" sections against the robot
@@ -32,7 +32,8 @@ class ControllerPolicy final : public Policy {
   // Loads the weights (throws hdc::Error naming the file), checks them against the robot and
   // sizes the observation. obs_noise_level > 0: add the paper's noise (hdc::ObservationNoise at
   // that level) to every observation. A model with the latency term is told told_latency_s,
-  // or (< 0) each episode's true control latency (the Sim's DrSample, as the oracle is told).
+  // or (< 0) each episode's true control latency (the Sim's DrSample, as the oracle is told);
+  // one with the previous-action term sees its own last output (q at reset).
   ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot, double obs_noise_level,
                    const ReferenceMotion& shape_of, uint64_t seed = 0, double told_latency_s = -1.0);
   std::string name() const override { return name_; }
