@@ -4,7 +4,8 @@
 //   hdc-h1-deploy --net IFACE [options]            on the robot (needs -DHDC_WITH_UNITREE_SDK2=ON)
 // Options: --policy FILE.safetensors --motion CSV (the HDC controller tracking a reference motion;
 //          without them the control phase holds the pose), --seed N,
-//          --spec FILE (robot spec, default robots/h1/h1.json), --period S (loop period, 0.02),
+//          --latency-ms MS (the robot's measured control latency; required by models with the
+//          latency observation term), --spec FILE (robot spec, default robots/h1/h1.json), --period S (loop period, 0.02),
 //          --zero-torque S (1.0), --blend S (3.0), --manual-start (wait for Enter before the blend)
 // Phases: zero torque → blend to the home pose → control → damping on any fault. Ctrl-C: e-stop (damping) for 0.5 s, then exit.
 // Prints phase changes and safety flags as they happen, then the loop statistics.
@@ -49,7 +50,7 @@ double parse_seconds(const char* flag, const char* text) {
 int main(int argc, char** argv) {
   std::string spec_path = std::string(HDC_ROBOTS_DIR) + "/h1/h1.json", net, policy_path, motion_path;
   uint64_t seed = 0;
-  double dry_run = -1.0;
+  double dry_run = -1.0, latency_ms = -1.0;
   bool manual = false;
   hdc::h1::AdapterConfig config;
   for (int i = 1; i < argc; ++i) {
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
     else if (a == "--policy") policy_path = value();
     else if (a == "--motion") motion_path = value();
     else if (a == "--seed") seed = std::strtoull(value(), nullptr, 10);
+    else if (a == "--latency-ms") latency_ms = parse_seconds("--latency-ms", value());
     else if (a == "--net") net = value();
     else if (a == "--dry-run") dry_run = parse_seconds("--dry-run", value());
     else if (a == "--period") config.dt = parse_seconds("--period", value());
@@ -70,7 +72,7 @@ int main(int argc, char** argv) {
     else if (a == "--manual-start") manual = true;
     else if (a == "-h" || a == "--help") {
       std::printf("usage: hdc-h1-deploy (--dry-run SECONDS | --net IFACE) [--policy FILE --motion CSV] "
-                  "[--seed N] [--spec FILE] [--period S] [--zero-torque S] [--blend S] [--manual-start]\n");
+                  "[--seed N] [--latency-ms MS] [--spec FILE] [--period S] [--zero-torque S] [--blend S] [--manual-start]\n");
       return 0;
     } else die("unknown argument '" + a + "' (try --help)");
   }
@@ -86,7 +88,8 @@ int main(int argc, char** argv) {
       hdc::ControllerParams params;
       params.seed = seed;
       hdc_policy = std::make_unique<hdc::h1::HdcPolicy>(hdc::Model::load(policy_path), model,
-                                                         hdc::ReferenceMotion::load_csv(motion_path, model), params);
+                                                         hdc::ReferenceMotion::load_csv(motion_path, model), params,
+                                                         latency_ms < 0 ? -1.0 : latency_ms * 1e-3);
     }
     hdc::h1::Policy& policy = hdc_policy ? static_cast<hdc::h1::Policy&>(*hdc_policy) : hold;
     hdc::h1::H1Adapter adapter(model, policy, config);

@@ -197,3 +197,43 @@ TEST_CASE("HDC controller (random model) through the SDK messages against MuJoCo
   CHECK(worst < 0.5);
   CHECK(world.robot.bad_crc == 0);
 }
+
+TEST_CASE("HDC controller with the latency and prev_action terms needs the latency, then runs", "[sim][h1_sdk]") {
+  World world;
+  const hdc::RobotSpec& spec = world.model->spec();
+  const VectorXd home = spec.home_q();
+  hdc::HdcConfig c = hdc_test::small_config();
+  c.model.obs_dim = 71 + 1 + 19;
+  c.model.action_dim = 19;
+  c.observation_json = R"({"goal": "3point", "latency": true, "prev_action": true})";
+  c.json = hdc::to_json(c);
+  auto tensors = hdc_test::random_tensors(c.model, 4);
+  for (int j = 0; j < 19; ++j) {
+    tensors["norm.act_mean"].data[j] = static_cast<float>(home[j]);
+    tensors["norm.act_std"].data[j] = 0.05f;
+  }
+  const auto model = hdc_test::model_from_bytes(hdc_test::model_bytes(c, tensors));
+  REQUIRE(model->config().observation_terms.prev_action);
+  hdc::MotionClip clip;
+  clip.fps = 30.0;
+  clip.q.resize(19, 31);
+  for (int k = 0; k < 31; ++k) {
+    clip.root_pos.push_back(spec.home_root_pos);
+    clip.root_quat.push_back(spec.home_root_quat);
+    clip.q.col(k) = home;
+  }
+  const hdc::ReferenceMotion ref(clip, world.model, 0.02);
+  CHECK_THROWS_WITH(hdc::h1::HdcPolicy(model, world.model, ref), Catch::Contains("--latency-ms"));
+  hdc::h1::HdcPolicy policy(model, world.model, ref, {}, 0.04);
+  hdc::h1::AdapterConfig cfg;
+  cfg.zero_torque_s = 0.2;
+  cfg.blend_s = 0.5;
+  Loop loop(world, policy, cfg);
+  loop.step_while(Phase::ZeroTorque);
+  REQUIRE(loop.step_while(Phase::Blend).phase == Phase::Control);
+  for (int i = 0; i < 20; ++i) {
+    const hdc::h1::TickReport r = loop.step();
+    REQUIRE(r.policy_ran);
+    REQUIRE(policy.last_status() == hdc::Status::Ok);
+  }
+}

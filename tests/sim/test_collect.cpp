@@ -105,6 +105,14 @@ TEST_CASE("collect: a tiny pre-training run writes the hdc-dataset-v1 layout", "
     CHECK(h3.shape == std::vector<long>{n, 71});
     CHECK(hf.shape == std::vector<long>{n, 251});
     CHECK(ha.shape == std::vector<long>{n, 19});
+    // The targets sent to the robot: the label plus the episode's action noise, within the limits.
+    const auto hx = read_npy_header((d / "executed_action.npy").string());
+    REQUIRE(hx.shape == ha.shape);
+    const auto act = read_npy<float>(d / "action.npy", ha), exe = read_npy<float>(d / "executed_action.npy", hx);
+    double max_diff = 0;
+    for (std::size_t i = 0; i < act.size(); ++i) max_diff = std::max(max_diff, std::abs(double(act[i]) - exe[i]));
+    CHECK(max_diff > 0);
+    CHECK(max_diff < 0.5);
     CHECK(he.descr == "<i8");
     CHECK(he.shape == std::vector<long>{eps});
     CHECK(fs::file_size(d / "obs_full.npy") == hf.data_offset + static_cast<std::size_t>(n) * 251 * 4);
@@ -169,8 +177,12 @@ TEST_CASE("collect: post-training adds observation noise to the recorded observa
   for (int i = 0; i < 19; ++i) max_dq = std::max(max_dq, static_cast<double>(std::abs(o_pre[i] - o_post[i])));
   CHECK(max_dq > 0);
   CHECK(max_dq <= 0.0100001);
-  // The robot, the oracle and its labels are unaffected by the observation noise.
+  // The robot, the oracle and its labels are unaffected by the observation noise; without
+  // action noise the robot gets exactly the labels.
   CHECK(slurp(pre / "shard-00000" / "action.npy") == slurp(post / "shard-00000" / "action.npy"));
+  const auto ha = read_npy_header((pre / "shard-00000" / "action.npy").string());
+  CHECK(read_npy<float>(pre / "shard-00000" / "action.npy", ha) ==
+        read_npy<float>(pre / "shard-00000" / "executed_action.npy", ha));
 }
 
 TEST_CASE("collect: bad input is reported", "[collect]") {

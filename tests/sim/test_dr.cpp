@@ -84,3 +84,21 @@ TEST_CASE("dr: bad ranges and env names are rejected", "[dr]") {
   CHECK(std::string(env_name(Env::DrNoise)) == "dr_noise");
   CHECK_THROWS_WITH(parse_env("noisy"), Catch::Contains("noisy"));
 }
+
+TEST_CASE("dr: --dr-terms keeps only the latency or everything but it, with the same draws", "[dr]") {
+  const DrRanges all = DrRanges::eval(), lat = all.with_terms("latency"), rest = all.with_terms("no-latency");
+  CHECK_THROWS_WITH(all.with_terms("mass"), Catch::Contains("'mass'"));
+  for (uint64_t seed = 1; seed < 20; ++seed) {
+    hdc::Rng ra(seed), rl(seed), rr(seed);
+    const DrSample a = sample_dr(all, 20, 19, 0.005, ra), l = sample_dr(lat, 20, 19, 0.005, rl),
+                   r = sample_dr(rest, 20, 19, 0.005, rr);
+    CHECK(l.latency_s == a.latency_s);
+    CHECK(l.friction_scale == 1.0);
+    CHECK(l.torque_noise == 0.0);
+    CHECK(l.mass_scale.isApproxToConstant(1.0));
+    CHECK(r.latency_s == 0.0);
+    CHECK(r.latency_steps == 0);
+    CHECK(r.friction_scale == a.friction_scale);
+    CHECK(r.kp_scale == a.kp_scale);
+  }
+}

@@ -199,11 +199,12 @@ TEST_CASE("track: shipped weights load for the H1; HDC-full tracks the README de
   const SimOptions o = SimOptions::for_env(Env::Clean, 0);
   {
     ControllerPolicy p3(HDC_SOURCE_DIR "/weights/h1-3point.safetensors", robot(), 0.0, ref, 0);
-    CHECK(p3.observation_builder().dim() == 71);
+    CHECK(p3.observation_builder().dim() == 72);  // with the latency term
+    CHECK(p3.observation_builder().has_latency_term());
   }
   Sim sim(sim_model(), o);
   ControllerPolicy p(HDC_SOURCE_DIR "/weights/h1-full.safetensors", robot(), 0.0, ref, 0);
-  CHECK(p.observation_builder().dim() == 251);
+  CHECK(p.observation_builder().dim() == 252);
   const TrackResult r = track_motion(sim, p, ref, "wave");
   INFO("fail_frame " << r.metrics.fail_frame << " of " << ref.num_frames());
   CHECK(r.metrics.success);
@@ -290,6 +291,12 @@ TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad
       {"hdc-track --policy reference_pd --motion " + (dir / "motions" / "a.csv").string() +
            " --env dr_noise --obs-noise-level nan", "--obs-noise-level"},
       {"hdc-eval --policy reference_pd --motions " + dir.string(), "no .csv"},
+      {"hdc-eval --policy reference_pd --motions " + (dir / "motions").string() + " --env dr --dr-terms friction",
+       "--dr-terms 'friction'"},
+      {"hdc-eval --policy reference_pd --motions " + (dir / "motions").string() + " --dr-terms latency",
+       "--dr-terms needs --env dr"},
+      {"hdc-eval --policy reference_pd --motions " + (dir / "motions").string() + " --policy-latency-ms -5",
+       "--policy-latency-ms"},
       {"hdc-collect --motions " + (dir / "motions").string() + " --stage pretrain", "--out"},
       {"hdc-collect --motions " + (dir / "motions").string() + " --out " + (dir / "ds").string() +
            " --stage pretrain --jobs 0", "--jobs"},

@@ -10,10 +10,12 @@ Optional observation terms (docs/design.md, "Extensions to the contract"), appen
 [s_t, g_t] in the order of EXTRA_TERMS:
   "latency"      1 value: the episode's control latency in seconds, from the shard's
                  episodes.json (dr.latency_s; 0 without domain randomization);
-  "prev_action"  action_dim values: the joint targets the policy commanded at the previous
-                 tick, i.e. the previous frame's label (the oracle's own command; action noise is
-                 an actuator-side disturbance it does not know), and at an episode's first frame
-                 that frame's joint positions (what the PD holds at reset).
+  "prev_action"  action_dim values: the joint targets sent to the robot at the previous tick
+                 (the shard's executed_action.npy: the oracle's label plus the injected action
+                 noise, as the robot got it), and at an episode's first frame that frame's joint
+                 positions (what the PD holds at reset). Not the previous label: with the clean
+                 labels in the history the network learns to continue them and ignores the state
+                 (measured in docs/results.md, "Telling the network the latency").
 The recorded .npy files are the same either way, so one collected dataset serves every layout.
 """
 from __future__ import annotations
@@ -45,6 +47,7 @@ class Shard:
     episode_ends: np.ndarray  # [episodes] int64, exclusive shard-local end rows
     latency: Optional[np.ndarray] = None  # [frames] float32 seconds: the "latency" term, if used
     prev_row: Optional[np.ndarray] = None  # [frames] int64: the previous frame's row, -1 at an episode start
+    executed: Optional[np.ndarray] = None  # [frames, action_dim] float32: the targets sent (prev_action term)
 
     @property
     def frames(self) -> int:
@@ -62,7 +65,7 @@ class Shard:
             prev = self.prev_row[rows]
             a = base[:, :nj].copy()  # q (dof_pos leads the observation) where the episode starts
             has = prev >= 0
-            a[has] = self.action[prev[has]]
+            a[has] = self.executed[prev[has]]
             parts.append(a)
         return parts[0] if len(parts) == 1 else np.concatenate(parts, axis=1)
 
@@ -202,11 +205,18 @@ class HdcDataset:
                         r, c = np.argwhere(bad)[0]
                         raise DatasetError(f"{d / fname}: non-finite value at row {r}, column {c}")
             lat = _episode_latency(d / "episodes.json", ends) if "latency" in self.terms else None
-            prev = None
+            prev = exe = None
             if "prev_action" in self.terms:
                 prev = np.arange(frames, dtype=np.int64) - 1
                 prev[np.concatenate([[0], ends[:-1]]).astype(np.int64) if episodes else []] = -1
-            self.shards.append(Shard(f"{root}/{name}", self.frames, obs, act, ends, lat, prev))
+                if not (d / "executed_action.npy").is_file():
+                    raise DatasetError(f"{d / 'executed_action.npy'}: file missing (the \"prev_action\" observation term "
+                                       "reads the targets sent to the robot; collect the data again with this hdc-collect)")
+                exe = _load_npy(d / "executed_action.npy", np.float32, self.action_dim, frames)
+                if check_finite and not np.isfinite(exe).all():
+                    r, c = np.argwhere(~np.isfinite(exe))[0]
+                    raise DatasetError(f"{d / 'executed_action.npy'}: non-finite value at row {r}, column {c}")
+            self.shards.append(Shard(f"{root}/{name}", self.frames, obs, act, ends, lat, prev, exe))
             self.frames += frames
 
     @property

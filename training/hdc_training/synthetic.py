@@ -27,7 +27,8 @@ CONTROL_HZ = 50
 def write_dataset(root: str | Path, shards: Sequence[Dict[str, np.ndarray]], stage: str = "pretrain",
                   collect: Optional[dict] = None, control_hz: int = CONTROL_HZ) -> Path:
     """Write shards {"obs_3point", "obs_full", "action", "episode_ends"} and manifest.json; a shard
-    with "latency_s" (one value per episode) also gets hdc-collect's episodes.json with dr.latency_s."""
+    with "latency_s" (one value per episode) also gets hdc-collect's episodes.json with dr.latency_s,
+    one with "executed_action" its executed_action.npy."""
     root = Path(root)
     root.mkdir(parents=True, exist_ok=True)
     entries = []
@@ -40,6 +41,8 @@ def write_dataset(root: str | Path, shards: Sequence[Dict[str, np.ndarray]], sta
         for key in ("obs_3point", "obs_full", "action"):
             np.save(d / f"{key}.npy", np.ascontiguousarray(s[key], dtype=np.float32))
         np.save(d / "episode_ends.npy", np.asarray(s["episode_ends"], dtype=np.int64))
+        if "executed_action" in s:
+            np.save(d / "executed_action.npy", np.ascontiguousarray(s["executed_action"], dtype=np.float32))
         if "latency_s" in s:
             eps = [{"episode": k, "dropped": False, "dr": {"latency_s": float(v)}} for k, v in enumerate(s["latency_s"])]
             (d / "episodes.json").write_text(json.dumps({"shard": name, "episodes": eps}) + "\n")

@@ -232,10 +232,15 @@ def test_latency_term_errors_name_the_file(tmp_path):
     assert float(data.shards[0].latency[7]) == pytest.approx(0.02)  # episode 1 starts at row 7
 
 
-def test_prev_action_term_is_the_previous_label_or_the_first_q(tmp_path):
+def test_prev_action_term_is_the_previous_executed_target_or_the_first_q(tmp_path):
     shards, lengths = marked_shards()
     for s in shards:
         s["latency_s"] = [0.04] * len(s["episode_ends"])
+    root = write_dataset(tmp_path / "none", shards)
+    with pytest.raises(DatasetError, match="shard-00000/executed_action.npy: file missing"):
+        HdcDataset(root, "3point", terms=("prev_action",))
+    for s in shards:
+        s["executed_action"] = s["action"] + 0.25  # label + "noise"
     root = write_dataset(tmp_path / "d", shards)
     data = HdcDataset(root, "3point", terms=("latency", "prev_action"))
     assert data.obs_dim == 71 + 1 + 19
@@ -244,7 +249,7 @@ def test_prev_action_term_is_the_previous_label_or_the_first_q(tmp_path):
     # Shard 0 holds episodes of 7, 2 and 10 frames; obs = 1000·episode + frame, label = that + 0.5.
     starts = {0, 7, 9}
     for r in range(s.frames):
-        want = s.obs[r, 0] if r in starts else s.action[r - 1, 0]
+        want = s.obs[r, 0] if r in starts else s.action[r - 1, 0] + 0.25
         assert rows[r, 72] == want and np.all(rows[r, 72:] == rows[r, 72])
         assert rows[r, 71] == np.float32(0.04) and np.array_equal(rows[r, :71], s.obs[r])
     with pytest.raises(DatasetError, match="in that order"):

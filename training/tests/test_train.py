@@ -290,9 +290,11 @@ def test_ema_tracks_with_warmup_decay():
 
 
 def with_latency(shards, seed=0):
+    """hdc-collect's extra records: per-episode latency, the executed (noisy) targets."""
     rng = np.random.default_rng(seed)
     for s in shards:
         s["latency_s"] = rng.uniform(0.0, 0.09, len(s["episode_ends"]))
+        s["executed_action"] = s["action"] + rng.normal(0.0, 0.02, s["action"].shape)
     return shards
 
 

@@ -11,19 +11,25 @@ namespace {
 
 BodySet goal_for(const Model& model, const RobotModel& robot) {
   const int od = model.model_config().obs_dim;
-  for (BodySet s : {BodySet::ThreePoint, BodySet::Full})
-    if (ObservationLayout::make(robot.num_joints(), robot.num_bodies(s)).dim == od) return s;
-  throw Error(Status::Shape, "hdc policy: model obs_dim " + std::to_string(od) +
-                                 " matches neither goal set of robot " + robot.spec().robot);
+  const ObservationTerms terms = model.config().observation_terms;
+  for (BodySet s : {BodySet::ThreePoint, BodySet::Full}) {
+    const bool named = model.config().observation_goal == (s == BodySet::ThreePoint ? "3point" : "full");
+    if ((named || model.config().observation_goal.empty()) &&
+        ObservationLayout::make(robot.num_joints(), robot.num_bodies(s), terms).dim == od)
+      return s;
+  }
+  throw Error(Status::Shape, "hdc policy: model obs_dim " + std::to_string(od) + " (observation.goal '" +
+                                 model.config().observation_goal + "') matches neither goal set of robot " +
+                                 robot.spec().robot);
 }
 
 }  // namespace
 
 HdcPolicy::HdcPolicy(std::shared_ptr<const Model> model, std::shared_ptr<const RobotModel> robot,
-                     ReferenceMotion motion, const ControllerParams& params)
+                     ReferenceMotion motion, const ControllerParams& params, double latency_s)
     : controller_(model, params),
       motion_(std::move(motion)),
-      builder_(robot, goal_for(*model, *robot)),
+      builder_(robot, goal_for(*model, *robot), model->config().observation_terms),
       ref_(motion_.make_sample()),
       obs_(static_cast<size_t>(builder_.dim())),
       action_(static_cast<size_t>(controller_.action_dim())),
@@ -31,6 +37,9 @@ HdcPolicy::HdcPolicy(std::shared_ptr<const Model> model, std::shared_ptr<const R
   if (controller_.action_dim() != robot->num_joints())
     throw Error(Status::Shape, "hdc policy: model action_dim " + std::to_string(controller_.action_dim()) +
                                    " != the robot's " + std::to_string(robot->num_joints()) + " joints");
+  if (builder_.has_latency_term() && builder_.set_latency(latency_s) != Status::Ok)
+    throw Error(Status::InvalidArgument, "hdc policy: the model has the latency observation term and needs the robot's "
+                                         "measured control latency (--latency-ms), got " + std::to_string(latency_s) + " s");
 }
 
 bool HdcPolicy::observe(const RobotState& state, double t) noexcept {
@@ -40,6 +49,7 @@ bool HdcPolicy::observe(const RobotState& state, double t) noexcept {
 }
 
 bool HdcPolicy::reset(const RobotState& state) {
+  if (builder_.has_prev_action_term() && (last_ = builder_.set_prev_action(state.q)) != Status::Ok) return false;
   if (!observe(state, 0.0)) return false;
   last_ = controller_.reset(obs_.data());
   return last_ == Status::Ok;
@@ -53,6 +63,7 @@ bool HdcPolicy::step(const RobotState& state, double t, Eigen::Ref<Eigen::Vector
   if (!observe(state, t)) return false;
   last_ = controller_.step(obs_.data(), action_.data());
   if (last_ != Status::Ok) return false;
+  if (builder_.has_prev_action_term()) builder_.set_prev_action(action_.data());
   for (int j = 0; j < controller_.action_dim(); ++j) target[j] = action_[static_cast<size_t>(j)];
   return true;
 }

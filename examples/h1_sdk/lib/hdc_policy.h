@@ -15,10 +15,14 @@ namespace hdc::h1 {
 
 class HdcPolicy final : public Policy {
  public:
-  // The goal set follows from the model's obs_dim (71: 3-point, 251: full). Throws hdc::Error
-  // (Shape) if the model's obs_dim / action_dim do not fit the robot.
+  // The goal set and the optional observation terms follow from the model's hdc.config
+  // "observation" (without one, the goal from obs_dim: 71 3-point, 251 full). latency_s is the
+  // robot's measured control latency, required (>= 0) by models with the latency term; models
+  // with the prev_action term see the last targets this policy returned (q at reset). Throws
+  // hdc::Error (Shape) if the model's obs_dim / action_dim do not fit the robot,
+  // (InvalidArgument) if a latency-term model gets no latency.
   HdcPolicy(std::shared_ptr<const Model> model, std::shared_ptr<const RobotModel> robot, ReferenceMotion motion,
-            const ControllerParams& params = {});
+            const ControllerParams& params = {}, double latency_s = -1.0);
 
   bool reset(const RobotState& state) override;
   bool step(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> target) override;

@@ -78,7 +78,7 @@ struct Worker {
 };
 
 struct ShardData {
-  std::vector<float> o3, of, act;
+  std::vector<float> o3, of, act, exe;  // exe: the targets sent to the robot (label + action noise)
   std::vector<int64_t> ends;
   json episodes = json::array();
   long fallen = 0, dropped = 0;
@@ -363,6 +363,7 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
               double& n = w->noise[j];
               n = ou_a * n + ou_b * sigma * act_rng.normal();
               w->executed[j] = std::min(w->upper[j], std::max(w->lower[j], w->targets[j] + n));
+              sd.exe.push_back(static_cast<float>(w->executed[j]));
             }
             w->sim.set_targets(w->executed);
             w->sim.step();
@@ -384,6 +385,7 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
             sd.o3.resize((row0 + static_cast<std::size_t>(kept)) * static_cast<std::size_t>(d3));
             sd.of.resize((row0 + static_cast<std::size_t>(kept)) * static_cast<std::size_t>(df));
             sd.act.resize((row0 + static_cast<std::size_t>(kept)) * static_cast<std::size_t>(na));
+            sd.exe.resize(sd.act.size());
           }
           if (kept > 0) sd.ends.push_back(static_cast<int64_t>(row0) + kept);
           const DrSample& dr = w->sim.dr();
@@ -414,6 +416,7 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
         write_npy((tmp / "obs_3point.npy").string(), "<f4", {N, d3}, sd.o3.data(), sd.o3.size() * sizeof(float));
         write_npy((tmp / "obs_full.npy").string(), "<f4", {N, df}, sd.of.data(), sd.of.size() * sizeof(float));
         write_npy((tmp / "action.npy").string(), "<f4", {N, na}, sd.act.data(), sd.act.size() * sizeof(float));
+        write_npy((tmp / "executed_action.npy").string(), "<f4", {N, na}, sd.exe.data(), sd.exe.size() * sizeof(float));
         write_npy((tmp / "episode_ends.npy").string(), "<i8", {static_cast<long>(sd.ends.size())}, sd.ends.data(),
                   sd.ends.size() * sizeof(int64_t));
         {

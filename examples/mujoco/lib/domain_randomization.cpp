@@ -37,6 +37,25 @@ DrRanges DrRanges::data() {
   return r;
 }
 
+DrRanges DrRanges::with_terms(const std::string& which) const {
+  DrRanges r = *this;
+  if (which == "all") return r;
+  if (which == "no-latency") {
+    r.latency_lo_s = r.latency_hi_s = 0.0;
+    return r;
+  }
+  if (which == "latency") {
+    r.friction_lo = r.friction_hi = 1.0;
+    r.com_offset = 0.0;
+    r.mass_lo = r.mass_hi = 1.0;
+    r.gain_lo = r.gain_hi = 1.0;
+    r.torque_noise = 0.0;
+    r.push_interval_s = 0.0;
+    return r;
+  }
+  throw Error(Status::InvalidArgument, "--dr-terms '" + which + "' (expected all, latency or no-latency)");
+}
+
 namespace {
 void check_range(const char* what, double lo, double hi, double min_lo) {
   if (!(std::isfinite(lo) && std::isfinite(hi)) || lo > hi || lo < min_lo)

@@ -47,6 +47,10 @@ struct DrRanges {
   static DrRanges data();
   // Throws hdc::Error(InvalidArgument) on an empty/inverted/negative range.
   void validate() const;
+  // The tools' --dr-terms: "all" (these ranges), "latency" (only the latency, the model
+  // nominal) or "no-latency" (everything but the latency). The draws per episode stay the same,
+  // so each episode keeps its other values. Throws hdc::Error(InvalidArgument) naming the value.
+  DrRanges with_terms(const std::string& which) const;
 };
 
 struct DrSample {

@@ -110,7 +110,8 @@ double policy_latency_arg(const Args& args) {
 }
 
 ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
-                          uint64_t seed, double obs_noise_level, double policy_latency_s) {
+                          uint64_t seed, double obs_noise_level, double policy_latency_s,
+                          const std::string& dr_terms) {
   ToolSetup t;
   t.robot = RobotModel::load(default_spec_path());
   t.motions = load_motions(motion_files, t.robot);
@@ -118,6 +119,8 @@ ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std:
   t.options = SimOptions::for_env(env, seed);
   t.options.obs_noise_level = obs_noise_level;
   t.options.policy_latency_s = policy_latency_s;
+  if (dr_terms != "all" && env == Env::Clean) throw Error(Status::InvalidArgument, "--dr-terms needs --env dr or dr_noise");
+  t.options.dr = t.options.dr.with_terms(dr_terms);
   t.sim = std::make_unique<Sim>(t.sim_model, t.options);
   t.policy = make_policy(policy_spec, {t.robot, t.sim_model, t.options}, t.motions.front());
   return t;
@@ -178,6 +181,7 @@ nlohmann::json report_json(const EvalReport& r) {
   j["seed"] = r.seed;
   j["obs_noise_level"] = r.obs_noise_level;
   if (r.policy_latency_s >= 0) j["policy_latency_ms"] = r.policy_latency_s * 1e3;
+  if (r.dr_terms != "all") j["dr_terms"] = r.dr_terms;
   j["motions"] = p.motions;
   j["success_rate"] = p.success_rate;
   j["mpjpe_g_mm"] = num(p.all.mpjpe_g_mm());

@@ -69,9 +69,11 @@ struct ToolSetup {
   std::unique_ptr<Policy> policy;
 };
 // Throws hdc::Error naming the bad motion file or policy. obs_noise_level: obs_noise_level_arg's;
-// policy_latency_s: policy_latency_arg's (< 0: models with the latency term are told the truth).
+// policy_latency_s: policy_latency_arg's (< 0: models with the latency term are told the truth);
+// dr_terms: DrRanges::with_terms of the environment's ranges.
 ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
-                          uint64_t seed, double obs_noise_level, double policy_latency_s = -1.0);
+                          uint64_t seed, double obs_noise_level, double policy_latency_s = -1.0,
+                          const std::string& dr_terms = "all");
 // --obs-noise-level L (dr_noise only, 0 ≤ L ≤ 10; the paper's scales times L) or the
 // environment's level. Throws hdc::Error(InvalidArgument) naming the flag.
 double obs_noise_level_arg(const Args& args, Env env);
@@ -86,6 +88,7 @@ struct EvalReport {
   std::vector<double> tick_seconds;  // all policy ticks of all motions
   double obs_noise_level = 0;        // the level policies' observations were noised at
   double policy_latency_s = -1;      // the latency told to latency-term models; < 0: the true one
+  std::string dr_terms = "all";      // --dr-terms
 };
 
 // design.md's JSON: policy, env, motions, success_rate, mpjpe_g_mm, mpjpe_mm, acc_mm, vel_mm,
