@@ -113,7 +113,9 @@ int main(int argc, char** argv) {
   hdc_controller* controller = NULL;
   hdc_controller_params params;
   hdc_body_set goal_set;
-  int num_joints, num_bodies, hand0;
+  int num_joints, num_bodies, hand0, has_prev_action;
+  hdc_status st;
+  float qf[H1_JOINTS]; /* q as floats: the previous-action term's value at reset */
   /* The home pose (DESIGN.md "Conventions"; values of robots/h1/h1.json): pelvis upright at
    * z = 0.98 with hip_pitch -0.4, knee 0.8, ankle -0.4. The torso joint is 0, so the IMU body
    * (torso_link) has the pelvis' orientation. */
@@ -158,19 +160,21 @@ int main(int argc, char** argv) {
   CHECK(hdc_model_info_get(model, &info));
   CHECK(hdc_robot_load(robot_path, &robot));
 
-  if (info.obs_dim == 71) {
-    goal_set = HDC_BODIES_3POINT;
-    hand0 = 0;
-  } else if (info.obs_dim == 251) {
-    goal_set = HDC_BODIES_FULL;
-    hand0 = 20;
-  } else {
-    fprintf(stderr, "%s: %s has obs_dim %d; this example builds 71 (3-point) or 251 (full) observations\n", prog,
-            model_path, (int)info.obs_dim);
+  /* The observation builder the model was trained with: its goal set and optional terms. */
+  st = hdc_obs_builder_create_for_model(robot, model, &builder);
+  if (st != HDC_OK) {
+    fprintf(stderr, "%s: %s (obs_dim %d) does not describe an H1 observation: %s\n", prog, model_path,
+            (int)info.obs_dim, hdc_last_error());
     return 1;
   }
+  num_bodies = hdc_obs_builder_num_bodies(builder);
+  goal_set = num_bodies == 3 ? HDC_BODIES_3POINT : HDC_BODIES_FULL;
+  hand0 = num_bodies == 3 ? 0 : 20; /* left_hand in the set's order */
+  /* A model with the latency term needs the robot's measured control latency (here 20 ms);
+   * HDC_E_STATE says the model has no such term. */
+  st = hdc_obs_builder_set_latency(builder, 0.02);
+  if (st != HDC_OK && st != HDC_E_STATE) die(st);
   num_joints = hdc_robot_num_joints(robot);
-  num_bodies = hdc_robot_num_bodies(robot, goal_set);
   if (num_joints != H1_JOINTS) {
     fprintf(stderr, "%s: %s has %d joints; this example knows the home pose of the H1 (19) only\n", prog,
             robot_path, num_joints);
@@ -181,7 +185,6 @@ int main(int argc, char** argv) {
             robot_path, num_joints);
     return 1;
   }
-  CHECK(hdc_obs_builder_create(robot, goal_set, &builder));
   if (hdc_obs_builder_dim(builder) != info.obs_dim) {
     fprintf(stderr, "%s: the observation has %d values, the model wants %d\n", prog, (int)hdc_obs_builder_dim(builder),
             (int)info.obs_dim);
@@ -197,6 +200,10 @@ int main(int argc, char** argv) {
   q[2] = q[7] = -0.4;
   q[3] = q[8] = 0.8;
   q[4] = q[9] = -0.4;
+  /* A model with the prev_action term sees the measured q before the first step, then each
+   * step's output; HDC_E_STATE: no such term. */
+  for (i = 0; i < H1_JOINTS; ++i) qf[i] = (float)q[i];
+  has_prev_action = hdc_obs_builder_set_prev_action(builder, qf) == HDC_OK;
   state.root_pos = root_pos;
   state.root_quat_wxyz = root_quat;
   state.q = q;
@@ -220,6 +227,7 @@ int main(int argc, char** argv) {
     CHECK(hdc_obs_builder_build(builder, &state, ref_pos, ref_vel, obs));
     if (i == 0) CHECK(hdc_controller_reset(controller, obs));
     CHECK(hdc_controller_step(controller, obs, action));
+    if (has_prev_action) CHECK(hdc_obs_builder_set_prev_action(builder, action)); /* the next tick sees it */
     latency[i] = now_s() - t0;
     if (realtime) {
       advance(&deadline);

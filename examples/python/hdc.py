@@ -3,8 +3,9 @@
     import hdc
     with hdc.Model("weights/h1-3point.safetensors") as model, \\
          hdc.Robot("robots/h1/h1.json") as robot, \\
-         hdc.ObsBuilder(robot, "3point") as builder, \\
+         hdc.ObsBuilder(robot, model=model) as builder, \\
          hdc.Controller(model, seed=1) as ctl:
+        builder.set_latency(0.02)       # the shipped models carry the robot's control latency (s)
         obs = builder.build(root_pos, root_quat_wxyz, q, qd, imu_gyro, imu_quat_wxyz, ref_pos, ref_vel)
         ctl.reset(obs)
         action = ctl.step(obs)          # float32 [action_dim] joint targets

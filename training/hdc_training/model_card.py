@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Sequence
 
+from .config import terms_of
 from .export import load_safetensors
 from .model import num_params
 from .train import TrainError
@@ -73,7 +74,11 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
           f"ffn {m['ffn_dim']}, T_o {m['obs_horizon']}, T_a {m['action_horizon']}, obs_dim {m['obs_dim']}, "
           f"prediction {m['prediction']}; {num_params(model):,} parameters",
           f"- schedule: N = {hcfg['schedule']['num_levels']}, {hcfg['schedule']['beta_schedule']}; inference: "
-          f"{hcfg['inference']['evals_per_tick']} denoiser call(s) per tick, primer {hcfg['inference']['primer']}", ""]
+          f"{hcfg['inference']['evals_per_tick']} denoiser call(s) per tick, primer {hcfg['inference']['primer']}",
+          "- optional observation terms (docs/design.md): " + (", ".join(
+              f"**{t}**" for t in terms_of(obs)) or "none") + (
+              " — build observations with `hdc_obs_builder_create_for_model` and set the robot's measured "
+              "latency (`hdc_obs_builder_set_latency`)" if "latency" in terms_of(obs) else ""), ""]
     L += ["## Data and training", "",
           "| stage | data | frames | episodes | hours | steps | batch | lr | wall time | CPU s/step | best val loss (EMA) | at step |",
           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
