@@ -199,8 +199,9 @@ TEST_CASE("track: shipped weights load for the H1; HDC-full tracks the README de
   const SimOptions o = SimOptions::for_env(Env::Clean, 0);
   {
     ControllerPolicy p3(HDC_SOURCE_DIR "/weights/h1-3point.safetensors", robot(), 0.0, ref, 0);
-    CHECK(p3.observation_builder().dim() == 72);  // with the latency term
+    CHECK(p3.observation_builder().dim() == 71 + 1 + 19);  // with the latency and prev_action terms
     CHECK(p3.observation_builder().has_latency_term());
+    CHECK(p3.observation_builder().has_prev_action_term());
   }
   Sim sim(sim_model(), o);
   ControllerPolicy p(HDC_SOURCE_DIR "/weights/h1-full.safetensors", robot(), 0.0, ref, 0);

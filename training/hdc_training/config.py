@@ -54,6 +54,7 @@ class TrainConfig:
     seed: int = 0
     obs_noise_fraction: float = 0.0  # share of training windows given observation noise (obs_noise.py)
     obs_noise_level: float = 1.0     # its level (1 = the paper's scales, as hdc-eval's dr_noise)
+    prev_action_noise: float = 0.0   # std (rad) of Gaussian noise on the prev_action term's inputs
 
     def validate(self, where: str) -> None:
         pos = ("batch_size", "steps", "val_every", "val_batches", "ckpt_every", "log_every")
@@ -78,6 +79,8 @@ class TrainConfig:
             raise ConfigError(f"{where}: \"obs_noise_fraction\" must be in [0, 1]")
         if not self.obs_noise_level >= 0:
             raise ConfigError(f"{where}: \"obs_noise_level\" must be >= 0")
+        if not self.prev_action_noise >= 0:
+            raise ConfigError(f"{where}: \"prev_action_noise\" must be >= 0")
 
 
 @dataclass

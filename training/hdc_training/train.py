@@ -254,6 +254,9 @@ class Trainer:
         # Drawn from the level sampler's generator (checkpointed), so resume stays exact.
         self.obs_noise = obs_noise.make(c.obs_dim, c.action_dim, tc.obs_noise_fraction, tc.obs_noise_level,
                                         extra_dims=term_dims(recipe.terms, c.action_dim))
+        # The prev_action term is the last action_dim values when on (dataset.EXTRA_TERMS order).
+        if tc.prev_action_noise > 0 and "prev_action" not in recipe.terms:
+            raise TrainError(f"{recipe.path}: prev_action_noise needs the \"prev_action\" observation term")
         self.sampler = torch.utils.data.DistributedSampler(
             self.train_set, num_replicas=dist_info.world, rank=dist_info.rank, shuffle=True,
             seed=tc.seed, drop_last=True)
@@ -408,6 +411,10 @@ class Trainer:
             obs, act = next(batches)
             if self.obs_noise is not None:
                 obs = self.obs_noise(obs, self.noise.gen)
+            if tc.prev_action_noise > 0:  # a history that cannot simply be continued (copycat)
+                pa = obs[..., -c.action_dim:]
+                obs = torch.cat([obs[..., :-c.action_dim],
+                                 pa + tc.prev_action_noise * torch.randn(pa.shape, generator=self.noise.gen)], dim=-1)
             obs = obs.to(self.device, non_blocking=True)
             act = act.to(self.device, non_blocking=True)
             levels, eps = self.noise(obs.shape[0], self.device)

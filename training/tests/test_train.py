@@ -341,6 +341,14 @@ def test_latency_term_trains_exports_and_widens_a_plain_model(data_dirs, tmp_pat
     d["observation"] = {"prev_action": True}
     with pytest.raises(T.TrainError, match="observation terms"):
         trainer(recipe_from_dict(d, "pa"), lat_data, tmp_path / "pa", init=str(tmp_path / "m.safetensors"))
+    # Noise on the prev_action inputs (against copying the history) trains; it needs the term.
+    d["train"]["prev_action_noise"] = 0.1
+    noisy = trainer(recipe_from_dict(d, "pan"), lat_data, tmp_path / "pan")
+    noisy.run(until=3)
+    assert noisy.step == 3
+    d["observation"] = {"latency": True}
+    with pytest.raises(T.TrainError, match="prev_action_noise needs"):
+        trainer(recipe_from_dict(d, "lpan"), lat_data, tmp_path / "lpan")
 
 
 def test_recipe_observation_block_is_checked():
