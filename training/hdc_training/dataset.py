@@ -150,12 +150,7 @@ class HdcDataset:
 
     def _read_manifest(self, root: Path) -> dict:
         mpath = root / "manifest.json"
-        if not mpath.is_file():
-            raise DatasetError(f"{mpath}: file missing (not an hdc dataset directory)")
-        try:
-            m = json.loads(mpath.read_text())
-        except json.JSONDecodeError as e:
-            raise DatasetError(f"{mpath}: invalid JSON at line {e.lineno}: {e.msg}") from None
+        m = _read_json(mpath, "not an hdc dataset directory")
         if not isinstance(m, dict):
             raise DatasetError(f"{mpath}: top level must be an object")
         where = str(mpath)
@@ -233,6 +228,16 @@ class HdcDataset:
         return np.asarray(rows, dtype=np.int64).reshape(-1, 3)
 
 
+def _read_json(path: Path, why_needed: str):
+    """A JSON file's contents; DatasetError naming the file (and why it is needed) otherwise."""
+    if not path.is_file():
+        raise DatasetError(f"{path}: file missing ({why_needed})")
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise DatasetError(f"{path}: invalid JSON at line {e.lineno}: {e.msg}") from None
+
+
 def term_dims(terms: Sequence[str], action_dim: int) -> int:
     """Values the extra observation terms add to each frame."""
     return sum(1 if t == "latency" else action_dim for t in terms)
@@ -240,12 +245,7 @@ def term_dims(terms: Sequence[str], action_dim: int) -> int:
 
 def _episode_latency(path: Path, ends: np.ndarray) -> np.ndarray:
     """Per-frame latency [frames] float32 (s) from a shard's episodes.json (kept episodes, in order)."""
-    if not path.is_file():
-        raise DatasetError(f"{path}: file missing (the \"latency\" observation term reads dr.latency_s from it)")
-    try:
-        d = json.loads(path.read_text())
-    except json.JSONDecodeError as e:
-        raise DatasetError(f"{path}: invalid JSON at line {e.lineno}: {e.msg}") from None
+    d = _read_json(path, "the \"latency\" observation term reads dr.latency_s from it")
     eps = d.get("episodes") if isinstance(d, dict) else None
     if not isinstance(eps, list):
         raise DatasetError(f"{path}: field \"episodes\" missing or not a list")
