@@ -1,7 +1,8 @@
 """A control loop from Python through the ctypes binding: the same loop as examples/c.
 
 The robot is a kinematic stand-in held at the home pose (no simulator) while the goal moves both
-hands around a circle; the model's obs_dim picks the goal set (71 = 3-point, 251 = full body).
+hands around a circle; the observation is the one the model was trained with (its goal set and
+optional latency / prev_action terms, read from the file).
 
     HDC_LIBRARY=build/libhdc.so /usr/bin/python3 examples/python/example.py MODEL.safetensors \\
         [--robot robots/h1/h1.json] [--ticks N] [--seed S]
@@ -22,6 +23,7 @@ import hdc  # noqa: E402
 PERIOD_S = 0.02  # 50 Hz
 CIRCLE_R = 0.10  # m
 CIRCLE_HZ = 0.5
+CONTROL_LATENCY_S = 0.02  # the value a latency-term model is told (the C example's)
 # DESIGN.md's home pose: pelvis at z = 0.98, upright; hip_pitch -0.4, knee 0.8, ankle -0.4.
 HOME_ROOT_POS = np.array([0.0, 0.0, 0.98])
 HOME_QUAT = np.array([1.0, 0.0, 0.0, 0.0])
@@ -50,13 +52,20 @@ def control_loop(model: hdc.Model, robot: hdc.Robot, ticks: int, seed: int) -> t
     """The loop on an open (possibly shared) model and robot, with this call's own obs builder and
     controller; returns (actions [ticks, action_dim] float32, per-tick latencies in s)."""
     info = model.info
-    goal, hand0 = {71: ("3point", 0), 251: ("full", 20)}.get(info.obs_dim, (None, 0))
-    if goal is None:
-        raise ValueError(f"the model has obs_dim {info.obs_dim}; this example builds 71 (3-point) or 251 (full)")
     if robot.num_joints != len(HOME_Q) or info.action_dim != robot.num_joints:
         raise ValueError(f"the model has {info.action_dim} actions, the robot {robot.num_joints} joints; "
                          "this example knows the H1's home pose (19 joints) only")
-    with hdc.ObsBuilder(robot, goal) as builder, hdc.Controller(model, seed=seed) as ctl:
+    with hdc.ObsBuilder(robot, model=model) as builder, hdc.Controller(model, seed=seed) as ctl:
+        goal, hand0 = ("3point", 0) if builder.num_bodies == 3 else ("full", 20)  # left_hand in the set
+        try:  # a model with the latency term needs the robot's measured latency (here 20 ms)
+            builder.set_latency(CONTROL_LATENCY_S)
+        except hdc.StateError:  # the model has no such term
+            pass
+        try:  # a model with the prev_action term sees q before the first step, then each step's output
+            builder.set_prev_action(HOME_Q)
+            has_prev_action = True
+        except hdc.StateError:
+            has_prev_action = False
         home_xyz = robot.body_positions(goal, HOME_ROOT_POS, HOME_QUAT, HOME_Q)
         qd, gyro = np.zeros(19), np.zeros(3)
         actions = np.empty((ticks, info.action_dim), np.float32)
@@ -70,6 +79,8 @@ def control_loop(model: hdc.Model, robot: hdc.Robot, ticks: int, seed: int) -> t
             if i == 0:
                 ctl.reset(obs)
             ctl.step(obs, out=actions[i])
+            if has_prev_action:
+                builder.set_prev_action(actions[i])  # the next tick sees it
             latency[i] = time.perf_counter() - t0
         return actions, latency
 

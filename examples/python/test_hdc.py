@@ -48,26 +48,28 @@ def test_model_info():
     assert i.num_params == sum(math.prod(t["shape"]) for k, t in header.items() if not k.startswith("norm."))
 
 
-def c_example_last_action(ticks: int, seed: int) -> np.ndarray:
+def c_example_last_action(model: str, ticks: int, seed: int) -> np.ndarray:
     exe = os.environ.get("HDC_C_EXAMPLE")
     if not exe:
         pytest.skip("HDC_C_EXAMPLE (the built hdc-c-example) is not set")
-    r = subprocess.run([exe, MODEL, "--robot", SPEC, "--ticks", str(ticks), "--seed", str(seed)],
+    r = subprocess.run([exe, model, "--robot", SPEC, "--ticks", str(ticks), "--seed", str(seed)],
                        capture_output=True, text=True, timeout=30)
     assert r.returncode == 0, r.stderr
     line = [s for s in r.stdout.splitlines() if s.startswith("last action:")][0]
     return np.array([float(v) for v in line.split(":")[1].split()], np.float32)  # %.9g round-trips float32
 
 
-def test_controller_loop_bit_identical_to_c():
-    actions, latency, _ = example.run(MODEL, SPEC, ticks=20, seed=3)
+# The plain 3-point model, and a full-body one with the latency and prev_action terms (obs 271).
+@pytest.mark.parametrize("model", [MODEL, TERMS_MODEL], ids=["3point", "full+terms"])
+def test_controller_loop_bit_identical_to_c(model):
+    actions, latency, info = example.run(model, SPEC, ticks=20, seed=3)
     assert actions.shape == (20, 19) and np.isfinite(actions).all()
     assert np.abs(actions - example.HOME_Q).max() < 1.0  # the test model's actions sit near home
-    again, _, _ = example.run(MODEL, SPEC, ticks=20, seed=3)
+    again, _, _ = example.run(model, SPEC, ticks=20, seed=3)
     assert np.array_equal(actions.view(np.uint32), again.view(np.uint32))
-    other, _, _ = example.run(MODEL, SPEC, ticks=20, seed=4)
+    other, _, _ = example.run(model, SPEC, ticks=20, seed=4)
     assert not np.array_equal(actions, other)  # the seed drives the sampling noise
-    c = c_example_last_action(20, 3)
+    c = c_example_last_action(model, 20, 3)
     assert c.shape == (19,)
     assert np.array_equal(actions[-1].view(np.uint32), c.view(np.uint32))
 

@@ -69,6 +69,36 @@ struct Loop {
   hdc::h1::LowCmd cmd{};
 };
 
+// A random model over the 3-point observation (plus `obs_extra` trailing inputs) whose actions
+// stay near home: act_mean = home, act_std = 0.05. Untrained: it checks plumbing, not tracking.
+std::shared_ptr<const hdc::Model> near_home_model(const VectorXd& home, int obs_extra,
+                                                  const std::string& observation_json, uint64_t seed) {
+  hdc::HdcConfig c = hdc_test::small_config();
+  c.model.obs_dim = 71 + obs_extra;
+  c.model.action_dim = 19;
+  if (!observation_json.empty()) c.observation_json = observation_json;
+  c.json = hdc::to_json(c);
+  auto tensors = hdc_test::random_tensors(c.model, seed);
+  for (int j = 0; j < 19; ++j) {
+    tensors["norm.act_mean"].data[j] = static_cast<float>(home[j]);
+    tensors["norm.act_std"].data[j] = 0.05f;
+  }
+  return hdc_test::model_from_bytes(hdc_test::model_bytes(c, tensors));
+}
+
+// A reference that stands at home for `frames` frames at 30 fps.
+hdc::MotionClip standing_clip(const hdc::RobotSpec& spec, int frames) {
+  hdc::MotionClip clip;
+  clip.fps = 30.0;
+  clip.q.resize(19, frames);
+  for (int k = 0; k < frames; ++k) {
+    clip.root_pos.push_back(spec.home_root_pos);
+    clip.root_quat.push_back(spec.home_root_quat);
+    clip.q.col(k) = spec.home_q();
+  }
+  return clip;
+}
+
 }  // namespace
 
 TEST_CASE("H1 adapter against MuJoCo: zero torque, blend to home, control, damping on a tilt", "[sim][h1_sdk]") {
@@ -148,30 +178,11 @@ TEST_CASE("HDC controller (random model) through the SDK messages against MuJoCo
   World world;
   const hdc::RobotSpec& spec = world.model->spec();
   const VectorXd home = spec.home_q();
-  // A random 3-point model (obs 71, 19 actions) whose actions stay near home: act_mean = home,
-  // act_std = 0.05. Untrained: this checks the plumbing, not tracking.
-  hdc::HdcConfig c = hdc_test::small_config();
-  c.model.obs_dim = 71;
-  c.model.action_dim = 19;
-  c.json = hdc::to_json(c);
-  auto tensors = hdc_test::random_tensors(c.model, 3);
-  for (int j = 0; j < 19; ++j) {
-    tensors["norm.act_mean"].data[j] = static_cast<float>(home[j]);
-    tensors["norm.act_std"].data[j] = 0.05f;
-  }
-  const auto model = hdc_test::model_from_bytes(hdc_test::model_bytes(c, tensors));
-  // Reference: standing at home for 3 s.
-  hdc::MotionClip clip;
-  clip.fps = 30.0;
-  clip.q.resize(19, 91);
-  for (int k = 0; k < 91; ++k) {
-    clip.root_pos.push_back(spec.home_root_pos);
-    clip.root_quat.push_back(spec.home_root_quat);
-    clip.q.col(k) = home;
-  }
+  const auto model = near_home_model(home, 0, "", 3);
   hdc::ControllerParams params;
   params.seed = 1;
-  hdc::h1::HdcPolicy policy(model, world.model, hdc::ReferenceMotion(clip, world.model, 0.02), params);
+  hdc::h1::HdcPolicy policy(model, world.model, hdc::ReferenceMotion(standing_clip(spec, 91), world.model, 0.02),
+                            params);
   hdc::h1::AdapterConfig cfg;
   cfg.zero_torque_s = 0.2;
   cfg.blend_s = 1.0;
@@ -202,27 +213,10 @@ TEST_CASE("HDC controller with the latency and prev_action terms needs the laten
   World world;
   const hdc::RobotSpec& spec = world.model->spec();
   const VectorXd home = spec.home_q();
-  hdc::HdcConfig c = hdc_test::small_config();
-  c.model.obs_dim = 71 + 1 + 19;
-  c.model.action_dim = 19;
-  c.observation_json = R"({"goal": "3point", "latency": true, "prev_action": true})";
-  c.json = hdc::to_json(c);
-  auto tensors = hdc_test::random_tensors(c.model, 4);
-  for (int j = 0; j < 19; ++j) {
-    tensors["norm.act_mean"].data[j] = static_cast<float>(home[j]);
-    tensors["norm.act_std"].data[j] = 0.05f;
-  }
-  const auto model = hdc_test::model_from_bytes(hdc_test::model_bytes(c, tensors));
+  const auto model =
+      near_home_model(home, 1 + 19, R"({"goal": "3point", "latency": true, "prev_action": true})", 4);
   REQUIRE(model->config().observation_terms.prev_action);
-  hdc::MotionClip clip;
-  clip.fps = 30.0;
-  clip.q.resize(19, 31);
-  for (int k = 0; k < 31; ++k) {
-    clip.root_pos.push_back(spec.home_root_pos);
-    clip.root_quat.push_back(spec.home_root_quat);
-    clip.q.col(k) = home;
-  }
-  const hdc::ReferenceMotion ref(clip, world.model, 0.02);
+  const hdc::ReferenceMotion ref(standing_clip(spec, 31), world.model, 0.02);
   CHECK_THROWS_WITH(hdc::h1::HdcPolicy(model, world.model, ref), Catch::Contains("--latency-ms"));
   hdc::h1::HdcPolicy policy(model, world.model, ref, {}, 0.04);
   hdc::h1::AdapterConfig cfg;
