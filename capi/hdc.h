@@ -286,6 +286,12 @@ HDC_API void hdc_obs_builder_free(hdc_obs_builder* builder); /* NULL is fine */
 HDC_API int32_t hdc_obs_builder_dim(const hdc_obs_builder* builder);
 /* J, the goal bodies that hdc_obs_builder_build's reference arrays hold: 3 or 23; 0 for NULL. */
 HDC_API int32_t hdc_obs_builder_num_bodies(const hdc_obs_builder* builder);
+#define HDC_OBS_TERM_LATENCY 1u     /* hdc_obs_builder_terms flags */
+#define HDC_OBS_TERM_PREV_ACTION 2u
+/* The optional observation terms the builder appends (see hdc_obs_builder_create_for_model),
+ * as HDC_OBS_TERM_* flags: ask before feeding a term instead of probing the setters for
+ * HDC_E_STATE. 0 for the plain layout or NULL. */
+HDC_API uint32_t hdc_obs_builder_terms(const hdc_obs_builder* builder);
 /* The builder a model was trained with: the goal set and the optional terms of its hdc.config
  * "observation" section (docs/design.md "Extensions to the contract"): "latency" appends the
  * control latency in seconds (1 value), "prev_action" the joint targets commanded at the

@@ -149,6 +149,12 @@ int32_t hdc_obs_builder_dim(const hdc_obs_builder* builder) { return builder ? b
 
 int32_t hdc_obs_builder_num_bodies(const hdc_obs_builder* builder) { return builder ? builder->builder.num_bodies() : 0; }
 
+uint32_t hdc_obs_builder_terms(const hdc_obs_builder* builder) {
+  if (!builder) return 0;
+  return (builder->builder.has_latency_term() ? HDC_OBS_TERM_LATENCY : 0u) |
+         (builder->builder.has_prev_action_term() ? HDC_OBS_TERM_PREV_ACTION : 0u);
+}
+
 hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state* state, const double* ref_pos_xyz,
                                  const double* ref_vel_xyz, float* out) {
   static const char* fn = "hdc_obs_builder_build";

@@ -114,6 +114,7 @@ int main(int argc, char** argv) {
   hdc_controller_params params;
   hdc_body_set goal_set;
   int num_joints, num_bodies, hand0, has_prev_action;
+  uint32_t terms;
   hdc_status st;
   float qf[H1_JOINTS]; /* q as floats: the previous-action term's value at reset */
   /* The home pose (DESIGN.md "Conventions"; values of robots/h1/h1.json): pelvis upright at
@@ -170,10 +171,9 @@ int main(int argc, char** argv) {
   num_bodies = hdc_obs_builder_num_bodies(builder);
   goal_set = num_bodies == 3 ? HDC_BODIES_3POINT : HDC_BODIES_FULL;
   hand0 = num_bodies == 3 ? 0 : 20; /* left_hand in the set's order */
-  /* A model with the latency term needs the robot's measured control latency (here 20 ms);
-   * HDC_E_STATE says the model has no such term. */
-  st = hdc_obs_builder_set_latency(builder, 0.02);
-  if (st != HDC_OK && st != HDC_E_STATE) die(st);
+  /* A model with the latency term needs the robot's measured control latency (here 20 ms). */
+  terms = hdc_obs_builder_terms(builder);
+  if (terms & HDC_OBS_TERM_LATENCY) CHECK(hdc_obs_builder_set_latency(builder, 0.02));
   num_joints = hdc_robot_num_joints(robot);
   if (num_joints != H1_JOINTS) {
     fprintf(stderr, "%s: %s has %d joints; this example knows the home pose of the H1 (19) only\n", prog,
@@ -201,9 +201,10 @@ int main(int argc, char** argv) {
   q[3] = q[8] = 0.8;
   q[4] = q[9] = -0.4;
   /* A model with the prev_action term sees the measured q before the first step, then each
-   * step's output; HDC_E_STATE: no such term. */
+   * step's output. */
   for (i = 0; i < H1_JOINTS; ++i) qf[i] = (float)q[i];
-  has_prev_action = hdc_obs_builder_set_prev_action(builder, qf) == HDC_OK;
+  has_prev_action = (terms & HDC_OBS_TERM_PREV_ACTION) != 0;
+  if (has_prev_action) CHECK(hdc_obs_builder_set_prev_action(builder, qf));
   state.root_pos = root_pos;
   state.root_quat_wxyz = root_quat;
   state.q = q;

@@ -57,15 +57,11 @@ def control_loop(model: hdc.Model, robot: hdc.Robot, ticks: int, seed: int) -> t
                          "this example knows the H1's home pose (19 joints) only")
     with hdc.ObsBuilder(robot, model=model) as builder, hdc.Controller(model, seed=seed) as ctl:
         goal, hand0 = ("3point", 0) if builder.num_bodies == 3 else ("full", 20)  # left_hand in the set
-        try:  # a model with the latency term needs the robot's measured latency (here 20 ms)
+        if builder.has_latency:  # the model needs the robot's measured latency (here 20 ms)
             builder.set_latency(CONTROL_LATENCY_S)
-        except hdc.StateError:  # the model has no such term
-            pass
-        try:  # a model with the prev_action term sees q before the first step, then each step's output
+        has_prev_action = builder.has_prev_action  # q before the first step, then each step's output
+        if has_prev_action:
             builder.set_prev_action(HOME_Q)
-            has_prev_action = True
-        except hdc.StateError:
-            has_prev_action = False
         home_xyz = robot.body_positions(goal, HOME_ROOT_POS, HOME_QUAT, HOME_Q)
         qd, gyro = np.zeros(19), np.zeros(3)
         actions = np.empty((ticks, info.action_dim), np.float32)

@@ -5,7 +5,8 @@
          hdc.Robot("robots/h1/h1.json") as robot, \\
          hdc.ObsBuilder(robot, model=model) as builder, \\
          hdc.Controller(model, seed=1) as ctl:
-        builder.set_latency(0.02)       # the shipped models carry the robot's control latency (s)
+        if builder.has_latency:         # the shipped models carry the robot's control latency (s)
+            builder.set_latency(0.02)
         obs = builder.build(root_pos, root_quat_wxyz, q, qd, imu_gyro, imu_quat_wxyz, ref_pos, ref_vel)
         ctl.reset(obs)
         action = ctl.step(obs)          # float32 [action_dim] joint targets
@@ -167,6 +168,7 @@ _sig("hdc_obs_builder_set_prev_action", _status, _vp, _f32p)
 _sig("hdc_obs_builder_free", None, _vp)
 _sig("hdc_obs_builder_dim", ctypes.c_int32, _vp)
 _sig("hdc_obs_builder_num_bodies", ctypes.c_int32, _vp)
+_sig("hdc_obs_builder_terms", ctypes.c_uint32, _vp)
 _sig("hdc_obs_builder_build", _status, _vp, ctypes.POINTER(_RobotState), _f64p, _f64p, _f32p)
 _sig("hdc_model_check_obs_builder", _status, _vp, _vp)
 
@@ -365,6 +367,7 @@ class Controller(_Handle):
 
 
 BODIES_3POINT, BODIES_FULL = 0, 1
+OBS_TERM_LATENCY, OBS_TERM_PREV_ACTION = 1, 2  # hdc_obs_builder_terms flags
 _BODY_SETS = {"3point": BODIES_3POINT, "full": BODIES_FULL, BODIES_3POINT: BODIES_3POINT, BODIES_FULL: BODIES_FULL}
 
 
@@ -417,6 +420,9 @@ class ObsBuilder(_Handle):
         self.dim = int(_lib.hdc_obs_builder_dim(self._h))
         self.num_joints = robot.num_joints
         self.num_bodies = int(_lib.hdc_obs_builder_num_bodies(self._h))
+        terms = int(_lib.hdc_obs_builder_terms(self._h))
+        self.has_latency = bool(terms & OBS_TERM_LATENCY)        # set_latency applies
+        self.has_prev_action = bool(terms & OBS_TERM_PREV_ACTION)  # set_prev_action applies
 
     def set_latency(self, seconds: float) -> None:
         """The value of the latency term (the robot's measured control latency, s)."""

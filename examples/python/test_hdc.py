@@ -167,6 +167,8 @@ def test_obs_builder_dims_and_layout():
             lat = hdc.ObsBuilder(robot, model=tm)
             tm.check_obs_builder(lat)
         assert lat.dim == 271 and lat.num_bodies == 23
+        assert lat.has_latency and lat.has_prev_action
+        assert not (full.has_latency or full.has_prev_action or three.has_latency or three.has_prev_action)
         lat.set_latency(0.04)
         lat.set_prev_action(q + 0.1)
         o = lat.build(*args)

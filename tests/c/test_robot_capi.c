@@ -109,6 +109,9 @@ int main(void) {
   EXPECT(hdc_obs_builder_dim(lat) == 251 + 1 + 19);
   EXPECT(hdc_obs_builder_num_bodies(lat) == 23 && hdc_obs_builder_num_bodies(three) == 3);
   EXPECT(hdc_obs_builder_num_bodies(NULL) == 0);
+  EXPECT(hdc_obs_builder_terms(lat) == (HDC_OBS_TERM_LATENCY | HDC_OBS_TERM_PREV_ACTION));
+  EXPECT(hdc_obs_builder_terms(full) == 0 && hdc_obs_builder_terms(three) == 0);
+  EXPECT(hdc_obs_builder_terms(NULL) == 0);
   EXPECT(hdc_obs_builder_set_latency(full, 0.05) == HDC_E_STATE);
   EXPECT(has(hdc_last_error(), "hdc_obs_builder_create_for_model"));
   EXPECT(hdc_obs_builder_set_prev_action(full, prev) == HDC_E_STATE);

@@ -71,8 +71,9 @@ struct Loop {
 
 // A random model over the 3-point observation (plus `obs_extra` trailing inputs) whose actions
 // stay near home: act_mean = home, act_std = 0.05. Untrained: it checks plumbing, not tracking.
-std::shared_ptr<const hdc::Model> near_home_model(const VectorXd& home, int obs_extra,
+std::shared_ptr<const hdc::Model> near_home_model(const hdc::RobotSpec& spec, int obs_extra,
                                                   const std::string& observation_json, uint64_t seed) {
+  const VectorXd home = spec.home_q();
   hdc::HdcConfig c = hdc_test::small_config();
   c.model.obs_dim = 71 + obs_extra;
   c.model.action_dim = 19;
@@ -178,7 +179,7 @@ TEST_CASE("HDC controller (random model) through the SDK messages against MuJoCo
   World world;
   const hdc::RobotSpec& spec = world.model->spec();
   const VectorXd home = spec.home_q();
-  const auto model = near_home_model(home, 0, "", 3);
+  const auto model = near_home_model(spec, 0, "", 3);
   hdc::ControllerParams params;
   params.seed = 1;
   hdc::h1::HdcPolicy policy(model, world.model, hdc::ReferenceMotion(standing_clip(spec, 91), world.model, 0.02),
@@ -212,9 +213,8 @@ TEST_CASE("HDC controller (random model) through the SDK messages against MuJoCo
 TEST_CASE("HDC controller with the latency and prev_action terms needs the latency, then runs", "[sim][h1_sdk]") {
   World world;
   const hdc::RobotSpec& spec = world.model->spec();
-  const VectorXd home = spec.home_q();
   const auto model =
-      near_home_model(home, 1 + 19, R"({"goal": "3point", "latency": true, "prev_action": true})", 4);
+      near_home_model(spec, 1 + 19, R"({"goal": "3point", "latency": true, "prev_action": true})", 4);
   REQUIRE(model->config().observation_terms.prev_action);
   const hdc::ReferenceMotion ref(standing_clip(spec, 31), world.model, 0.02);
   CHECK_THROWS_WITH(hdc::h1::HdcPolicy(model, world.model, ref), Catch::Contains("--latency-ms"));
