@@ -244,6 +244,50 @@ TEST_CASE("track: weights for another robot or observation are refused by name",
   fs::remove_all(dir);
 }
 
+TEST_CASE("tools: --obs-noise-terms keeps the paper's scale for the named terms only", "[sim][tools]") {
+  auto parse = [](std::vector<std::string> words, Env env) {
+    words.insert(words.begin(), "hdc-eval");
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    return obs_noise_scales_arg(Args(static_cast<int>(argv.size()), argv.data(), {"obs-noise-terms"}), env);
+  };
+  const hdc::ObservationNoiseScales paper;
+  const hdc::ObservationNoiseScales all = parse({}, Env::DrNoise), all2 = parse({"--obs-noise-terms", "all"}, Env::Clean);
+  for (const auto& s : {all, all2})
+    CHECK((s.dof_pos == paper.dof_pos && s.dof_vel == paper.dof_vel && s.ang_vel == paper.ang_vel &&
+           s.gravity == paper.gravity && s.goal == paper.goal));
+  const hdc::ObservationNoiseScales imu = parse({"--obs-noise-terms", "ang_vel,gravity"}, Env::DrNoise);
+  CHECK((imu.dof_pos == 0 && imu.dof_vel == 0 && imu.goal == 0));
+  CHECK((imu.ang_vel == paper.ang_vel && imu.gravity == paper.gravity));
+  CHECK(parse({"--obs-noise-terms", "goal"}, Env::DrNoise).goal == paper.goal);
+  CHECK_THROWS_WITH(parse({"--obs-noise-terms", "ang_vel,,goal"}, Env::DrNoise), Catch::Contains("unknown term ''"));
+  CHECK_THROWS_WITH(parse({"--obs-noise-terms", "ang_vel,"}, Env::DrNoise), Catch::Contains("unknown term ''"));
+
+  // The policy noises only those terms: with the goal alone noised, the first observation's
+  // state part is exactly the clean one.
+  const fs::path dir = temp_dir();
+  const std::string w = write_tiny_model((dir / "tiny_3point.safetensors").string(), "3point");
+  const hdc::ReferenceMotion ref(wave_clip(0.4), robot(), 0.02);
+  const hdc::MotionSample& f0 = ref.frame(0);
+  const auto first_obs = [&](double level, const hdc::ObservationNoiseScales& scales) {
+    Sim sim(sim_model(), SimOptions::for_env(Env::Clean, 3));
+    sim.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, 0);
+    ControllerPolicy p(w, robot(), level, ref, 3, -1.0, scales);
+    REQUIRE(p.reset(sim, ref) == hdc::Status::Ok);
+    return p.last_observation();
+  };
+  const std::vector<float> o0 = first_obs(0.0, {}), o1 = first_obs(1.0, parse({"--obs-noise-terms", "goal"}, Env::DrNoise));
+  REQUIRE(o0.size() == o1.size());
+  const size_t state_dim = 2 * 19 + 6;
+  int differ = 0;
+  for (size_t i = 0; i < o0.size(); ++i) {
+    if (i < state_dim) CHECK(o0[i] == o1[i]);
+    differ += o0[i] != o1[i];
+  }
+  CHECK(differ > 0);
+  fs::remove_all(dir);
+}
+
 TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad input", "[sim][tools]") {
   const fs::path dir = temp_dir();
   fs::create_directories(dir / "motions");
@@ -298,6 +342,10 @@ TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad
        "--dr-terms needs --env dr"},
       {"hdc-eval --policy reference_pd --motions " + (dir / "motions").string() + " --policy-latency-ms -5",
        "--policy-latency-ms"},
+      {"hdc-eval --policy reference_pd --motions " + (dir / "motions").string() + " --env dr --obs-noise-terms ang_vel",
+       "--obs-noise-terms needs --env dr_noise"},
+      {"hdc-eval --policy reference_pd --motions " + (dir / "motions").string() +
+           " --env dr_noise --obs-noise-terms ang_vel,imu", "unknown term 'imu'"},
       {"hdc-collect --motions " + (dir / "motions").string() + " --stage pretrain", "--out"},
       {"hdc-collect --motions " + (dir / "motions").string() + " --out " + (dir / "ds").string() +
            " --stage pretrain --jobs 0", "--jobs"},

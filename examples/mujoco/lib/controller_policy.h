@@ -33,9 +33,11 @@ class ControllerPolicy final : public Policy {
   // sizes the observation. obs_noise_level > 0: add the paper's noise (hdc::ObservationNoise at
   // that level) to every observation. A model with the latency term is told told_latency_s,
   // or (< 0) each episode's true control latency (the Sim's DrSample, as the oracle is told);
-  // one with the previous-action term sees its own last output (q at reset).
+  // one with the previous-action term sees its own last output (q at reset). noise_scales: the
+  // noise's per-term scales (default: the paper's).
   ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot, double obs_noise_level,
-                   const ReferenceMotion& shape_of, uint64_t seed = 0, double told_latency_s = -1.0);
+                   const ReferenceMotion& shape_of, uint64_t seed = 0, double told_latency_s = -1.0,
+                   const ObservationNoiseScales& noise_scales = {});
   std::string name() const override { return name_; }
   Status reset(Sim& sim, const ReferenceMotion& ref) override;
   Status act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) override;
@@ -46,7 +48,8 @@ class ControllerPolicy final : public Policy {
 
  private:
   ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
-                   double obs_noise_level, const ReferenceMotion& shape_of, uint64_t seed, double told_latency_s);
+                   double obs_noise_level, const ReferenceMotion& shape_of, uint64_t seed, double told_latency_s,
+                   const ObservationNoiseScales& noise_scales);
   static ControllerParams controller_params(uint64_t seed);
   Status observe(Sim& sim, const ReferenceMotion& ref, int tick);
 

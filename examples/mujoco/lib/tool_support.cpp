@@ -102,6 +102,31 @@ double obs_noise_level_arg(const Args& args, Env env) {
   return level;
 }
 
+ObservationNoiseScales obs_noise_scales_arg(const Args& args, Env env) {
+  const std::string terms = args.get_or("obs-noise-terms", "all");
+  if (terms == "all") return {};
+  if (env != Env::DrNoise) throw Error(Status::InvalidArgument, "--obs-noise-terms needs --env dr_noise");
+  const ObservationNoiseScales paper;
+  ObservationNoiseScales s{0, 0, 0, 0, 0};
+  const std::pair<const char*, std::pair<double*, double>> named[] = {
+      {"dof_pos", {&s.dof_pos, paper.dof_pos}}, {"dof_vel", {&s.dof_vel, paper.dof_vel}},
+      {"ang_vel", {&s.ang_vel, paper.ang_vel}}, {"gravity", {&s.gravity, paper.gravity}},
+      {"goal", {&s.goal, paper.goal}}};
+  size_t begin = 0;
+  while (begin <= terms.size()) {
+    const size_t end = std::min(terms.find(',', begin), terms.size());
+    const std::string name = terms.substr(begin, end - begin);
+    bool known = false;
+    for (const auto& [n, target] : named)
+      if (name == n) *target.first = target.second, known = true;
+    if (!known)
+      throw Error(Status::InvalidArgument, "--obs-noise-terms: unknown term '" + name +
+                                               "' (expected all or a comma list of dof_pos, dof_vel, ang_vel, gravity, goal)");
+    begin = end + 1;
+  }
+  return s;
+}
+
 double policy_latency_arg(const Args& args) {
   if (!args.has("policy-latency-ms")) return -1.0;
   const double ms = args.get_double("policy-latency-ms");
@@ -111,13 +136,14 @@ double policy_latency_arg(const Args& args) {
 
 ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
                           uint64_t seed, double obs_noise_level, double policy_latency_s,
-                          const std::string& dr_terms) {
+                          const std::string& dr_terms, const ObservationNoiseScales& obs_noise_scales) {
   ToolSetup t;
   t.robot = RobotModel::load(default_spec_path());
   t.motions = load_motions(motion_files, t.robot);
   t.sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(t.robot->spec()));
   t.options = SimOptions::for_env(env, seed);
   t.options.obs_noise_level = obs_noise_level;
+  t.options.obs_noise_scales = obs_noise_scales;
   t.options.policy_latency_s = policy_latency_s;
   if (dr_terms != "all" && env == Env::Clean) throw Error(Status::InvalidArgument, "--dr-terms needs --env dr or dr_noise");
   t.options.dr = t.options.dr.with_terms(dr_terms);
@@ -131,7 +157,7 @@ std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext
   if (spec == "reference_pd") return std::make_unique<ReferencePdPolicy>(shape_of);
   if (spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0)
     return std::make_unique<ControllerPolicy>(spec, ctx.robot, ctx.options.obs_noise_level, shape_of, ctx.options.seed,
-                                              ctx.options.policy_latency_s);
+                                              ctx.options.policy_latency_s, ctx.options.obs_noise_scales);
   throw Error(Status::InvalidArgument, "unknown policy '" + spec + "' (expected oracle, reference_pd or FILE.safetensors)");
 }
 
@@ -182,6 +208,7 @@ nlohmann::json report_json(const EvalReport& r) {
   j["obs_noise_level"] = r.obs_noise_level;
   if (r.policy_latency_s >= 0) j["policy_latency_ms"] = r.policy_latency_s * 1e3;
   if (r.dr_terms != "all") j["dr_terms"] = r.dr_terms;
+  if (r.obs_noise_terms != "all") j["obs_noise_terms"] = r.obs_noise_terms;
   j["motions"] = p.motions;
   j["success_rate"] = p.success_rate;
   j["mpjpe_g_mm"] = num(p.all.mpjpe_g_mm());

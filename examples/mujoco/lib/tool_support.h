@@ -73,10 +73,14 @@ struct ToolSetup {
 // dr_terms: DrRanges::with_terms of the environment's ranges.
 ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
                           uint64_t seed, double obs_noise_level, double policy_latency_s = -1.0,
-                          const std::string& dr_terms = "all");
+                          const std::string& dr_terms = "all", const ObservationNoiseScales& obs_noise_scales = {});
 // --obs-noise-level L (dr_noise only, 0 ≤ L ≤ 10; the paper's scales times L) or the
 // environment's level. Throws hdc::Error(InvalidArgument) naming the flag.
 double obs_noise_level_arg(const Args& args, Env env);
+// --obs-noise-terms T,… (dr_noise only): keep the paper's scale for the named terms (dof_pos,
+// dof_vel, ang_vel, gravity, goal) and zero the others; "all" or no flag: every term. Throws
+// hdc::Error(InvalidArgument) naming an unknown term.
+ObservationNoiseScales obs_noise_scales_arg(const Args& args, Env env);
 // --policy-latency-ms MS (0 ≤ MS ≤ 1000) in seconds: the control latency a model with the
 // latency term is told instead of each episode's true one; −1 without the flag.
 double policy_latency_arg(const Args& args);
@@ -89,6 +93,7 @@ struct EvalReport {
   double obs_noise_level = 0;        // the level policies' observations were noised at
   double policy_latency_s = -1;      // the latency told to latency-term models; < 0: the true one
   std::string dr_terms = "all";      // --dr-terms
+  std::string obs_noise_terms = "all";  // --obs-noise-terms
 };
 
 // design.md's JSON: policy, env, motions, success_rate, mpjpe_g_mm, mpjpe_mm, acc_mm, vel_mm,

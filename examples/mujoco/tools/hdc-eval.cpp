@@ -2,11 +2,13 @@
 // (Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel, policy tick latency) and optionally JSON.
 //
 //   hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR
-//            [--env clean|dr|dr_noise] [--obs-noise-level L] [--policy-latency-ms MS]
+//            [--env clean|dr|dr_noise] [--obs-noise-level L] [--obs-noise-terms T,…] [--policy-latency-ms MS]
 //            [--dr-terms all|latency|no-latency] [--seed S] [--max-seconds T] [--json F]
 // Motion i of the (name-sorted) folder runs as episode i of the seed: its own DR sample.
 // --max-seconds T scores only the first T seconds of every motion (a shorter protocol).
 // --obs-noise-level L (dr_noise only) scales the paper's observation noise (1 = dr_noise as specified).
+// --obs-noise-terms T,… (dr_noise only) noises only the named terms (dof_pos, dof_vel, ang_vel,
+// gravity, goal), to find the sensor whose noise matters.
 // --policy-latency-ms MS tells a model with the latency term MS instead of each episode's true
 // control latency (a robot's latency is measured once, not known per episode).
 // --dr-terms latency|no-latency keeps only the latency / every DR term but the latency (the
@@ -22,7 +24,8 @@ using namespace hdc::sim;
 
 static const char* kUsage =
     "usage: hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR "
-    "[--env clean|dr|dr_noise] [--obs-noise-level L] [--policy-latency-ms MS] [--dr-terms all|latency|no-latency] "
+    "[--env clean|dr|dr_noise] [--obs-noise-level L] [--obs-noise-terms T,...] [--policy-latency-ms MS] "
+    "[--dr-terms all|latency|no-latency] "
     "[--seed S] [--max-seconds T] [--json F]";
 
 namespace {
@@ -43,7 +46,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     const Args args(argc, argv, {"policy", "motions", "env", "seed", "max-seconds", "json", "obs-noise-level",
-                                     "policy-latency-ms", "dr-terms"});
+                                     "policy-latency-ms", "dr-terms", "obs-noise-terms"});
     const std::string policy_spec = args.get("policy");
     const Env env = parse_env(args.get_or("env", "clean"));
     const uint64_t seed = args.get_u64("seed", 0);
@@ -51,14 +54,15 @@ int main(int argc, char** argv) {
 
     ToolSetup setup =
         make_tool_setup(policy_spec, files, env, seed, obs_noise_level_arg(args, env), policy_latency_arg(args),
-                        args.get_or("dr-terms", "all"));
+                        args.get_or("dr-terms", "all"), obs_noise_scales_arg(args, env));
     const std::vector<hdc::ReferenceMotion>& motions = setup.motions;
     Sim& sim = *setup.sim;
     const auto& policy = setup.policy;
     const int max_frames = max_frames_arg(args, sim.control_dt());
 
     EvalReport report{policy->name(), env_name(env), seed, {}, {}, setup.options.obs_noise_level,
-                      setup.options.policy_latency_s, args.get_or("dr-terms", "all")};
+                      setup.options.policy_latency_s, args.get_or("dr-terms", "all"),
+                      args.get_or("obs-noise-terms", "all")};
     int failures = 0;
     for (size_t i = 0; i < motions.size(); ++i) {
       progress(i, motions.size(), motion_name(files[i]), failures);
