@@ -18,7 +18,7 @@ import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, List, Tuple
 
 from .dataset import EXTRA_TERMS
 from .export import validate_inference
@@ -54,6 +54,8 @@ class TrainConfig:
     seed: int = 0
     obs_noise_fraction: float = 0.0  # share of training windows given observation noise (obs_noise.py)
     obs_noise_level: float = 1.0     # its level (1 = the paper's scales, as hdc-eval's dr_noise)
+    # the terms it noises (obs_noise.SCALES' names; hdc-eval --obs-noise-terms); empty = all
+    obs_noise_terms: List[str] = field(default_factory=list)
     prev_action_noise: float = 0.0   # std (rad) of Gaussian noise on the prev_action term's inputs
 
     def validate(self, where: str) -> None:
@@ -79,6 +81,9 @@ class TrainConfig:
             raise ConfigError(f"{where}: \"obs_noise_fraction\" must be in [0, 1]")
         if not self.obs_noise_level >= 0:
             raise ConfigError(f"{where}: \"obs_noise_level\" must be >= 0")
+        from .obs_noise import SCALES  # the one list of term names
+        if not isinstance(self.obs_noise_terms, list) or any(t not in SCALES for t in self.obs_noise_terms):
+            raise ConfigError(f"{where}: \"obs_noise_terms\" must be a list of {', '.join(SCALES)}; got {self.obs_noise_terms!r}")
         if not self.prev_action_noise >= 0:
             raise ConfigError(f"{where}: \"prev_action_noise\" must be >= 0")
 

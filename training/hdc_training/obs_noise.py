@@ -8,7 +8,7 @@ noising part of the stage-1 batches keeps clean and noisy inputs in one training
 """
 from __future__ import annotations
 
-from typing import Optional
+from typing import Optional, Sequence
 
 import torch
 
@@ -16,19 +16,24 @@ import torch
 SCALES = {"dof_pos": 0.01, "dof_vel": 0.1, "ang_vel": 0.5, "gravity": 0.1, "goal": 0.05}
 
 
-def scale_vector(obs_dim: int, num_joints: int, extra_dims: int = 0) -> torch.Tensor:
+def scale_vector(obs_dim: int, num_joints: int, extra_dims: int = 0,
+                 terms: Sequence[str] = ()) -> torch.Tensor:
     """Per-element scale for the DESIGN.md layout [q (J), q̇ (J), ω (3), gravity (3), goal, extra];
     the last extra_dims values are the optional terms (latency, previous action): not sensor
-    readings, so no noise."""
+    readings, so no noise. terms: noise only these SCALES names (empty: all)."""
+    unknown = [t for t in terms if t not in SCALES]
+    if unknown:
+        raise ValueError(f"unknown observation noise terms {unknown} (expected {', '.join(SCALES)})")
+    scale = {k: (v if not terms or k in terms else 0.0) for k, v in SCALES.items()}
     state_dim = 2 * num_joints + 6
     if num_joints <= 0 or extra_dims < 0 or obs_dim - extra_dims <= state_dim:
         raise ValueError(f"observation of {obs_dim} floats cannot hold {num_joints} joints, ω, gravity and a goal")
     s = torch.empty(obs_dim)
-    s[:num_joints] = SCALES["dof_pos"]
-    s[num_joints:2 * num_joints] = SCALES["dof_vel"]
-    s[2 * num_joints:2 * num_joints + 3] = SCALES["ang_vel"]
-    s[2 * num_joints + 3:state_dim] = SCALES["gravity"]
-    s[state_dim:] = SCALES["goal"]
+    s[:num_joints] = scale["dof_pos"]
+    s[num_joints:2 * num_joints] = scale["dof_vel"]
+    s[2 * num_joints:2 * num_joints + 3] = scale["ang_vel"]
+    s[2 * num_joints + 3:state_dim] = scale["gravity"]
+    s[state_dim:] = scale["goal"]
     if extra_dims:
         s[obs_dim - extra_dims:] = 0.0
     return s
@@ -39,12 +44,13 @@ class ObservationNoise:
     (every observation of a chosen window, independently per element, as at run time where
     each tick's observation is noised once)."""
 
-    def __init__(self, obs_dim: int, num_joints: int, fraction: float, level: float, extra_dims: int = 0):
+    def __init__(self, obs_dim: int, num_joints: int, fraction: float, level: float, extra_dims: int = 0,
+                 terms: Sequence[str] = ()):
         if not 0.0 <= fraction <= 1.0:
             raise ValueError(f"obs_noise_fraction must be in [0, 1], got {fraction}")
         if not level >= 0.0:
             raise ValueError(f"obs_noise_level must be >= 0, got {level}")
-        self.scale = scale_vector(obs_dim, num_joints, extra_dims) * level
+        self.scale = scale_vector(obs_dim, num_joints, extra_dims, terms) * level
         self.fraction = fraction
 
     @property
@@ -62,7 +68,7 @@ class ObservationNoise:
 
 
 def make(obs_dim: int, num_joints: int, fraction: float, level: float,
-         extra_dims: int = 0) -> Optional[ObservationNoise]:
+         extra_dims: int = 0, terms: Sequence[str] = ()) -> Optional[ObservationNoise]:
     """None when the recipe asks for no augmentation (so the noise streams stay as before)."""
-    aug = ObservationNoise(obs_dim, num_joints, fraction, level, extra_dims)
+    aug = ObservationNoise(obs_dim, num_joints, fraction, level, extra_dims, terms)
     return aug if aug.enabled else None

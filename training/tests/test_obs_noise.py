@@ -26,6 +26,20 @@ def test_scale_vector_follows_the_observation_layout():
         scale_vector(44, J)  # no goal block
 
 
+def test_scale_vector_keeps_only_the_named_terms():
+    s = scale_vector(71, J, terms=("goal", "ang_vel"))
+    assert torch.all(s[:2 * J] == 0) and torch.all(s[2 * J + 3:2 * J + 6] == 0)
+    assert torch.all(s[2 * J:2 * J + 3] == SCALES["ang_vel"]) and torch.all(s[2 * J + 6:] == SCALES["goal"])
+    assert torch.equal(scale_vector(71, J, terms=()), scale_vector(71, J))
+    with pytest.raises(ValueError, match="imu"):
+        scale_vector(71, J, terms=("imu",))
+    with pytest.raises(ConfigError, match="obs_noise_terms"):
+        _recipe(obs_noise_terms=["goal", "imu"])
+    with pytest.raises(ConfigError, match="obs_noise_terms"):
+        _recipe(obs_noise_terms="goal")
+    assert _recipe(obs_noise_terms=["goal"]).train.obs_noise_terms == ["goal"]
+
+
 def test_noise_is_uniform_within_the_scales_and_per_window():
     aug = ObservationNoise(71, J, fraction=1.0, level=2.0)
     obs = torch.randn(4000, 4, 71)
