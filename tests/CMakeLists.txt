@@ -9,7 +9,7 @@ target_compile_definitions(hdc_unit_tests PRIVATE
   HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   HDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
-catch_discover_tests(hdc_unit_tests TEST_PREFIX "unit: " PROPERTIES LABELS unit)
+catch_discover_tests(hdc_unit_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "unit: " PROPERTIES LABELS unit)
 
 # A C99 program against libhdc.so (tests/c/), registered as ctest "c: NAME" (label unit).
 function(hdc_add_c_test target source name)

@@ -12,7 +12,7 @@ target_compile_definitions(hdc_h1_sdk_tests PRIVATE
   HDC_TEST_DATA_DIR="${CMAKE_CURRENT_LIST_DIR}/data"
   HDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   HDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
-catch_discover_tests(hdc_h1_sdk_tests TEST_PREFIX "h1_sdk: " PROPERTIES LABELS unit)
+catch_discover_tests(hdc_h1_sdk_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "h1_sdk: " PROPERTIES LABELS unit)
 
 # The adapter in a loop against MuJoCo (label "sim"): needs the MuJoCo adapter of examples/mujoco.
 if(TARGET hdc_mujoco)
@@ -21,5 +21,5 @@ if(TARGET hdc_mujoco)
                                   ${HDC_H1_SIM_TESTS})
   target_include_directories(hdc_h1_sim_tests PRIVATE ${CMAKE_CURRENT_LIST_DIR}/h1_sdk_sim)
   target_link_libraries(hdc_h1_sim_tests PRIVATE hdc_h1_sdk hdc_mujoco Catch2::Catch2)
-  catch_discover_tests(hdc_h1_sim_tests TEST_PREFIX "sim: " PROPERTIES LABELS sim)
+  catch_discover_tests(hdc_h1_sim_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "sim: " PROPERTIES LABELS sim)
 endif()

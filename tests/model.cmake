@@ -14,7 +14,7 @@ target_link_libraries(hdc_nomalloc_tests PRIVATE Eigen3::Eigen nlohmann_json::nl
 target_compile_definitions(hdc_nomalloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
   HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 target_compile_options(hdc_nomalloc_tests PRIVATE -include ${CMAKE_CURRENT_SOURCE_DIR}/nomalloc/eigen_guard.h)
-catch_discover_tests(hdc_nomalloc_tests TEST_PREFIX "nomalloc: " PROPERTIES LABELS unit)
+catch_discover_tests(hdc_nomalloc_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "nomalloc: " PROPERTIES LABELS unit)
 
 # The controller under faults through the C API, from C99 (tests/c/test_controller_faults.c).
 hdc_add_c_test(hdc_c_controller_faults_test c/test_controller_faults.c "controller faults")
@@ -23,4 +23,4 @@ hdc_add_c_test(hdc_c_controller_faults_test c/test_controller_faults.c "controll
 add_executable(hdc_capi_alloc_tests main.cpp alloc_counter.cpp capi/test_capi_alloc.cpp)
 target_link_libraries(hdc_capi_alloc_tests PRIVATE hdc::capi Catch2::Catch2)
 target_compile_definitions(hdc_capi_alloc_tests PRIVATE HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-catch_discover_tests(hdc_capi_alloc_tests TEST_PREFIX "capi: " PROPERTIES LABELS unit)
+catch_discover_tests(hdc_capi_alloc_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "capi: " PROPERTIES LABELS unit)

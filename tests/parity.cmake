@@ -8,7 +8,7 @@ if(HDC_PYTHON_HAS_TORCH)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/training)
   set_tests_properties("parity: generate paper-size fixtures" PROPERTIES
     FIXTURES_SETUP hdc_paper_parity LABELS parity TIMEOUT 300)
-  add_test(NAME "parity: paper-size forward and streaming" COMMAND hdc_unit_tests "[.paper]")
+  add_test(NAME "parity: paper-size forward and streaming" COMMAND hdc_unit_tests "[.paper]" --warn NoTests)
   set_tests_properties("parity: paper-size forward and streaming" PROPERTIES
     FIXTURES_REQUIRED hdc_paper_parity LABELS parity TIMEOUT 120)
 endif()

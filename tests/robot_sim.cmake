@@ -21,6 +21,6 @@ if(HDC_WITH_MUJOCO AND NOT TARGET hdc_mujoco)
       HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
       HDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       HDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
-    catch_discover_tests(hdc_robot_sim_tests TEST_PREFIX "sim: " PROPERTIES LABELS sim)
+    catch_discover_tests(hdc_robot_sim_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "sim: " PROPERTIES LABELS sim)
   endif()
 endif()

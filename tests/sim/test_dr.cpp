@@ -52,7 +52,7 @@ TEST_CASE("dr: data ranges add pushes and latency from 0 ms", "[dr]") {
   CHECK(lat_min < 0.005);
 }
 
-TEST_CASE("dr: disabled ranges give the nominal sample; same seed, same sample", "[dr]") {
+TEST_CASE("dr: disabled ranges give the nominal sample, same seed, same sample", "[dr]") {
   hdc::Rng rng(1);
   const DrSample n = sample_dr(DrRanges::none(), 5, 4, 0.005, rng);
   CHECK(n.friction_scale == 1.0);

@@ -194,7 +194,7 @@ TEST_CASE("track: weights-file policy runs through Controller and ObservationBui
 
 // The shipped models fit the H1 and its goal sets, and the README's demo stays true: HDC-full
 // tracks the committed wave motion to the end (nominal simulator, seed 0, as hdc-track runs it).
-TEST_CASE("track: shipped weights load for the H1; HDC-full tracks the README demo motion", "[sim][track]") {
+TEST_CASE("track: shipped weights load for the H1, HDC-full tracks the README demo motion", "[sim][track]") {
   const auto ref = hdc::ReferenceMotion::load_csv(HDC_SOURCE_DIR "/examples/motions/train_00002_wave.csv", robot());
   const SimOptions o = SimOptions::for_env(Env::Clean, 0);
   {

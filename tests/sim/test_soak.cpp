@@ -32,7 +32,7 @@ nlohmann::json soak(const std::string& policy, uint64_t seed, const std::string&
 
 }  // namespace
 
-TEST_CASE("soak: same seed, same trajectory; no NaN/Inf; a report with every figure", "[sim][soak]") {
+TEST_CASE("soak: same seed, same trajectory, no NaN/Inf, a report with every figure", "[sim][soak]") {
   const std::string model = HDC_TEST_DATA_DIR "/h1_tiny_3point.safetensors";
   const auto a = soak(model, 7), b = soak(model, 7), c = soak(model, 8);
   CHECK(a["ticks"] == 150);  // 3 simulated seconds at 50 Hz

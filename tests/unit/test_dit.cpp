@@ -64,7 +64,7 @@ TEST_CASE("DiT decoder is causal and uses the level of each action", "[dit]") {
   CHECK(later_changed);
 }
 
-TEST_CASE("DiT: tabulated and per-call level embeddings agree; encode is reused by decode", "[dit]") {
+TEST_CASE("DiT: tabulated and per-call level embeddings agree, encode is reused by decode", "[dit]") {
   const auto cfg = small_config();
   const auto tensors = random_tensors(cfg.model, 6);
   const hdc::DiT tab(cfg.model, cfg.schedule.num_levels, tensors);
