@@ -100,12 +100,12 @@ Status ObservationBuilder::build(const RobotState& s, const MotionSample& ref, f
 
 ObservationNoise::ObservationNoise(const ObservationLayout& layout, const ObservationNoiseScales& scales, double level)
     : layout_(layout), scales_(scales), level_(level) {
-  const std::pair<const char*, double> all[] = {{"dof_pos", scales.dof_pos}, {"dof_vel", scales.dof_vel},
-                                                {"ang_vel", scales.ang_vel}, {"gravity", scales.gravity},
-                                                {"goal", scales.goal},       {"level", level}};
-  for (const auto& [name, v] : all)
+  auto check = [](const char* name, double v) {
     if (!(v >= 0) || !std::isfinite(v))
       throw Error(Status::InvalidArgument, std::string("ObservationNoise: ") + name + " must be finite and >= 0");
+  };
+  for (const auto& [name, member] : kObservationNoiseTerms) check(name, scales.*member);
+  check("level", level);
 }
 
 void ObservationNoise::apply(float* obs, Rng& rng) const noexcept {

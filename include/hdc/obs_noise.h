@@ -2,6 +2,9 @@
 // obs[i] += U(−1, 1) · scale(term of i) · level, drawn from a seeded hdc::Rng.
 #pragma once
 
+#include <array>
+#include <utility>
+
 #include "hdc/observation.h"
 #include "hdc/rng.h"
 
@@ -15,6 +18,15 @@ struct ObservationNoiseScales {
   double gravity = 0.1;
   double goal = 0.05;
 };
+
+// The terms by name (the names of hdc-eval --obs-noise-terms and the recipe's obs_noise_terms),
+// in layout order: the one list that parsers and checks walk.
+inline constexpr std::array<std::pair<const char*, double ObservationNoiseScales::*>, 5> kObservationNoiseTerms{{
+    {"dof_pos", &ObservationNoiseScales::dof_pos},
+    {"dof_vel", &ObservationNoiseScales::dof_vel},
+    {"ang_vel", &ObservationNoiseScales::ang_vel},
+    {"gravity", &ObservationNoiseScales::gravity},
+    {"goal", &ObservationNoiseScales::goal}}};
 
 class ObservationNoise {
  public:

@@ -108,20 +108,18 @@ ObservationNoiseScales obs_noise_scales_arg(const Args& args, Env env) {
   if (env != Env::DrNoise) throw Error(Status::InvalidArgument, "--obs-noise-terms needs --env dr_noise");
   const ObservationNoiseScales paper;
   ObservationNoiseScales s{0, 0, 0, 0, 0};
-  const std::pair<const char*, std::pair<double*, double>> named[] = {
-      {"dof_pos", {&s.dof_pos, paper.dof_pos}}, {"dof_vel", {&s.dof_vel, paper.dof_vel}},
-      {"ang_vel", {&s.ang_vel, paper.ang_vel}}, {"gravity", {&s.gravity, paper.gravity}},
-      {"goal", {&s.goal, paper.goal}}};
+  std::string known_names;
+  for (const auto& [n, member] : kObservationNoiseTerms) known_names += (known_names.empty() ? "" : ", ") + std::string(n);
   size_t begin = 0;
   while (begin <= terms.size()) {
     const size_t end = std::min(terms.find(',', begin), terms.size());
     const std::string name = terms.substr(begin, end - begin);
     bool known = false;
-    for (const auto& [n, target] : named)
-      if (name == n) *target.first = target.second, known = true;
+    for (const auto& [n, member] : kObservationNoiseTerms)
+      if (name == n) s.*member = paper.*member, known = true;
     if (!known)
       throw Error(Status::InvalidArgument, "--obs-noise-terms: unknown term '" + name +
-                                               "' (expected all or a comma list of dof_pos, dof_vel, ang_vel, gravity, goal)");
+                                               "' (expected all or a comma list of " + known_names + ")");
     begin = end + 1;
   }
   return s;
