@@ -174,7 +174,10 @@ TEST_CASE("track: weights-file policy runs through Controller and ObservationBui
     SimOptions o = SimOptions::for_env(env, seed);
     if (level >= 0) o.obs_noise_level = level;
     Sim sim(sim_model(), o);
-    ControllerPolicy p(w, robot(), o.obs_noise_level, ref, seed);
+    ControllerPolicyOptions po;
+    po.obs_noise_level = o.obs_noise_level;
+    po.seed = seed;
+    ControllerPolicy p(w, robot(), ref, po);
     CHECK(p.observation_builder().dim() == 71);
     const TrackResult r = track_motion(sim, p, ref, "wave", 2);
     return std::make_pair(r.metrics, p.last_observation());
@@ -188,7 +191,7 @@ TEST_CASE("track: weights-file policy runs through Controller and ObservationBui
   CHECK(run(Env::DrNoise, 4, 0.5).second != n.second);  // another level, another run
   // The full-body observation (J = 23) also loads.
   const std::string wf = write_tiny_model((dir / "tiny_full.safetensors").string(), "full");
-  CHECK(ControllerPolicy(wf, robot(), 0.0, ref).observation_builder().dim() == 251);
+  CHECK(ControllerPolicy(wf, robot(), ref).observation_builder().dim() == 251);
   fs::remove_all(dir);
 }
 
@@ -198,13 +201,13 @@ TEST_CASE("track: shipped weights load for the H1, HDC-full tracks the README de
   const auto ref = hdc::ReferenceMotion::load_csv(HDC_SOURCE_DIR "/examples/motions/train_00002_wave.csv", robot());
   const SimOptions o = SimOptions::for_env(Env::Clean, 0);
   {
-    ControllerPolicy p3(HDC_SOURCE_DIR "/weights/h1-3point.safetensors", robot(), 0.0, ref, 0);
+    ControllerPolicy p3(HDC_SOURCE_DIR "/weights/h1-3point.safetensors", robot(), ref);
     CHECK(p3.observation_builder().dim() == 71 + 1 + 19);  // with the latency and prev_action terms
     CHECK(p3.observation_builder().has_latency_term());
     CHECK(p3.observation_builder().has_prev_action_term());
   }
   Sim sim(sim_model(), o);
-  ControllerPolicy p(HDC_SOURCE_DIR "/weights/h1-full.safetensors", robot(), 0.0, ref, 0);
+  ControllerPolicy p(HDC_SOURCE_DIR "/weights/h1-full.safetensors", robot(), ref);
   CHECK(p.observation_builder().dim() == 252);
   const TrackResult r = track_motion(sim, p, ref, "wave");
   INFO("fail_frame " << r.metrics.fail_frame << " of " << ref.num_frames());
@@ -218,21 +221,25 @@ TEST_CASE("track: a model with the latency term is told each episode's latency, 
   const std::string w = write_tiny_model((dir / "lat.safetensors").string(), "3point", "unitree_h1", true);
   const hdc::ReferenceMotion ref(wave_clip(0.2), robot(), 0.02);
   Sim sim(sim_model(), SimOptions::for_env(Env::Dr, 4));
-  ControllerPolicy p(w, robot(), 0.0, ref, 4);
+  ControllerPolicyOptions seed4;
+  seed4.seed = 4;
+  ControllerPolicy p(w, robot(), ref, seed4);
   REQUIRE(p.observation_builder().dim() == 72);
   track_motion(sim, p, ref, "wave", 2);
   CHECK(sim.dr().latency_s >= 0.03);
   CHECK(p.last_observation()[71] == static_cast<float>(sim.dr().latency_s));
-  ControllerPolicy told(w, robot(), 0.0, ref, 4, 0.05);
+  ControllerPolicyOptions told50 = seed4;
+  told50.told_latency_s = 0.05;
+  ControllerPolicy told(w, robot(), ref, told50);
   track_motion(sim, told, ref, "wave", 3);
   CHECK(told.last_observation()[71] == 0.05f);
   CHECK(std::vector<float>(p.last_observation().begin(), p.last_observation().begin() + 71) !=
         std::vector<float>(71, 0.0f));
   // "latency" must be a boolean, and obs_dim must count the term.
   const std::string bad = write_tiny_model((dir / "bad.safetensors").string(), "3point", "unitree_h1", "yes");
-  CHECK_THROWS_WITH(ControllerPolicy(bad, robot(), 0.0, ref), Catch::Contains("observation.latency") && Catch::Contains("bad.safetensors"));
+  CHECK_THROWS_WITH(ControllerPolicy(bad, robot(), ref), Catch::Contains("observation.latency") && Catch::Contains("bad.safetensors"));
   const std::string off = write_tiny_model((dir / "off.safetensors").string(), "3point", "unitree_h1", false);
-  CHECK(ControllerPolicy(off, robot(), 0.0, ref).observation_builder().dim() == 71);
+  CHECK(ControllerPolicy(off, robot(), ref).observation_builder().dim() == 71);
   fs::remove_all(dir);
 }
 
@@ -240,7 +247,7 @@ TEST_CASE("track: weights for another robot or observation are refused by name",
   const fs::path dir = temp_dir();
   const hdc::ReferenceMotion ref(wave_clip(0.2), robot(), 0.02);
   const std::string w = write_tiny_model((dir / "g1.safetensors").string(), "3point", "unitree_g1");
-  CHECK_THROWS_WITH(ControllerPolicy(w, robot(), 0.0, ref), Catch::Contains("robot") && Catch::Contains("unitree_g1"));
+  CHECK_THROWS_WITH(ControllerPolicy(w, robot(), ref), Catch::Contains("robot") && Catch::Contains("unitree_g1"));
   fs::remove_all(dir);
 }
 
@@ -272,7 +279,11 @@ TEST_CASE("tools: --obs-noise-terms keeps the paper's scale for the named terms 
   const auto first_obs = [&](double level, const hdc::ObservationNoiseScales& scales) {
     Sim sim(sim_model(), SimOptions::for_env(Env::Clean, 3));
     sim.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, 0);
-    ControllerPolicy p(w, robot(), level, ref, 3, -1.0, scales);
+    ControllerPolicyOptions po;
+    po.obs_noise_level = level;
+    po.noise_scales = scales;
+    po.seed = 3;
+    ControllerPolicy p(w, robot(), ref, po);
     REQUIRE(p.reset(sim, ref) == hdc::Status::Ok);
     return p.last_observation();
   };

@@ -55,25 +55,22 @@ ModelObservation check_model_observation(const Model& model, const std::string& 
 }
 
 ControllerPolicy::ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot,
-                                   double obs_noise_level, const ReferenceMotion& shape_of, uint64_t seed,
-                                   double told_latency_s, const ObservationNoiseScales& noise_scales)
-    : ControllerPolicy(Model::load(weights_path), weights_path, std::move(robot), obs_noise_level, shape_of, seed,
-                       told_latency_s, noise_scales) {}
+                                   const ReferenceMotion& shape_of, const ControllerPolicyOptions& options)
+    : ControllerPolicy(Model::load(weights_path), weights_path, std::move(robot), shape_of, options) {}
 
 ControllerPolicy::ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source,
-                                   std::shared_ptr<const RobotModel> robot, double obs_noise_level,
-                                   const ReferenceMotion& shape_of, uint64_t seed, double told_latency_s,
-                                   const ObservationNoiseScales& noise_scales)
+                                   std::shared_ptr<const RobotModel> robot, const ReferenceMotion& shape_of,
+                                   const ControllerPolicyOptions& options)
     : name_(std::filesystem::path(source).filename().string()),
       model_(std::move(model)),
       terms_(check_model_observation(*model_, source, robot->spec())),
       builder_(robot, terms_.goal, terms_.terms),
-      controller_(model_, controller_params(seed)),
-      noise_(builder_.layout(), noise_scales, obs_noise_level),
+      controller_(model_, controller_params(options.seed)),
+      noise_(builder_.layout(), options.noise_scales, options.obs_noise_level),
       sample_(shape_of.make_sample()),
       obs_(static_cast<size_t>(builder_.dim())),
       action_(static_cast<size_t>(model_->model_config().action_dim)),
-      told_latency_s_(told_latency_s) {
+      told_latency_s_(options.told_latency_s) {
   if (!std::isfinite(told_latency_s_))
     throw Error(Status::InvalidArgument, "ControllerPolicy: the told latency must be finite (< 0: the true one)");
 }

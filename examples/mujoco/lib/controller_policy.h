@@ -27,17 +27,23 @@ struct ModelObservation {
 // set and terms. Throws hdc::Error(Format) naming the file and the first mismatching field.
 ModelObservation check_model_observation(const Model& model, const std::string& source, const RobotSpec& spec);
 
+// How a ControllerPolicy runs its model; the defaults are the clean setting.
+struct ControllerPolicyOptions {
+  double obs_noise_level = 0.0;  // > 0: the paper's observation noise at that level (dr_noise)
+  ObservationNoiseScales noise_scales;  // its per-term scales (default: the paper's)
+  uint64_t seed = 0;  // the controller's noise seed
+  // A model with the latency term is told this latency, or (< 0) each episode's true control
+  // latency (the Sim's DrSample, as the oracle is told).
+  double told_latency_s = -1.0;
+};
+
 class ControllerPolicy final : public Policy {
  public:
   // Loads the weights (throws hdc::Error naming the file), checks them against the robot and
-  // sizes the observation. obs_noise_level > 0: add the paper's noise (hdc::ObservationNoise at
-  // that level) to every observation. A model with the latency term is told told_latency_s,
-  // or (< 0) each episode's true control latency (the Sim's DrSample, as the oracle is told);
-  // one with the previous-action term sees its own last output (q at reset). noise_scales: the
-  // noise's per-term scales (default: the paper's).
-  ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot, double obs_noise_level,
-                   const ReferenceMotion& shape_of, uint64_t seed = 0, double told_latency_s = -1.0,
-                   const ObservationNoiseScales& noise_scales = {});
+  // sizes the observation. A model with the previous-action term sees its own last output (q at
+  // reset).
+  ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot,
+                   const ReferenceMotion& shape_of, const ControllerPolicyOptions& options = {});
   std::string name() const override { return name_; }
   Status reset(Sim& sim, const ReferenceMotion& ref) override;
   Status act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) override;
@@ -48,8 +54,7 @@ class ControllerPolicy final : public Policy {
 
  private:
   ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
-                   double obs_noise_level, const ReferenceMotion& shape_of, uint64_t seed, double told_latency_s,
-                   const ObservationNoiseScales& noise_scales);
+                   const ReferenceMotion& shape_of, const ControllerPolicyOptions& options);
   static ControllerParams controller_params(uint64_t seed);
   Status observe(Sim& sim, const ReferenceMotion& ref, int tick);
 

@@ -153,9 +153,14 @@ ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std:
 std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of) {
   if (spec == "oracle") return std::make_unique<OraclePolicy>(ctx.sim_model, shape_of);
   if (spec == "reference_pd") return std::make_unique<ReferencePdPolicy>(shape_of);
-  if (spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0)
-    return std::make_unique<ControllerPolicy>(spec, ctx.robot, ctx.options.obs_noise_level, shape_of, ctx.options.seed,
-                                              ctx.options.policy_latency_s, ctx.options.obs_noise_scales);
+  if (spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0) {
+    ControllerPolicyOptions o;
+    o.obs_noise_level = ctx.options.obs_noise_level;
+    o.noise_scales = ctx.options.obs_noise_scales;
+    o.seed = ctx.options.seed;
+    o.told_latency_s = ctx.options.policy_latency_s;
+    return std::make_unique<ControllerPolicy>(spec, ctx.robot, shape_of, o);
+  }
   throw Error(Status::InvalidArgument, "unknown policy '" + spec + "' (expected oracle, reference_pd or FILE.safetensors)");
 }
 
