@@ -103,3 +103,19 @@ def test_latency_term_gets_no_noise():
     obs = torch.full((4, 2, 72), 0.05)
     out = aug(obs, torch.Generator().manual_seed(0))
     assert torch.all(out[..., 71] == 0.05) and not torch.equal(out[..., :71], obs[..., :71])
+
+
+def test_scales_match_the_cpp_defaults_and_term_order():
+    """SCALES is the Python copy of hdc::ObservationNoiseScales and hdc::kObservationNoiseTerms
+    (include/hdc/obs_noise.h): the same names, order and values, or training noise drifts from
+    the noise hdc-eval measures under."""
+    import re
+    from pathlib import Path
+    header = (Path(__file__).resolve().parents[2] / "include" / "hdc" / "obs_noise.h").read_text()
+    struct = re.search(r"struct ObservationNoiseScales \{(.*?)\};", header, re.S)
+    assert struct, "include/hdc/obs_noise.h: struct ObservationNoiseScales not found"
+    defaults = {k: float(v) for k, v in re.findall(r"double (\w+) = ([0-9.eE+-]+);", struct.group(1))}
+    order = re.findall(r'\{"(\w+)", &ObservationNoiseScales::(\w+)\}', header)
+    assert [name for name, _ in order] == list(SCALES), "kObservationNoiseTerms order or names differ"
+    assert all(name == member for name, member in order)
+    assert defaults == SCALES
