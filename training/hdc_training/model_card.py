@@ -25,7 +25,7 @@ from .model import num_params
 from .train import TrainError
 
 
-def _run_summary(run: Path) -> dict:
+def _run_summary(run: Path, data_root: Path) -> dict:
     cfg_path, met_path = run / "config.json", run / "metrics.jsonl"
     if not cfg_path.is_file() or not met_path.is_file():
         raise TrainError(f"{run}: not a training run (config.json / metrics.jsonl missing)")
@@ -42,13 +42,44 @@ def _run_summary(run: Path) -> dict:
     wall += prev
     vals = [r for r in recs if "val_loss" in r]
     best = min(vals, key=lambda r: r["val_loss"]) if vals else None
-    manifest = {}  # the first dataset's (a run may read several folders; each has its own manifest)
     sources = cfg["data"] if isinstance(cfg["data"], list) else [cfg["data"]]
-    mpath = Path(sources[0]) / "manifest.json"
-    if mpath.is_file():
-        manifest = json.loads(mpath.read_text())
-    return {"run": str(run), "cfg": cfg, "data": _data_label(sources), "sources": sources, "last": recs[-1], "best": best, "wall_s": wall, "manifest": manifest,
-            "cpu_s_per_step": recs[-1].get("cpu_s_per_step")}
+    # a run may read several folders, each with its own manifest; relative paths are the ones
+    # hdc_training.train was given, so they resolve against the folder it ran in (data_root)
+    manifests = {}
+    for src in sources:
+        mpath = (data_root / src if not Path(src).is_absolute() else Path(src)) / "manifest.json"
+        if mpath.is_file():
+            manifests[src] = json.loads(mpath.read_text())
+    shown = [_shown(src, data_root) for src in sources]
+    init = cfg.get("init")
+    return {"run": str(run), "cfg": cfg, "data": _data_label(shown), "sources": sources, "shown": dict(zip(sources, shown)),
+            "init": _shown(init, data_root) if init else None, "last": recs[-1],
+            "best": best, "wall_s": wall, "manifests": manifests, "cpu_s_per_step": recs[-1].get("cpu_s_per_step")}
+
+
+def _shown(path: str, data_root: Path) -> str:
+    """A path the training run was given, as the reader of the card finds it from here."""
+    full = Path(path) if Path(path).is_absolute() else data_root / path
+    try:
+        return str(full.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return path
+
+
+def _collect_row(src: str, collect: dict) -> str:
+    """One dataset's hdc-collect settings (manifest "collect") as a table row."""
+    st, dr = collect.get("settings", {}), collect.get("dr_ranges", {})
+    noise = st.get("action_noise_max_rad", 0.0)
+    tau = st.get("action_noise_tau_s", 0.0)
+    noise_txt = "none" if not noise else f"≤ {noise:g} rad" + (f", OU τ {tau:g} s" if tau else ", white")
+    dr_txt = "off" if not dr.get("enabled", st.get("domain_randomization")) else (
+        f"latency {dr['latency_s'][0]:g}–{dr['latency_s'][1]:g} s, mass ×{dr['mass_scale'][0]:g}–{dr['mass_scale'][1]:g}, "
+        f"friction {dr['friction'][0]:g}–{dr['friction'][1]:g}, gains ×{dr['gain_scale'][0]:g}–{dr['gain_scale'][1]:g}"
+        if all(k in dr for k in ("latency_s", "mass_scale", "friction", "gain_scale")) else "on")
+    pushes = f"{st.get('push_max_vel', dr.get('push_max_vel', 0)):g} m/s" if st.get("pushes") else "none"
+    return (f"| `{_data_label(src)}` | {st.get('stage', '–')} | {len(st.get('motions', []))} | {collect.get('episodes_kept', '–')} "
+            f"({collect.get('episodes_fallen', '–')} fell) | {collect.get('frames', '–')} | {noise_txt} | "
+            f"{_fmt(st.get('obs_noise_level', 0.0))} | {dr_txt} | {pushes} | {st.get('seed', '–')} |")
 
 
 def _data_label(data) -> str:
@@ -61,7 +92,7 @@ def _fmt(v, nd=4):
 
 
 def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[Path] = None,
-               evals: Sequence[Path] = (), notes: Optional[Path] = None) -> str:
+               evals: Sequence[Path] = (), notes: Optional[Path] = None, data_root: Optional[Path] = None) -> str:
     model, hcfg = load_safetensors(str(weights))
     blob = weights.read_bytes()
     L: List[str] = [f"# Model card: {weights.name}", ""]
@@ -82,23 +113,28 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
     L += ["## Data and training", "",
           "| stage | data | frames | episodes | hours | steps | batch | lr | wall time | CPU s/step | best val loss (EMA) | at step |",
           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    summaries = [_run_summary(r) for r in runs]
+    summaries = [_run_summary(r, data_root or Path.cwd()) for r in runs]
     for s in summaries:
         c, t = s["cfg"], s["cfg"]["train"]
-        hz = s["manifest"].get("control_hz", hcfg.get("control_hz", 50)) or 50
+        first = s["manifests"].get(s["sources"][0], {})
+        hz = first.get("control_hz", hcfg.get("control_hz", 50)) or 50
         best = s["best"] or {}
         L.append(f"| {c['stage']} | `{s['data']}` | {c['frames']} | {c['episodes']} | {c['frames'] / hz / 3600:.2f} | "
                  f"{s['last']['step']} | {t['batch_size']} x {c['world_size']} | {t['lr']:g} | {s['wall_s'] / 60:.1f} min | "
                  f"{_fmt(s['cpu_s_per_step'], 3) if s['cpu_s_per_step'] else '–'} | {_fmt(best.get('val_loss', '–'))} | "
                  f"{best.get('step', '–')} |")
     L.append("")
+    seen, rows = set(), []
     for s in summaries:
-        if s["manifest"].get("collect"):
-            src = s["sources"]
-            which = f"`{src[0]}`" + (f", the first of the run's {len(src)} datasets (each folder's manifest has its own)"
-                                     if len(src) > 1 else "")
-            L += [f"Collection settings (manifest \"collect\") of {which}:", "", "```json",
-                  json.dumps(s["manifest"]["collect"], indent=2)[:4000], "```", ""]
+        for src in s["sources"]:
+            collect = s["manifests"].get(src, {}).get("collect")
+            if collect and src not in seen:
+                seen.add(src)
+                rows.append(_collect_row(s["shown"][src], collect))
+    if rows:
+        L += ["Datasets (each folder's manifest \"collect\": `hdc-collect` settings and counts):", "",
+              "| dataset | stage | motions | episodes kept | frames | action noise | obs noise level | domain randomization | pushes | seed |",
+              "|---|---|---|---|---|---|---|---|---|---|", *rows, ""]
     L += [f"Recipe (docs/training.md): AdamW, warm-up + cosine LR, EMA weights, per-action noise levels "
           f"(linear share below, the rest independent), {m['prediction']} loss. Per-stage settings:", ""]
     for s in summaries:
@@ -106,7 +142,7 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
         keys = ("steps", "warmup_steps", "betas", "weight_decay", "ema_decay", "linear_fraction", "std_floor",
                 "recompute_norm", "val_fraction", "seed")
         L.append(f"- {s['cfg']['stage']}: " + ", ".join(f"{k} {t[k]}" for k in keys)
-                 + (f", init `{s['cfg']['init']}`" if s["cfg"].get("init") else ""))
+                 + (f", init `{s['init']}`" if s["init"] else ""))
     L.append("")
     if open_loop is not None:
         ol = json.loads(Path(open_loop).read_text())
@@ -142,11 +178,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--open-loop", help="hdc_training.evaluate --json output")
     ap.add_argument("--eval", action="append", default=[], help="hdc-eval --json output (repeatable)")
     ap.add_argument("--notes", help="markdown file for the 'Limits and notes' section")
+    ap.add_argument("--data-root", help="folder the runs' relative --data paths resolve against (default: the current one)")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
     try:
         write_card(Path(a.weights), [Path(r) for r in a.run], Path(a.out), Path(a.open_loop) if a.open_loop else None,
-                   [Path(e) for e in a.eval], Path(a.notes) if a.notes else None)
+                   [Path(e) for e in a.eval], Path(a.notes) if a.notes else None,
+                   Path(a.data_root) if a.data_root else None)
     except (TrainError, ValueError, KeyError, OSError) as e:
         print(f"hdc-model-card: error: {e!r}" if isinstance(e, KeyError) else f"hdc-model-card: error: {e}",
               file=sys.stderr)
