@@ -47,7 +47,7 @@ def _run_summary(run: Path, data_root: Path) -> dict:
     # hdc_training.train was given, so they resolve against the folder it ran in (data_root)
     manifests = {}
     for src in sources:
-        mpath = (data_root / src if not Path(src).is_absolute() else Path(src)) / "manifest.json"
+        mpath = _resolve(src, data_root) / "manifest.json"
         if mpath.is_file():
             manifests[src] = json.loads(mpath.read_text())
     shown = [_shown(src, data_root) for src in sources]
@@ -57,11 +57,15 @@ def _run_summary(run: Path, data_root: Path) -> dict:
             "best": best, "wall_s": wall, "manifests": manifests, "cpu_s_per_step": recs[-1].get("cpu_s_per_step")}
 
 
+def _resolve(path: str, data_root: Path) -> Path:
+    """A path a training or evaluation run was given (relative to the folder it ran in)."""
+    return Path(path) if Path(path).is_absolute() else data_root / path
+
+
 def _shown(path: str, data_root: Path) -> str:
     """A path the training run was given, as the reader of the card finds it from here."""
-    full = Path(path) if Path(path).is_absolute() else data_root / path
     try:
-        return str(full.resolve().relative_to(Path.cwd().resolve()))
+        return str(_resolve(path, data_root).resolve().relative_to(Path.cwd().resolve()))
     except ValueError:
         return path
 
@@ -113,7 +117,8 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
     L += ["## Data and training", "",
           "| stage | data | frames | episodes | hours | steps | batch | lr | wall time | CPU s/step | best val loss (EMA) | at step |",
           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    summaries = [_run_summary(r, data_root or Path.cwd()) for r in runs]
+    root = data_root or Path.cwd()
+    summaries = [_run_summary(r, root) for r in runs]
     for s in summaries:
         c, t = s["cfg"], s["cfg"]["train"]
         first = s["manifests"].get(s["sources"][0], {})
@@ -147,7 +152,8 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
     if open_loop is not None:
         ol = json.loads(Path(open_loop).read_text())
         L += ["## Open-loop check (hdc_training.evaluate)", "",
-              f"{ol['frames']} ticks of {ol['episodes']} held-out episodes of `{_data_label(ol['data'])}` replayed through the "
+              f"{ol['frames']} ticks of {ol['episodes']} held-out episodes of "
+              f"`{_data_label([_shown(d, root) for d in ol['data']] if isinstance(ol['data'], list) else _shown(ol['data'], root))}` replayed through the "
               f"streaming controller ({'stochastic' if ol['stochastic'] else 'deterministic'}): action RMSE "
               f"**{ol['action_rmse_rad']:.4f} rad**, against {ol['mean_action_rmse_rad']:.4f} rad for the mean action.", ""]
     if evals:
