@@ -182,7 +182,8 @@ typedef struct hdc_controller hdc_controller;
 /* Controller settings. Initialize with hdc_controller_default_params(), then set fields: that
  * keeps code correct when the struct grows (see "Versions and compatibility"). */
 typedef struct {
-  uint64_t seed;          /* sampling noise seed (the buffer is re-seeded at every reset); default 0 */
+  uint64_t seed;          /* sampling noise seed (the buffer is re-seeded at every reset); default 0.
+                           * Unused by a model whose hdc.config inference.sampling is "deterministic". */
   int32_t evals_per_tick; /* E, must divide N / T_a; 0 (default) = the model's inference.evals_per_tick */
   /* Out-of-range input bounds, in standard deviations of the training data (> 0; default 10):
    * normalized observation values are clipped to ±obs_clip, returned actions to

@@ -30,10 +30,14 @@ const json& section(const json& j, const char* name) {
 }
 
 // Exactly these keys: an unknown or missing key is an error.
-void exact_keys(const json& obj, const char* sec, std::initializer_list<const char*> keys) {
+// The required `keys` must all be there; besides them only the `optional` ones may be.
+void exact_keys(const json& obj, const char* sec, std::initializer_list<const char*> keys,
+                std::initializer_list<const char*> optional = {}) {
   std::set<std::string> want(keys.begin(), keys.end());
+  std::set<std::string> allowed(want);
+  allowed.insert(optional.begin(), optional.end());
   for (auto it = obj.begin(); it != obj.end(); ++it)
-    if (!want.count(it.key())) bad(std::string("unknown key \"") + sec + "." + it.key() + "\"");
+    if (!allowed.count(it.key())) bad(std::string("unknown key \"") + sec + "." + it.key() + "\"");
   for (const auto& k : want)
     if (!obj.contains(k)) bad(std::string("missing key \"") + sec + "." + k + "\"");
 }
@@ -143,7 +147,7 @@ HdcConfig parse_hdc_config(const std::string& text) {
   c.schedule.clip_sample = get_number(s, "schedule", "clip_sample");
 
   const json& inf = section(j, "inference");
-  exact_keys(inf, "inference", {"evals_per_tick", "primer"});
+  exact_keys(inf, "inference", {"evals_per_tick", "primer"}, {"sampling"});
   c.inference.evals_per_tick = get_int(inf, "inference", "evals_per_tick");
   const std::string primer = get_string(inf, "inference", "primer");
   if (primer == "zero")
@@ -152,6 +156,15 @@ HdcConfig parse_hdc_config(const std::string& text) {
     c.inference.primer = Primer::Noise;
   else
     bad("inference.primer must be \"zero\" or \"noise\", got \"" + primer + "\"");
+  if (inf.contains("sampling")) {
+    const std::string sampling = get_string(inf, "inference", "sampling");
+    if (sampling == "stochastic")
+      c.inference.sampling = Sampling::Stochastic;
+    else if (sampling == "deterministic")
+      c.inference.sampling = Sampling::Deterministic;
+    else
+      bad("inference.sampling must be \"stochastic\" or \"deterministic\", got \"" + sampling + "\"");
+  }
 
   if (j.contains("robot")) c.robot = get_string(j, "hdc.config", "robot");
   if (j.contains("control_hz")) {
@@ -191,7 +204,8 @@ std::string to_json(const HdcConfig& c) {
                    {"beta_start", c.schedule.beta_start},
                    {"beta_end", c.schedule.beta_end},
                    {"clip_sample", c.schedule.clip_sample}};
-  j["inference"] = {{"evals_per_tick", c.inference.evals_per_tick}, {"primer", primer_name(c.inference.primer)}};
+  j["inference"] = {{"evals_per_tick", c.inference.evals_per_tick}, {"primer", primer_name(c.inference.primer)},
+                    {"sampling", sampling_name(c.inference.sampling)}};
   if (!c.robot.empty()) j["robot"] = c.robot;
   if (c.control_hz > 0.0) j["control_hz"] = c.control_hz;
   if (!c.observation_json.empty()) j["observation"] = json::parse(c.observation_json);

@@ -29,9 +29,15 @@ enum class Prediction { X0 = 0, Epsilon = 1 };
 // "zero": x_k = √(1−ᾱ_k) z (the normalized mean action, 0, noised to level k).
 // "noise": x_k = z (a unit-variance sample, as if x_0 ~ N(0, I), at every level).
 enum class Primer { Zero = 0, Noise = 1 };
+// "stochastic": the DDPM posterior's σ z in every jump, primed and appended actions drawn as
+// the primer says (design.md). "deterministic": every draw replaced by its mean, 0 (σ = 0,
+// primed and appended actions at the normalized mean action): the same network, a
+// noise-free closed loop (docs/results.md, "Deterministic streaming").
+enum class Sampling { Stochastic = 0, Deterministic = 1 };
 
 inline const char* prediction_name(Prediction p) noexcept { return p == Prediction::X0 ? "x0" : "epsilon"; }
 inline const char* primer_name(Primer p) noexcept { return p == Primer::Zero ? "zero" : "noise"; }
+inline const char* sampling_name(Sampling s) noexcept { return s == Sampling::Stochastic ? "stochastic" : "deterministic"; }
 
 struct ActionBufferConfig {
   int action_dim = 19;
@@ -40,8 +46,7 @@ struct ActionBufferConfig {
   Prediction prediction = Prediction::X0;
   Primer primer = Primer::Zero;
   uint64_t seed = 0;
-  // false: σ = 0 in every jump and appended/primed actions are zero (deterministic tests).
-  bool stochastic = true;
+  Sampling sampling = Sampling::Stochastic;
 };
 
 class ActionBuffer {
@@ -113,7 +118,7 @@ class ActionBuffer {
           schedule_.clip(x0_.data(), ad);
         }
         const Posterior p = schedule_.posterior_unchecked(k, s);
-        const bool noisy = config_.stochastic && s > 0 && p.sigma > 0.0;
+        const bool noisy = config_.sampling == Sampling::Stochastic && s > 0 && p.sigma > 0.0;
         for (int j = 0; j < ad; ++j) {
           double v = p.c_x0 * x0_[j] + p.c_xt * xi[j];
           if (noisy) v += p.sigma * rng_.normal();
@@ -133,7 +138,7 @@ class ActionBuffer {
  private:
   void fill_fresh(float* x, int level) noexcept {
     const int ad = config_.action_dim;
-    if (!config_.stochastic) {
+    if (config_.sampling == Sampling::Deterministic) {
       std::fill(x, x + ad, 0.0f);
       return;
     }

@@ -27,6 +27,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "hdc/action_buffer.h"
@@ -37,8 +38,8 @@ namespace hdc {
 struct ControllerParams {
   uint64_t seed = 0;
   int evals_per_tick = 0;  // 0 = the model's inference.evals_per_tick
-  // false: σ = 0 and zero-valued primed/appended actions (deterministic streaming tests).
-  bool stochastic = true;
+  // Overrides the model's inference.sampling when set (action_buffer.h: Sampling).
+  std::optional<Sampling> sampling;
   // Out-of-range input bounds in standard deviations of the training data (> 0; design.md
   // normalization): normalized observation values are clipped to ±obs_clip, returned actions
   // to act_mean ± action_clip·act_std. Training data lies within a few std; 10 leaves the
@@ -164,7 +165,7 @@ class Controller {
     b.prediction = m.model_config().prediction;
     b.primer = m.config().inference.primer;
     b.seed = p.seed;
-    b.stochastic = p.stochastic;
+    b.sampling = p.sampling.value_or(m.config().inference.sampling);
     return b;
   }
   // Normalizes obs into the scratch frame_, clipped to ±obs_clip; false (and counted) if any

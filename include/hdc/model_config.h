@@ -34,6 +34,7 @@ struct ModelConfig {
 struct InferenceConfig {
   int evals_per_tick = 1;  // E
   Primer primer = Primer::Zero;
+  Sampling sampling = Sampling::Stochastic;  // optional key "sampling"; absent = stochastic
 };
 
 // The optional observation terms a model was trained with: hdc.config "observation.latency" /

@@ -37,7 +37,7 @@ TEST_CASE("Controller step/reset and DiT forward never allocate", "[nomalloc]") 
     for (int stochastic = 0; stochastic < 2; ++stochastic) {
       hdc::ControllerParams p;
       p.seed = 3;
-      p.stochastic = stochastic != 0;
+      p.sampling = stochastic != 0 ? hdc::Sampling::Stochastic : hdc::Sampling::Deterministic;
       hdc::Controller c(model, p);
       const int od = c.obs_dim();
       std::vector<float> action(static_cast<size_t>(c.action_dim()));

@@ -209,6 +209,7 @@ TEST_CASE("track: shipped weights load for the H1, HDC-full tracks the README de
   Sim sim(sim_model(), o);
   ControllerPolicy p(HDC_SOURCE_DIR "/weights/h1-full.safetensors", robot(), ref);
   CHECK(p.observation_builder().dim() == 252);
+  CHECK(p.controller().model().config().inference.sampling == hdc::Sampling::Deterministic);  // as measured
   const TrackResult r = track_motion(sim, p, ref, "wave");
   INFO("fail_frame " << r.metrics.fail_frame << " of " << ref.num_frames());
   CHECK(r.metrics.success);
@@ -248,6 +249,36 @@ TEST_CASE("track: weights for another robot or observation are refused by name",
   const hdc::ReferenceMotion ref(wave_clip(0.2), robot(), 0.02);
   const std::string w = write_tiny_model((dir / "g1.safetensors").string(), "3point", "unitree_g1");
   CHECK_THROWS_WITH(ControllerPolicy(w, robot(), ref), Catch::Contains("robot") && Catch::Contains("unitree_g1"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("tools: --sampling picks the controllers' sampling, the model's without the flag", "[sim][tools]") {
+  auto parse = [](std::vector<std::string> words) {
+    words.insert(words.begin(), "hdc-eval");
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    return sim_options_from_args(Args(static_cast<int>(argv.size()), argv.data(), {"sampling", "env", "seed"}));
+  };
+  CHECK_FALSE(parse({}).policy_sampling.has_value());
+  CHECK(parse({"--sampling", "deterministic"}).policy_sampling == hdc::Sampling::Deterministic);
+  CHECK(parse({"--sampling", "stochastic", "--env", "dr", "--seed", "4"}).policy_sampling == hdc::Sampling::Stochastic);
+  CHECK_THROWS_WITH(parse({"--sampling", "greedy"}), Catch::Contains("--sampling") && Catch::Contains("greedy"));
+
+  // Deterministic sampling takes the seed out of a clean rollout; stochastic keeps it in.
+  const fs::path dir = temp_dir();
+  const std::string w = write_tiny_model((dir / "tiny_3point.safetensors").string(), "3point");
+  const hdc::ReferenceMotion ref(wave_clip(0.4), robot(), 0.02);
+  const auto rollout = [&](uint64_t seed, hdc::Sampling sampling) {
+    Sim sim(sim_model(), SimOptions::for_env(Env::Clean, 0));
+    ControllerPolicyOptions po;
+    po.seed = seed;
+    po.sampling = sampling;
+    ControllerPolicy p(w, robot(), ref, po);
+    track_motion(sim, p, ref, "wave", 0, {}, 10);
+    return std::vector<double>(sim.state().q.data(), sim.state().q.data() + sim.state().q.size());
+  };
+  CHECK(rollout(1, hdc::Sampling::Deterministic) == rollout(2, hdc::Sampling::Deterministic));
+  CHECK(rollout(1, hdc::Sampling::Stochastic) != rollout(2, hdc::Sampling::Stochastic));
   fs::remove_all(dir);
 }
 

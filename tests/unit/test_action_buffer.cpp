@@ -175,7 +175,7 @@ TEST_CASE("primers fill each slot at its level", "[buffer]") {
       CHECK(std::abs(sum2 / 4000 - want) <= 0.1 * want);
     }
   }
-  c.stochastic = false;
+  c.sampling = hdc::Sampling::Deterministic;
   hdc::ActionBuffer det(s, c);
   for (int j = 0; j < 4 * 4000; ++j) REQUIRE(det.actions()[j] == 0.0f);
 }

@@ -90,7 +90,7 @@ TEST_CASE("controller: seeds, reset re-seeding and deterministic mode", "[contro
   CHECK(run(a, 20) == ra);  // reset re-seeds: the same episode again
 
   hdc::ControllerParams det;
-  det.stochastic = false;
+  det.sampling = hdc::Sampling::Deterministic;
   det.seed = 5;
   hdc::ControllerParams det2 = det;
   det2.seed = 6;
@@ -98,6 +98,35 @@ TEST_CASE("controller: seeds, reset re-seeding and deterministic mode", "[contro
   REQUIRE(d1.reset(frame(7, 0).data()) == hdc::Status::Ok);
   REQUIRE(d2.reset(frame(7, 0).data()) == hdc::Status::Ok);
   CHECK(run(d1, 10) == run(d2, 10));  // no noise: the seed does not matter
+}
+
+TEST_CASE("controller: the model's inference.sampling is the default, params override it", "[controller]") {
+  hdc::HdcConfig cfg = tiny()->config();
+  cfg.inference.sampling = hdc::Sampling::Deterministic;
+  const auto file = hdc::read_safetensors(HDC_TEST_DATA_DIR "/parity/tiny_x0.safetensors");
+  const auto det_model = model_from_bytes(model_bytes(cfg, file.tensors));
+  auto run = [](hdc::Controller& c, int n) {
+    std::vector<float> a(3), all;
+    for (int k = 1; k <= n; ++k) {
+      REQUIRE(c.step(frame(7, k).data(), a.data()) == hdc::Status::Ok);
+      all.insert(all.end(), a.begin(), a.end());
+    }
+    return all;
+  };
+  hdc::ControllerParams p5, p6, p5det;
+  p5.seed = 5;
+  p6.seed = 6;
+  p5det = p5;
+  p5det.sampling = hdc::Sampling::Deterministic;
+  hdc::Controller d5(det_model, p5), d6(det_model, p6), reference(tiny(), p5det);
+  hdc::ControllerParams s5 = p5, s6 = p6;
+  s5.sampling = s6.sampling = hdc::Sampling::Stochastic;
+  hdc::Controller n5(det_model, s5), n6(det_model, s6);
+  for (hdc::Controller* c : {&d5, &d6, &reference, &n5, &n6}) REQUIRE(c->reset(frame(7, 0).data()) == hdc::Status::Ok);
+  const auto r5 = run(d5, 10);
+  CHECK(r5 == run(d6, 10));         // deterministic from the file: the seed does not matter
+  CHECK(r5 == run(reference, 10));  // and the same as asking for it in the params
+  CHECK(run(n5, 10) != run(n6, 10));  // the override brings the noise back
 }
 
 TEST_CASE("controller: evals_per_tick override and validation", "[controller]") {

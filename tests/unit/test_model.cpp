@@ -44,6 +44,21 @@ TEST_CASE("model: a valid file loads with its config", "[model]") {
   CHECK(fixture->config().schedule.clip_sample == 3.0);
 }
 
+TEST_CASE("model: inference.sampling is optional and round-trips", "[model]") {
+  const std::string good = hdc::to_json(small_config());
+  INFO(good);
+  REQUIRE(good.find("\"sampling\":\"stochastic\"") != std::string::npos);
+  const auto tensors = random_tensors(small_config().model, 1);
+  const auto load = [&](const std::string& text) {
+    return model_from_bytes(hdc::serialize_safetensors(tensors, {{"hdc.config", text}}));
+  };
+  // Files written before the key existed mean the design's stochastic streaming.
+  CHECK(load(replace(good, ",\"sampling\":\"stochastic\"", ""))->config().inference.sampling == hdc::Sampling::Stochastic);
+  const auto det = load(replace(good, "\"stochastic\"", "\"deterministic\""));
+  CHECK(det->config().inference.sampling == hdc::Sampling::Deterministic);
+  CHECK(hdc::parse_hdc_config(hdc::to_json(det->config())).inference.sampling == hdc::Sampling::Deterministic);
+}
+
 TEST_CASE("model: hdc.config errors name the field", "[model]") {
   const std::string good = hdc::to_json(small_config());
   rejects_model(hdc::serialize_safetensors(random_tensors(small_config().model, 1), {}), hdc::Status::Format,
@@ -70,6 +85,12 @@ TEST_CASE("model: hdc.config errors name the field", "[model]") {
   rejects_model(with_config_text(replace(good, "\"evals_per_tick\":1", "\"evals_per_tick\":3")), hdc::Status::Format,
                 {"inference.evals_per_tick = 3"});
   rejects_model(with_config_text(replace(good, "\"zero\"", "\"gauss\"")), hdc::Status::Format, {"inference.primer"});
+  rejects_model(with_config_text(replace(good, "\"stochastic\"", "\"greedy\"")), hdc::Status::Format,
+                {"inference.sampling must be \"stochastic\" or \"deterministic\", got \"greedy\""});
+  rejects_model(with_config_text(replace(good, "\"sampling\":\"stochastic\"", "\"sampling\":0")), hdc::Status::Format,
+                {"inference.sampling"});
+  rejects_model(with_config_text(replace(good, "\"sampling\":", "\"samplin\":")), hdc::Status::Format,
+                {"unknown key \"inference.samplin\""});
   rejects_model(with_config_text(replace(good, "\"squaredcos_cap_v2\"", "\"cosine\"")), hdc::Status::Format,
                 {"schedule.beta_schedule"});
   rejects_model(with_config_text(replace(good, "\"clip_sample\":0.0", "\"clip_sample\":-1")), hdc::Status::Format,

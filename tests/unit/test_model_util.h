@@ -98,7 +98,7 @@ inline double stream_parity(const std::string& dir, const std::string& name, int
   const auto& obs = tensor(cases, "stream_obs");
   const auto& act = tensor(cases, "stream_actions");
   hdc::ControllerParams p;
-  p.stochastic = false;
+  p.sampling = hdc::Sampling::Deterministic;
   hdc::Controller c(model, p);
   const int od = c.obs_dim(), ad = c.action_dim();
   const int ticks = static_cast<int>(act.shape.at(0));

@@ -11,11 +11,13 @@ from .model import DiT, DiTConfig
 from .schedule import NoiseSchedule, ScheduleConfig
 
 INFERENCE_KEYS = ("evals_per_tick", "primer")
+OPTIONAL_INFERENCE_KEYS = ("sampling",)  # absent = "stochastic" (DESIGN.md's streaming)
 PRIMERS = ("zero", "noise")
+SAMPLINGS = ("stochastic", "deterministic")
 
 
 def validate_inference(inference_cfg: dict, schedule_cfg: ScheduleConfig, model_cfg: DiTConfig) -> dict:
-    unknown = sorted(set(inference_cfg) - set(INFERENCE_KEYS))
+    unknown = sorted(set(inference_cfg) - set(INFERENCE_KEYS) - set(OPTIONAL_INFERENCE_KEYS))
     missing = sorted(set(INFERENCE_KEYS) - set(inference_cfg))
     if unknown:
         raise ValueError(f"hdc.config inference: unknown key(s) {unknown}")
@@ -29,6 +31,8 @@ def validate_inference(inference_cfg: dict, schedule_cfg: ScheduleConfig, model_
         raise ValueError(f"inference.evals_per_tick ({e!r}) must be >= 1 and divide N/T_a = {n // ta}")
     if inference_cfg["primer"] not in PRIMERS:
         raise ValueError(f"inference.primer must be one of {PRIMERS}, got {inference_cfg['primer']!r}")
+    if inference_cfg.get("sampling", "stochastic") not in SAMPLINGS:
+        raise ValueError(f"inference.sampling must be one of {SAMPLINGS}, got {inference_cfg['sampling']!r}")
     return dict(inference_cfg)
 
 

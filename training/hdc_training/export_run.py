@@ -19,7 +19,7 @@ import torch
 
 from .config import terms_of
 from .dataset import term_dims
-from .export import export_safetensors, load_safetensors
+from .export import SAMPLINGS, export_safetensors, load_safetensors
 from .model import DiT
 from .train import TrainError, load_checkpoint, model_from_checkpoint
 
@@ -60,7 +60,9 @@ def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_di
 
 
 def export_run(run: str | Path, out: str | Path, ckpt: str = "best", robot_spec: str | Path = DEFAULT_ROBOT,
-               use_ema: bool = True, dtype: str = "f32", check_observation: bool = True) -> dict:
+               use_ema: bool = True, dtype: str = "f32", check_observation: bool = True,
+               sampling: Optional[str] = None) -> dict:
+    """sampling: written as inference.sampling instead of the recipe's (None: the recipe's)."""
     run = Path(run)
     if ckpt in ("best", "last"):
         path = run / f"{ckpt}.pt"
@@ -85,7 +87,10 @@ def export_run(run: str | Path, out: str | Path, ckpt: str = "best", robot_spec:
                              "weights": "ema" if use_ema else "raw", "train": ck["train"]}
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    cfg = export_safetensors(model, str(out), recipe["schedule"], recipe["inference"], extra, dtype=DTYPES[dtype])
+    inference = dict(recipe["inference"])
+    if sampling is not None:
+        inference["sampling"] = sampling
+    cfg = export_safetensors(model, str(out), recipe["schedule"], inference, extra, dtype=DTYPES[dtype])
     # Read it back and compare outputs, so a broken file is caught here and not on the robot.
     back, _ = load_safetensors(str(out))
     g = torch.Generator().manual_seed(0)
@@ -109,9 +114,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--raw-weights", action="store_true", help="export the raw weights instead of the EMA")
     ap.add_argument("--dtype", choices=sorted(DTYPES), default="f32")
     ap.add_argument("--bare", action="store_true", help="omit observation/robot/control_hz (synthetic data)")
+    ap.add_argument("--sampling", choices=SAMPLINGS, help="inference.sampling to write (default: the recipe's)")
     a = ap.parse_args(argv)
     try:
-        cfg = export_run(a.run, a.out, a.ckpt, a.robot, not a.raw_weights, a.dtype, not a.bare)
+        cfg = export_run(a.run, a.out, a.ckpt, a.robot, not a.raw_weights, a.dtype, not a.bare, a.sampling)
     except (TrainError, ValueError, OSError) as e:
         print(f"hdc-export: error: {e}", file=sys.stderr)
         return 2

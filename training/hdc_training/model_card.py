@@ -109,7 +109,8 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
           f"ffn {m['ffn_dim']}, T_o {m['obs_horizon']}, T_a {m['action_horizon']}, obs_dim {m['obs_dim']}, "
           f"prediction {m['prediction']}; {num_params(model):,} parameters",
           f"- schedule: N = {hcfg['schedule']['num_levels']}, {hcfg['schedule']['beta_schedule']}; inference: "
-          f"{hcfg['inference']['evals_per_tick']} denoiser call(s) per tick, primer {hcfg['inference']['primer']}",
+          f"{hcfg['inference']['evals_per_tick']} denoiser call(s) per tick, primer {hcfg['inference']['primer']}, "
+          f"sampling **{hcfg['inference'].get('sampling', 'stochastic')}**",
           "- optional observation terms (docs/design.md): " + (", ".join(
               f"**{t}**" for t in terms_of(obs)) or "none") + (
               " — build observations with `hdc_obs_builder_create_for_model` and set the robot's measured "

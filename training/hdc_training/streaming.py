@@ -1,8 +1,9 @@
 """Streaming inference (Algorithm 1, DESIGN.md "Streaming inference") with the PyTorch DiT.
 
 Mirrors hdc::Controller step by step — float32 network, float64 schedule arithmetic rounded to
-float32 per element — so that with stochastic=False (σ = 0, zero primed/appended actions) the
-C++ runtime reproduces its action sequence.
+float32 per element — so that with stochastic=False (σ = 0, zero primed/appended actions: the
+"deterministic" inference.sampling) the C++ runtime reproduces its action sequence.
+from_config follows the file's inference.sampling unless told otherwise.
 """
 from __future__ import annotations
 
@@ -39,6 +40,7 @@ class StreamingPolicy:
         inf = config["inference"]
         kw.setdefault("evals_per_tick", inf["evals_per_tick"])
         kw.setdefault("primer", inf["primer"])
+        kw.setdefault("stochastic", inf.get("sampling", "stochastic") == "stochastic")
         return cls(model, NoiseSchedule(config["schedule"]), **kw)
 
     def _fresh(self, level: int) -> torch.Tensor:

@@ -65,3 +65,13 @@ def test_export_rejects_bad_config(tmp_path):
         m.head.bias[0] = float("nan")
     with pytest.raises(ValueError, match="head.bias"):
         export_safetensors(m, p, SCHED, INF)
+
+
+def test_sampling_is_optional_and_checked(tmp_path):
+    m = DiT(CFG)
+    p = str(tmp_path / "s.safetensors")
+    assert "sampling" not in export_safetensors(m, p, SCHED, INF)["inference"]  # absent = stochastic
+    cfg = export_safetensors(m, p, SCHED, {**INF, "sampling": "deterministic"})
+    assert load_safetensors(p)[1]["inference"] == cfg["inference"] == {**INF, "sampling": "deterministic"}
+    with pytest.raises(ValueError, match="inference.sampling must be one of"):
+        export_safetensors(m, p, SCHED, {**INF, "sampling": "greedy"})

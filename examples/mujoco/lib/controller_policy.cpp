@@ -65,7 +65,7 @@ ControllerPolicy::ControllerPolicy(std::shared_ptr<const Model> model, const std
       model_(std::move(model)),
       terms_(check_model_observation(*model_, source, robot->spec())),
       builder_(robot, terms_.goal, terms_.terms),
-      controller_(model_, controller_params(options.seed)),
+      controller_(model_, controller_params(options)),
       noise_(builder_.layout(), options.noise_scales, options.obs_noise_level),
       sample_(shape_of.make_sample()),
       obs_(static_cast<size_t>(builder_.dim())),
@@ -75,9 +75,10 @@ ControllerPolicy::ControllerPolicy(std::shared_ptr<const Model> model, const std
     throw Error(Status::InvalidArgument, "ControllerPolicy: the told latency must be finite (< 0: the true one)");
 }
 
-ControllerParams ControllerPolicy::controller_params(uint64_t seed) {
+ControllerParams ControllerPolicy::controller_params(const ControllerPolicyOptions& options) {
   ControllerParams p;
-  p.seed = seed;
+  p.seed = options.seed;
+  p.sampling = options.sampling;
   return p;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,7 @@ struct ControllerPolicyOptions {
   // A model with the latency term is told this latency, or (< 0) each episode's true control
   // latency (the Sim's DrSample, as the oracle is told).
   double told_latency_s = -1.0;
+  std::optional<Sampling> sampling;  // overrides the model's inference.sampling when set
 };
 
 class ControllerPolicy final : public Policy {
@@ -55,7 +57,7 @@ class ControllerPolicy final : public Policy {
  private:
   ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
                    const ReferenceMotion& shape_of, const ControllerPolicyOptions& options);
-  static ControllerParams controller_params(uint64_t seed);
+  static ControllerParams controller_params(const ControllerPolicyOptions& options);
   Status observe(Sim& sim, const ReferenceMotion& ref, int tick);
 
   std::string name_;

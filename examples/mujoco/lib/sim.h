@@ -9,6 +9,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include <mujoco/mujoco.h>
 
 #include "domain_randomization.h"
+#include "hdc/action_buffer.h"
 #include "hdc/obs_noise.h"
 #include "hdc/rng.h"
 #include "hdc/robot.h"
@@ -98,6 +100,8 @@ struct SimOptions {
   // What a model with the latency term is told (hdc-eval --policy-latency-ms); < 0: each
   // episode's true latency (DrSample::latency_s), as the oracle is told.
   double policy_latency_s = -1;
+  // How a model's controller samples (--sampling); empty: the model's inference.sampling.
+  std::optional<hdc::Sampling> policy_sampling;
   uint64_t seed = 0;
 
   // The settings of the tools' --env for evaluation (latency U(30, 90) ms, no pushes).

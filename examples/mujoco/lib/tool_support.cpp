@@ -132,19 +132,34 @@ double policy_latency_arg(const Args& args) {
   return ms * 1e-3;
 }
 
-ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
-                          uint64_t seed, double obs_noise_level, double policy_latency_s,
-                          const std::string& dr_terms, const ObservationNoiseScales& obs_noise_scales) {
+std::optional<hdc::Sampling> sampling_arg(const Args& args) {
+  if (!args.has("sampling")) return std::nullopt;
+  const std::string& s = args.get("sampling");
+  if (s == "stochastic") return hdc::Sampling::Stochastic;
+  if (s == "deterministic") return hdc::Sampling::Deterministic;
+  throw Error(Status::InvalidArgument, "--sampling must be stochastic or deterministic, got '" + s + "'");
+}
+
+SimOptions sim_options_from_args(const Args& args) {
+  const Env env = parse_env(args.get_or("env", "clean"));
+  SimOptions o = SimOptions::for_env(env, args.get_u64("seed", 0));
+  o.obs_noise_level = obs_noise_level_arg(args, env);
+  o.obs_noise_scales = obs_noise_scales_arg(args, env);
+  o.policy_latency_s = policy_latency_arg(args);
+  o.policy_sampling = sampling_arg(args);
+  const std::string dr_terms = args.get_or("dr-terms", "all");
+  if (dr_terms != "all" && env == Env::Clean) throw Error(Status::InvalidArgument, "--dr-terms needs --env dr or dr_noise");
+  o.dr = o.dr.with_terms(dr_terms);
+  return o;
+}
+
+ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files,
+                          const SimOptions& options) {
   ToolSetup t;
   t.robot = RobotModel::load(default_spec_path());
   t.motions = load_motions(motion_files, t.robot);
   t.sim_model = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::from_spec(t.robot->spec()));
-  t.options = SimOptions::for_env(env, seed);
-  t.options.obs_noise_level = obs_noise_level;
-  t.options.obs_noise_scales = obs_noise_scales;
-  t.options.policy_latency_s = policy_latency_s;
-  if (dr_terms != "all" && env == Env::Clean) throw Error(Status::InvalidArgument, "--dr-terms needs --env dr or dr_noise");
-  t.options.dr = t.options.dr.with_terms(dr_terms);
+  t.options = options;
   t.sim = std::make_unique<Sim>(t.sim_model, t.options);
   t.policy = make_policy(policy_spec, {t.robot, t.sim_model, t.options}, t.motions.front());
   return t;
@@ -159,6 +174,7 @@ std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext
     o.noise_scales = ctx.options.obs_noise_scales;
     o.seed = ctx.options.seed;
     o.told_latency_s = ctx.options.policy_latency_s;
+    o.sampling = ctx.options.policy_sampling;
     return std::make_unique<ControllerPolicy>(spec, ctx.robot, shape_of, o);
   }
   throw Error(Status::InvalidArgument, "unknown policy '" + spec + "' (expected oracle, reference_pd or FILE.safetensors)");
@@ -212,6 +228,7 @@ nlohmann::json report_json(const EvalReport& r) {
   if (r.policy_latency_s >= 0) j["policy_latency_ms"] = r.policy_latency_s * 1e3;
   if (r.dr_terms != "all") j["dr_terms"] = r.dr_terms;
   if (r.obs_noise_terms != "all") j["obs_noise_terms"] = r.obs_noise_terms;
+  j["sampling"] = r.sampling;
   j["motions"] = p.motions;
   j["success_rate"] = p.success_rate;
   j["mpjpe_g_mm"] = num(p.all.mpjpe_g_mm());

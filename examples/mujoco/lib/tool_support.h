@@ -68,12 +68,13 @@ struct ToolSetup {
   std::unique_ptr<Sim> sim;
   std::unique_ptr<Policy> policy;
 };
-// Throws hdc::Error naming the bad motion file or policy. obs_noise_level: obs_noise_level_arg's;
-// policy_latency_s: policy_latency_arg's (< 0: models with the latency term are told the truth);
-// dr_terms: DrRanges::with_terms of the environment's ranges.
-ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files, Env env,
-                          uint64_t seed, double obs_noise_level, double policy_latency_s = -1.0,
-                          const std::string& dr_terms = "all", const ObservationNoiseScales& obs_noise_scales = {});
+// The sim and policy settings of a tool's command line: --env, --seed and, where the tool takes
+// them, --obs-noise-level, --obs-noise-terms, --policy-latency-ms, --dr-terms, --sampling (the
+// *_arg functions below). Throws hdc::Error(InvalidArgument) naming the flag.
+SimOptions sim_options_from_args(const Args& args);
+// Throws hdc::Error naming the bad motion file or policy.
+ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files,
+                          const SimOptions& options);
 // --obs-noise-level L (dr_noise only, 0 ≤ L ≤ 10; the paper's scales times L) or the
 // environment's level. Throws hdc::Error(InvalidArgument) naming the flag.
 double obs_noise_level_arg(const Args& args, Env env);
@@ -84,6 +85,9 @@ ObservationNoiseScales obs_noise_scales_arg(const Args& args, Env env);
 // --policy-latency-ms MS (0 ≤ MS ≤ 1000) in seconds: the control latency a model with the
 // latency term is told instead of each episode's true one; −1 without the flag.
 double policy_latency_arg(const Args& args);
+// --sampling stochastic|deterministic: how models' controllers sample; empty without the flag
+// (each model's inference.sampling).
+std::optional<hdc::Sampling> sampling_arg(const Args& args);
 
 struct EvalReport {
   std::string policy, env;
@@ -94,6 +98,7 @@ struct EvalReport {
   double policy_latency_s = -1;      // the latency told to latency-term models; < 0: the true one
   std::string dr_terms = "all";      // --dr-terms
   std::string obs_noise_terms = "all";  // --obs-noise-terms
+  std::string sampling = "model";       // --sampling, or "model" (each model's own)
 };
 
 // design.md's JSON: policy, env, motions, success_rate, mpjpe_g_mm, mpjpe_mm, acc_mm, vel_mm,

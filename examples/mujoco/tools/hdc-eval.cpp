@@ -3,7 +3,8 @@
 //
 //   hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR
 //            [--env clean|dr|dr_noise] [--obs-noise-level L] [--obs-noise-terms T,…] [--policy-latency-ms MS]
-//            [--dr-terms all|latency|no-latency] [--seed S] [--max-seconds T] [--json F]
+//            [--dr-terms all|latency|no-latency] [--sampling stochastic|deterministic]
+//            [--seed S] [--max-seconds T] [--json F]
 // Motion i of the (name-sorted) folder runs as episode i of the seed: its own DR sample.
 // --max-seconds T scores only the first T seconds of every motion (a shorter protocol).
 // --obs-noise-level L (dr_noise only) scales the paper's observation noise (1 = dr_noise as specified).
@@ -13,6 +14,7 @@
 // control latency (a robot's latency is measured once, not known per episode).
 // --dr-terms latency|no-latency keeps only the latency / every DR term but the latency (the
 // same per-episode draws), to tell their effects apart.
+// --sampling overrides how models' controllers sample (default: each model's inference.sampling).
 #include <cstdio>
 #include <memory>
 
@@ -25,7 +27,7 @@ using namespace hdc::sim;
 static const char* kUsage =
     "usage: hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR "
     "[--env clean|dr|dr_noise] [--obs-noise-level L] [--obs-noise-terms T,...] [--policy-latency-ms MS] "
-    "[--dr-terms all|latency|no-latency] "
+    "[--dr-terms all|latency|no-latency] [--sampling stochastic|deterministic] "
     "[--seed S] [--max-seconds T] [--json F]";
 
 namespace {
@@ -46,15 +48,13 @@ int main(int argc, char** argv) {
       return 0;
     }
     const Args args(argc, argv, {"policy", "motions", "env", "seed", "max-seconds", "json", "obs-noise-level",
-                                     "policy-latency-ms", "dr-terms", "obs-noise-terms"});
+                                     "policy-latency-ms", "dr-terms", "obs-noise-terms", "sampling"});
     const std::string policy_spec = args.get("policy");
     const Env env = parse_env(args.get_or("env", "clean"));
     const uint64_t seed = args.get_u64("seed", 0);
     const std::vector<std::string> files = list_motions(args.get("motions"));
 
-    ToolSetup setup =
-        make_tool_setup(policy_spec, files, env, seed, obs_noise_level_arg(args, env), policy_latency_arg(args),
-                        args.get_or("dr-terms", "all"), obs_noise_scales_arg(args, env));
+    ToolSetup setup = make_tool_setup(policy_spec, files, sim_options_from_args(args));
     const std::vector<hdc::ReferenceMotion>& motions = setup.motions;
     Sim& sim = *setup.sim;
     const auto& policy = setup.policy;
@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
 
     EvalReport report{policy->name(), env_name(env), seed, {}, {}, setup.options.obs_noise_level,
                       setup.options.policy_latency_s, args.get_or("dr-terms", "all"),
-                      args.get_or("obs-noise-terms", "all")};
+                      args.get_or("obs-noise-terms", "all"), args.get_or("sampling", "model")};
     int failures = 0;
     for (size_t i = 0; i < motions.size(); ++i) {
       progress(i, motions.size(), motion_name(files[i]), failures);

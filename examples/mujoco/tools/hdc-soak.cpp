@@ -4,7 +4,7 @@
 //
 //   hdc-soak --policy FILE.safetensors|oracle|reference_pd (--motions DIR | --motion CSV)
 //            [--minutes M (10)] [--env clean|dr|dr_noise] [--seed S] [--json F] [--skip-failed]
-//            [--obs-noise-level L]
+//            [--obs-noise-level L] [--sampling stochastic|deterministic]
 //
 // The motions (a folder's, name-sorted) are chained and looped: each runs from its first frame
 // (track_motion, episode e of the seed); when the robot falls or loses the motion (design.md
@@ -34,7 +34,7 @@ using namespace hdc::sim;
 
 static const char* kUsage =
     "usage: hdc-soak --policy FILE.safetensors|oracle|reference_pd (--motions DIR | --motion CSV) "
-    "[--minutes M] [--env clean|dr|dr_noise] [--seed S] [--json F] [--skip-failed] [--obs-noise-level L]";
+    "[--minutes M] [--env clean|dr|dr_noise] [--seed S] [--json F] [--skip-failed] [--obs-noise-level L] [--sampling stochastic|deterministic]";
 
 namespace {
 
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     const double rss_start = rss_bytes();
-    const Args args(argc, argv, {"policy", "motions", "motion", "minutes", "env", "seed", "json", "obs-noise-level"}, {"skip-failed"});
+    const Args args(argc, argv, {"policy", "motions", "motion", "minutes", "env", "seed", "json", "obs-noise-level", "sampling"}, {"skip-failed"});
     const bool skip_failed = args.has("skip-failed");
     const std::string policy_spec = args.get("policy");
     if (args.has("motions") == args.has("motion")) throw hdc::Error(hdc::Status::InvalidArgument, "give one of --motions DIR or --motion CSV");
@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
     const std::vector<std::string> files =
         args.has("motions") ? list_motions(args.get("motions")) : std::vector<std::string>{args.get("motion")};
 
-    ToolSetup setup = make_tool_setup(policy_spec, files, env, seed, obs_noise_level_arg(args, env));
+    ToolSetup setup = make_tool_setup(policy_spec, files, sim_options_from_args(args));
     const std::vector<hdc::ReferenceMotion>& motions = setup.motions;
     Sim& sim = *setup.sim;
     const auto& inner = setup.policy;
@@ -211,6 +211,7 @@ int main(int argc, char** argv) {
     j["policy"] = inner->name();
     j["env"] = env_name(env);
     j["obs_noise_level"] = setup.options.obs_noise_level;
+    j["sampling"] = args.get_or("sampling", "model");
     j["seed"] = seed;
     j["motions"] = files.size();
     j["skip_failed"] = skip_failed;

@@ -3,7 +3,7 @@
 // and renders a video with the reference as ghost markers.
 //
 //   hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV
-//             [--env clean|dr|dr_noise] [--obs-noise-level L] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]
+//             [--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -19,7 +19,7 @@ using namespace hdc::sim;
 
 static const char* kUsage =
     "usage: hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV "
-    "[--env clean|dr|dr_noise] [--obs-noise-level L] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]";
+    "[--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]";
 
 int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);  // a dying ffmpeg must give a write error, not kill us
@@ -28,13 +28,13 @@ int main(int argc, char** argv) {
       std::puts(kUsage);
       return 0;
     }
-    const Args args(argc, argv, {"policy", "motion", "env", "seed", "max-seconds", "json", "obs-noise-level", "trajectory", "video"});
+    const Args args(argc, argv, {"policy", "motion", "env", "seed", "max-seconds", "json", "obs-noise-level", "trajectory", "video", "sampling"});
     const std::string policy_spec = args.get("policy");
     const std::string motion_path = args.get("motion");
     const Env env = parse_env(args.get_or("env", "clean"));
     const uint64_t seed = args.get_u64("seed", 0);
 
-    ToolSetup setup = make_tool_setup(policy_spec, {motion_path}, env, seed, obs_noise_level_arg(args, env));
+    ToolSetup setup = make_tool_setup(policy_spec, {motion_path}, sim_options_from_args(args));
     const auto& robot = setup.robot;
     const hdc::ReferenceMotion& ref = setup.motions.front();
     Sim& sim = *setup.sim;
@@ -78,6 +78,7 @@ int main(int argc, char** argv) {
 
     EvalReport report{policy->name(), env_name(env), seed, {result.metrics}, result.tick_seconds,
                       setup.options.obs_noise_level};
+    report.sampling = args.get_or("sampling", "model");
     const MotionResult& m = result.metrics;
     std::printf("%s: %s after %d of %d frames (%.2f s)\n", m.name.c_str(), m.success ? "tracked" : "FAILED", m.frames,
                 m.total_frames, (m.frames - 1) * sim.control_dt());
