@@ -65,6 +65,15 @@ std::string get_string(const json& obj, const char* sec, const char* key) {
   return v.get<std::string>();
 }
 
+// A string key that names one of two values; the error lists both names.
+template <class E>
+E get_choice(const json& obj, const char* sec, const char* key, const char* a, E value_a, const char* b, E value_b) {
+  const std::string v = get_string(obj, sec, key);
+  if (v == a) return value_a;
+  if (v == b) return value_b;
+  bad(std::string(sec) + "." + key + " must be \"" + a + "\" or \"" + b + "\", got \"" + v + "\"");
+}
+
 }  // namespace
 
 void ModelConfig::validate() const {
@@ -124,24 +133,13 @@ HdcConfig parse_hdc_config(const std::string& text) {
   c.model.n_enc_layers = get_int(m, "model", "n_enc_layers");
   c.model.n_dec_layers = get_int(m, "model", "n_dec_layers");
   c.model.ffn_dim = get_int(m, "model", "ffn_dim");
-  const std::string pred = get_string(m, "model", "prediction");
-  if (pred == "x0")
-    c.model.prediction = Prediction::X0;
-  else if (pred == "epsilon")
-    c.model.prediction = Prediction::Epsilon;
-  else
-    bad("model.prediction must be \"x0\" or \"epsilon\", got \"" + pred + "\"");
+  c.model.prediction = get_choice(m, "model", "prediction", "x0", Prediction::X0, "epsilon", Prediction::Epsilon);
 
   const json& s = section(j, "schedule");
   exact_keys(s, "schedule", {"num_levels", "beta_schedule", "beta_start", "beta_end", "clip_sample"});
   c.schedule.num_levels = get_int(s, "schedule", "num_levels");
-  const std::string bs = get_string(s, "schedule", "beta_schedule");
-  if (bs == "linear")
-    c.schedule.beta_schedule = BetaSchedule::Linear;
-  else if (bs == "squaredcos_cap_v2")
-    c.schedule.beta_schedule = BetaSchedule::SquaredCosCapV2;
-  else
-    bad("schedule.beta_schedule must be \"linear\" or \"squaredcos_cap_v2\", got \"" + bs + "\"");
+  c.schedule.beta_schedule = get_choice(s, "schedule", "beta_schedule", "linear", BetaSchedule::Linear,
+                                       "squaredcos_cap_v2", BetaSchedule::SquaredCosCapV2);
   c.schedule.beta_start = get_number(s, "schedule", "beta_start");
   c.schedule.beta_end = get_number(s, "schedule", "beta_end");
   c.schedule.clip_sample = get_number(s, "schedule", "clip_sample");
@@ -149,22 +147,10 @@ HdcConfig parse_hdc_config(const std::string& text) {
   const json& inf = section(j, "inference");
   exact_keys(inf, "inference", {"evals_per_tick", "primer"}, {"sampling"});
   c.inference.evals_per_tick = get_int(inf, "inference", "evals_per_tick");
-  const std::string primer = get_string(inf, "inference", "primer");
-  if (primer == "zero")
-    c.inference.primer = Primer::Zero;
-  else if (primer == "noise")
-    c.inference.primer = Primer::Noise;
-  else
-    bad("inference.primer must be \"zero\" or \"noise\", got \"" + primer + "\"");
-  if (inf.contains("sampling")) {
-    const std::string sampling = get_string(inf, "inference", "sampling");
-    if (sampling == "stochastic")
-      c.inference.sampling = Sampling::Stochastic;
-    else if (sampling == "deterministic")
-      c.inference.sampling = Sampling::Deterministic;
-    else
-      bad("inference.sampling must be \"stochastic\" or \"deterministic\", got \"" + sampling + "\"");
-  }
+  c.inference.primer = get_choice(inf, "inference", "primer", "zero", Primer::Zero, "noise", Primer::Noise);
+  if (inf.contains("sampling"))
+    c.inference.sampling = get_choice(inf, "inference", "sampling", "stochastic", Sampling::Stochastic,
+                                      "deterministic", Sampling::Deterministic);
 
   if (j.contains("robot")) c.robot = get_string(j, "hdc.config", "robot");
   if (j.contains("control_hz")) {
