@@ -263,6 +263,9 @@ TEST_CASE("tools: --sampling picks the controllers' sampling, the model's withou
   CHECK(parse({"--sampling", "deterministic"}).policy_sampling == hdc::Sampling::Deterministic);
   CHECK(parse({"--sampling", "stochastic", "--env", "dr", "--seed", "4"}).policy_sampling == hdc::Sampling::Stochastic);
   CHECK_THROWS_WITH(parse({"--sampling", "greedy"}), Catch::Contains("--sampling") && Catch::Contains("greedy"));
+  const hdc::ReferenceMotion shape(wave_clip(0.2), robot(), 0.02);
+  CHECK_THROWS_WITH(make_policy("oracle", {robot(), sim_model(), parse({"--sampling", "stochastic"})}, shape),
+                    Catch::Contains("--sampling applies to a FILE.safetensors policy"));
 
   // Deterministic sampling takes the seed out of a clean rollout; stochastic keeps it in.
   const fs::path dir = temp_dir();

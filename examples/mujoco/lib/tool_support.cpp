@@ -166,9 +166,12 @@ ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std:
 }
 
 std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of) {
+  const bool is_file = spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0;
+  if (!is_file && ctx.options.policy_sampling)
+    throw Error(Status::InvalidArgument, "--sampling applies to a FILE.safetensors policy, not '" + spec + "'");
   if (spec == "oracle") return std::make_unique<OraclePolicy>(ctx.sim_model, shape_of);
   if (spec == "reference_pd") return std::make_unique<ReferencePdPolicy>(shape_of);
-  if (spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0) {
+  if (is_file) {
     ControllerPolicyOptions o;
     o.obs_noise_level = ctx.options.obs_noise_level;
     o.noise_scales = ctx.options.obs_noise_scales;

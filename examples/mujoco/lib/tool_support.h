@@ -48,7 +48,8 @@ struct PolicyContext {
 
 // "oracle" → the privileged oracle (oracle.h), "reference_pd" → ReferencePdPolicy, a path
 // ending in .safetensors → hdc::Controller + ObservationBuilder (controller_policy.h). The
-// reference motion gives the sample shapes. Throws hdc::Error naming the spec or the file.
+// reference motion gives the sample shapes. Throws hdc::Error naming the spec or the file, and
+// for a policy_sampling set on oracle / reference_pd (they do not sample).
 std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of);
 
 // The *.csv files of a directory, sorted by name; throws if it is missing or has none.
