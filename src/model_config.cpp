@@ -29,8 +29,7 @@ const json& section(const json& j, const char* name) {
   return *it;
 }
 
-// Exactly these keys: an unknown or missing key is an error.
-// The required `keys` must all be there; besides them only the `optional` ones may be.
+// Exactly these keys (and any of the `optional` ones): an unknown or missing key is an error.
 void exact_keys(const json& obj, const char* sec, std::initializer_list<const char*> keys,
                 std::initializer_list<const char*> optional = {}) {
   std::set<std::string> want(keys.begin(), keys.end());

@@ -152,9 +152,10 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
     L.append("")
     if open_loop is not None:
         ol = json.loads(Path(open_loop).read_text())
+        ol_data = ol["data"] if isinstance(ol["data"], list) else [ol["data"]]
         L += ["## Open-loop check (hdc_training.evaluate)", "",
               f"{ol['frames']} ticks of {ol['episodes']} held-out episodes of "
-              f"`{_data_label([_shown(d, root) for d in ol['data']] if isinstance(ol['data'], list) else _shown(ol['data'], root))}` replayed through the "
+              f"`{_data_label([_shown(d, root) for d in ol_data])}` replayed through the "
               f"streaming controller ({'stochastic' if ol['stochastic'] else 'deterministic'}): action RMSE "
               f"**{ol['action_rmse_rad']:.4f} rad**, against {ol['mean_action_rmse_rad']:.4f} rad for the mean action.", ""]
     if evals:

@@ -135,8 +135,8 @@ double policy_latency_arg(const Args& args) {
 std::optional<hdc::Sampling> sampling_arg(const Args& args) {
   if (!args.has("sampling")) return std::nullopt;
   const std::string& s = args.get("sampling");
-  if (s == "stochastic") return hdc::Sampling::Stochastic;
-  if (s == "deterministic") return hdc::Sampling::Deterministic;
+  for (const hdc::Sampling v : {hdc::Sampling::Stochastic, hdc::Sampling::Deterministic})
+    if (s == hdc::sampling_name(v)) return v;
   throw Error(Status::InvalidArgument, "--sampling must be stochastic or deterministic, got '" + s + "'");
 }
 
