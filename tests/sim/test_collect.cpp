@@ -185,6 +185,37 @@ TEST_CASE("collect: post-training adds observation noise to the recorded observa
         read_npy<float>(pre / "shard-00000" / "executed_action.npy", ha));
 }
 
+TEST_CASE("collect: --dr-range narrows the data ranges; the manifest records them and each sample", "[collect]") {
+  const fs::path out = scratch("dr_range");
+  auto o = tiny(CollectStage::Pretrain);
+  o.max_episodes = 1;
+  o.dr_range = "gain=0.75:0.8,latency_ms=50:60";
+  collect_dataset(demo_motions(), out.string(), o);
+  std::ifstream mf(out / "manifest.json");
+  const auto m = nlohmann::json::parse(mf);
+  const auto& c = m.at("collect");
+  CHECK(c.at("settings").at("dr_range") == o.dr_range);
+  CHECK(c.at("dr_ranges").at("gain_scale") == nlohmann::json::array({0.75, 0.8}));
+  CHECK(c.at("dr_ranges").at("latency_s")[0].get<double>() == Approx(0.05));
+  CHECK(c.at("dr_ranges").at("mass_scale") == nlohmann::json::array({0.7, 1.3}));  // untouched
+  std::ifstream ef(out / "shard-00000" / "episodes.json");
+  const auto eps = nlohmann::json::parse(ef);
+  const auto& dr = eps.at("episodes")[0].at("dr");
+  for (const auto& k : dr.at("kp_scale")) CHECK((k.get<double>() >= 0.75 && k.get<double>() < 0.8));
+  CHECK(dr.at("latency_s").get<double>() >= 0.05);
+  CHECK(dr.at("mass_scale").size() == 20);
+  // Another range into the same folder is other settings: refused, the data kept.
+  auto other = o;
+  other.dr_range = "gain=0.9:1";
+  CHECK_THROWS_AS(collect_dataset(demo_motions(), out.string(), other), hdc::Error);
+  auto bad = o;
+  bad.dr_range = "gain=0.9";
+  CHECK_THROWS_AS(collect_dataset(demo_motions(), scratch("dr_range_bad").string(), bad), hdc::Error);
+  bad.dr_range = "gain=0.8:0.9";
+  bad.domain_randomization = false;
+  CHECK_THROWS_AS(collect_dataset(demo_motions(), scratch("dr_range_bad").string(), bad), hdc::Error);
+}
+
 TEST_CASE("collect: bad input is reported", "[collect]") {
   CHECK_THROWS_AS(collect_dataset({}, scratch("none").string(), tiny(CollectStage::Pretrain)), hdc::Error);
   CHECK_THROWS_AS(collect_dataset({"/nonexistent.csv"}, scratch("none").string(), tiny(CollectStage::Pretrain)),

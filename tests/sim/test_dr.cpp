@@ -71,6 +71,55 @@ TEST_CASE("dr: disabled ranges give the nominal sample, same seed, same sample",
   CHECK(sa.kp_scale != sc.kp_scale);
 }
 
+TEST_CASE("dr: the sample's JSON holds every randomized value", "[dr]") {
+  hdc::Rng rng(5);
+  const DrSample s = sample_dr(DrRanges::eval(), 20, 19, 0.005, rng);
+  const nlohmann::json j = dr_sample_json(s);
+  CHECK(j["friction_scale"] == s.friction_scale);
+  REQUIRE(j["com_offset"].size() == 3);
+  CHECK(j["com_offset"][2] == s.com_offset.z());
+  REQUIRE(j["mass_scale"].size() == 20);
+  CHECK(j["mass_scale"][19] == s.mass_scale[19]);
+  REQUIRE(j["kp_scale"].size() == 19);
+  CHECK(j["kp_scale"][3] == s.kp_scale[3]);
+  REQUIRE(j["kd_scale"].size() == 19);
+  CHECK(j["kd_scale"][18] == s.kd_scale[18]);
+  CHECK(j["torque_noise"] == s.torque_noise);
+  CHECK(j["latency_s"] == s.latency_s);
+  CHECK(j["push_interval_s"] == s.push_interval_s);
+}
+
+TEST_CASE("dr: --dr-range narrows the named ranges and names a bad item", "[dr]") {
+  const DrRanges r = DrRanges::data().with_ranges("gain=0.75:1,latency_ms=40:90,com_offset=0:0.05");
+  CHECK(r.gain_lo == 0.75);
+  CHECK(r.gain_hi == 1.0);
+  CHECK(r.latency_lo_s == Approx(0.04));
+  CHECK(r.latency_hi_s == Approx(0.09));
+  CHECK(r.com_offset == 0.05);
+  CHECK(r.mass_lo == DrRanges::data().mass_lo);         // the rest as it was
+  CHECK(r.push_interval_s == DrRanges::data().push_interval_s);
+  hdc::Rng rng(9);
+  for (int i = 0; i < 200; ++i) {
+    const DrSample s = sample_dr(r, 20, 19, 0.005, rng);
+    REQUIRE(s.kp_scale.maxCoeff() < 1.0);
+    REQUIRE(s.latency_s >= 0.04);
+    REQUIRE(s.com_offset.cwiseAbs().maxCoeff() <= 0.05);
+  }
+  const std::pair<const char*, const char*> bad[] = {
+      {"gain=1:0.5", "gain=1:0.5"}, {"stiffness=1:2", "unknown NAME"}, {"gain=0.5", "NAME=LO:HI"},
+      {"gain=a:1", "numbers"},      {"gain=0.8:1x", "numbers"},       {"com_offset=0.1:0.2", "LO must be 0"},
+      {"gain=0.8:1,", "''"},        {"mass=0:1", "mass scale"}};
+  for (const auto& [spec, what] : bad) {
+    INFO(spec);
+    try {
+      (void)DrRanges::data().with_ranges(spec);
+      FAIL("accepted");
+    } catch (const hdc::Error& e) {
+      CHECK_THAT(e.what(), Catch::Contains(what));
+    }
+  }
+}
+
 TEST_CASE("dr: bad ranges and env names are rejected", "[dr]") {
   DrRanges r = DrRanges::eval();
   r.friction_lo = 1.5;  // above hi

@@ -357,7 +357,13 @@ TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad
   for (const auto& m : j["per_motion"]) {  // dr: U(30, 90) ms, applied in 5-ms sim steps
     CHECK(m["latency_ms"].get<double>() >= 30.0 - 1e-9);
     CHECK(m["latency_ms"].get<double>() <= 90.0 + 1e-9);
+    // The episode's whole DR sample, consistent with the applied latency.
+    REQUIRE(m.contains("dr"));
+    CHECK(std::abs(m["dr"]["latency_s"].get<double>() * 1e3 - m["latency_ms"].get<double>()) <= 2.5 + 1e-9);
+    CHECK(m["dr"]["friction_scale"].get<double>() >= 0.6);
+    CHECK(m["dr"]["kp_scale"].size() == 19);
   }
+  CHECK(j["per_motion"][0]["dr"]["mass_scale"] != j["per_motion"][1]["dr"]["mass_scale"]);
 
   std::tie(rc, out) = run_tool("hdc-track", "--policy reference_pd --motion " + (dir / "motions" / "a.csv").string());
   CHECK(rc == 0);

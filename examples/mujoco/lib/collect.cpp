@@ -232,6 +232,10 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
   so.seed = opt.seed;
   so.dr = opt.domain_randomization ? DrRanges::data() : DrRanges::none();
   if (!opt.pushes) so.dr.push_interval_s = 0.0;
+  if (!opt.dr_range.empty()) {
+    if (!opt.domain_randomization) throw Error(Status::InvalidArgument, "collect: --dr-range with --no-dr");
+    so.dr = so.dr.with_ranges(opt.dr_range);
+  }
   so.dr.push_max_vel = opt.push_max_vel;
   so.obs_noise_level = 0;  // observation noise goes into the recorded observations, below
   auto sim_model = std::make_shared<const SimModel>(scene_path, RobotConfig::h1());
@@ -256,6 +260,7 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
                    {"motions", motion_names}};
   // Only when used, so manifests of white-noise datasets stay resumable.
   if (opt.action_noise_tau > 0) settings["action_noise_tau_s"] = opt.action_noise_tau;
+  if (!opt.dr_range.empty()) settings["dr_range"] = opt.dr_range;
 
   fs::create_directories(out_dir);
   const fs::path manifest_path = fs::path(out_dir) / "manifest.json";
@@ -398,12 +403,7 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
                                  {"fall_tick", fall_tick},
                                  {"dropped", dropped},
                                  {"action_noise_std", sigma},
-                                 {"dr",
-                                  {{"friction_scale", dr.friction_scale},
-                                   {"com_offset", {dr.com_offset.x(), dr.com_offset.y(), dr.com_offset.z()}},
-                                   {"latency_s", dr.latency_s},
-                                   {"torque_noise", dr.torque_noise},
-                                   {"push_interval_s", dr.push_interval_s}}}});
+                                 {"dr", dr_sample_json(dr)}});
           frames_done += kept;
           ++episodes_done;
         }

@@ -52,6 +52,7 @@ struct CollectOptions {
   double obs_noise_level = -1;    // < 0 = stage default (pre 0, post 1 = the paper's scales)
   bool domain_randomization = true;  // DrRanges::data(): latency U(0, 90) ms, pushes, ...
   bool pushes = true;
+  std::string dr_range;           // DrRanges::with_ranges spec ("" = the data ranges as they are)
   // Push strength |Δv| per horizontal axis [m/s]: DrRanges::data() has 1.0, which the oracle
   // does not survive (measured: every episode fell ~0.4 s after the first push); 0.3 it does.
   double push_max_vel = 0.3;

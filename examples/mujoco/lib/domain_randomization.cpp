@@ -1,6 +1,8 @@
 #include "domain_randomization.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "hdc/error.h"
 
@@ -56,6 +58,49 @@ DrRanges DrRanges::with_terms(const std::string& which) const {
   throw Error(Status::InvalidArgument, "--dr-terms '" + which + "' (expected all, latency or no-latency)");
 }
 
+DrRanges DrRanges::with_ranges(const std::string& spec) const {
+  DrRanges r = *this;
+  std::size_t start = 0;
+  while (start <= spec.size()) {
+    const std::size_t end = std::min(spec.find(',', start), spec.size());
+    const std::string item = spec.substr(start, end - start);
+    const std::size_t eq = item.find('='), colon = item.find(':', eq == std::string::npos ? 0 : eq);
+    auto bad = [&](const std::string& why) {
+      throw Error(Status::InvalidArgument, "--dr-range '" + item + "': " + why);
+    };
+    if (eq == std::string::npos || colon == std::string::npos) bad("expected NAME=LO:HI");
+    const std::string name = item.substr(0, eq);
+    double lo = 0, hi = 0;
+    try {
+      std::size_t n1 = 0, n2 = 0;
+      const std::string a = item.substr(eq + 1, colon - eq - 1), b = item.substr(colon + 1);
+      lo = std::stod(a, &n1);
+      hi = std::stod(b, &n2);
+      if (n1 != a.size() || n2 != b.size()) bad("LO and HI must be numbers");
+    } catch (const std::logic_error&) {
+      bad("LO and HI must be numbers");
+    }
+    if (!(std::isfinite(lo) && std::isfinite(hi) && lo <= hi)) bad("need finite LO <= HI");
+    if (name == "friction") {
+      r.friction_lo = lo, r.friction_hi = hi;
+    } else if (name == "mass") {
+      r.mass_lo = lo, r.mass_hi = hi;
+    } else if (name == "gain") {
+      r.gain_lo = lo, r.gain_hi = hi;
+    } else if (name == "latency_ms") {
+      r.latency_lo_s = lo / 1000.0, r.latency_hi_s = hi / 1000.0;
+    } else if (name == "com_offset") {
+      if (lo != 0.0) bad("com_offset is U(-HI, HI) per axis: LO must be 0");
+      r.com_offset = hi;
+    } else {
+      bad("unknown NAME (expected friction, mass, gain, latency_ms or com_offset)");
+    }
+    start = end + 1;
+  }
+  r.validate();
+  return r;
+}
+
 namespace {
 void check_range(const char* what, double lo, double hi, double min_lo) {
   if (!(std::isfinite(lo) && std::isfinite(hi)) || lo > hi || lo < min_lo)
@@ -82,6 +127,21 @@ DrSample DrSample::nominal(int num_bodies, int num_joints) {
   s.kp_scale = Eigen::VectorXd::Ones(num_joints);
   s.kd_scale = Eigen::VectorXd::Ones(num_joints);
   return s;
+}
+
+namespace {
+nlohmann::json vector_json(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+}  // namespace
+
+nlohmann::json dr_sample_json(const DrSample& s) {
+  return {{"friction_scale", s.friction_scale},
+          {"com_offset", {s.com_offset.x(), s.com_offset.y(), s.com_offset.z()}},
+          {"mass_scale", vector_json(s.mass_scale)},
+          {"kp_scale", vector_json(s.kp_scale)},
+          {"kd_scale", vector_json(s.kd_scale)},
+          {"torque_noise", s.torque_noise},
+          {"latency_s", s.latency_s},
+          {"push_interval_s", s.push_interval_s}};
 }
 
 DrSample sample_dr(const DrRanges& r, int num_bodies, int num_joints, double dt, Rng& rng) {

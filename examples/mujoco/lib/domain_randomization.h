@@ -12,6 +12,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "hdc/rng.h"
 
@@ -51,6 +52,11 @@ struct DrRanges {
   // nominal) or "no-latency" (everything but the latency). The draws per episode stay the same,
   // so each episode keeps its other values. Throws hdc::Error(InvalidArgument) naming the value.
   DrRanges with_terms(const std::string& which) const;
+  // hdc-collect's --dr-range: "NAME=LO:HI[,NAME=LO:HI...]" narrows or moves ranges, NAME one of
+  // friction, mass, gain (kp and kd), latency_ms, com_offset (LO must be 0: the range is
+  // U(−HI, HI) per axis) — e.g. to put more data where a model falls (docs/results.md,
+  // "Where HDC falls under dr"). Throws hdc::Error(InvalidArgument) naming the bad item.
+  DrRanges with_ranges(const std::string& spec) const;
 };
 
 struct DrSample {
@@ -66,6 +72,11 @@ struct DrSample {
   // The nominal sample (no randomization) for the given sizes.
   static DrSample nominal(int num_bodies, int num_joints);
 };
+
+// The sample as JSON (hdc-eval's per_motion "dr", hdc-collect's manifest): friction_scale,
+// com_offset [3], mass_scale [bodies], kp_scale / kd_scale [joints], torque_noise, latency_s,
+// push_interval_s: what a failure analysis needs to find the conditions a model falls in.
+nlohmann::json dr_sample_json(const DrSample& sample);
 
 // Draws one episode's sample. dt is the sim step (for latency_steps).
 DrSample sample_dr(const DrRanges& ranges, int num_bodies, int num_joints, double dt, Rng& rng);

@@ -18,6 +18,8 @@
 
 #include <Eigen/Core>
 
+#include "domain_randomization.h"
+
 namespace hdc::sim {
 
 struct MetricThresholds {
@@ -49,6 +51,7 @@ struct MotionResult {
   int total_frames = 0;  // frames of the reference
   int fail_frame = -1;   // first failing frame, −1 if none
   double latency_ms = 0;  // the episode's control latency as applied (DR sample; 0 in clean)
+  DrSample dr;            // the episode's whole DR sample (empty scales before a rollout)
   MetricSums sums;
 };
 

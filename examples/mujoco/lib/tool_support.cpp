@@ -254,6 +254,7 @@ nlohmann::json report_json(const EvalReport& r) {
                    {"total_frames", m.total_frames},
                    {"fail_frame", m.fail_frame},
                    {"latency_ms", m.latency_ms},
+                   {"dr", dr_sample_json(m.dr)},
                    {"mpjpe_g_mm", num(m.sums.mpjpe_g_mm())},
                    {"mpjpe_mm", num(m.sums.mpjpe_mm())},
                    {"acc_mm", num(m.sums.acc_mm())},

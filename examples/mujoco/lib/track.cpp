@@ -29,6 +29,7 @@ TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, c
     scorer.fail_now();
     out.metrics = scorer.finish();
     out.metrics.latency_ms = latency_ms(sim);
+    out.metrics.dr = sim.dr();
     return out;
   }
   out.tick_seconds.reserve(static_cast<size_t>(T));
@@ -50,6 +51,7 @@ TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, c
   }
   out.metrics = scorer.finish();
   out.metrics.latency_ms = latency_ms(sim);
+  out.metrics.dr = sim.dr();
   return out;
 }
 

@@ -3,6 +3,7 @@
 //   hdc-collect --motions DIR --out DIR --stage pretrain|posttrain [--seed S] [--jobs J]
 //               [--episodes-per-shard K] [--repeats R] [--max-episodes N] [--max-seconds T]
 //               [--action-noise RAD] [--action-noise-tau S] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel V]
+//               [--dr-range NAME=LO:HI,...]
 //               [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]
 //
 // DIR holds motion CSVs (all *.csv, sorted by name). Rerunning with the same settings resumes:
@@ -25,6 +26,7 @@ const char* kHelp =
     "usage: hdc-collect --motions DIR --out DIR --stage pretrain|posttrain [--seed S] [--jobs J]\n"
     "                   [--episodes-per-shard K] [--repeats R] [--max-episodes N] [--max-seconds T]\n"
     "                   [--action-noise RAD] [--action-noise-tau S] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel 0.3]\n"
+    "                   [--dr-range NAME=LO:HI,...]  (friction, mass, gain, latency_ms, com_offset=0:HI)\n"
     "                   [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]\n";
 
 void bar(const hdc::sim::CollectProgress& p) {
@@ -49,7 +51,7 @@ int main(int argc, char** argv) {
   try {
     const hdc::sim::Args args(argc, argv,
                               {"motions", "out", "stage", "seed", "jobs", "episodes-per-shard", "repeats", "max-episodes",
-                               "max-seconds", "action-noise", "action-noise-tau", "obs-noise-level", "push-max-vel", "fall-trim-s", "robot",
+                               "max-seconds", "action-noise", "action-noise-tau", "obs-noise-level", "push-max-vel", "fall-trim-s", "robot", "dr-range",
                                "scene"},
                               {"no-dr", "no-pushes", "drop-fallen"});
     motions_dir = args.get("motions");
@@ -68,6 +70,7 @@ int main(int argc, char** argv) {
     opt.fall_trim_s = args.get_double_or("fall-trim-s", opt.fall_trim_s);
     opt.spec_path = args.get_or("robot", opt.spec_path);
     opt.scene_path = args.get_or("scene", opt.scene_path);
+    opt.dr_range = args.get_or("dr-range", opt.dr_range);
     if (args.has("no-dr")) opt.domain_randomization = false;
     if (args.has("no-pushes")) opt.pushes = false;
     if (args.has("drop-fallen")) opt.drop_fallen = true;
