@@ -3,6 +3,7 @@
     python3 -m hdc_training.results --dir results [--policies oracle,h1-3point,h1-full]
         [--splits val,holdout] [--envs clean,dr,dr_noise] [--reference oracle] [--out F.md]
     python3 -m hdc_training.results --by-latency results/h1-full-val-dr.json [...]
+    python3 -m hdc_training.results --by-dr results/s*/h1-full-*-dr.json [--top 8]
 
 Files are named LABEL-SPLIT-ENV.json (scripts/eval-matrix.sh). One table per split: a row per
 policy and setting with Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel (mm, mm/frame², mm/frame, pooled
@@ -10,6 +11,9 @@ over all motions, as hdc-eval prints them) and the policy tick p50; plus the rat
 reference policy (success ratio, E_mpjpe ratio) that the issue's targets are stated in.
 --by-latency splits one or more dr/dr_noise runs by each episode's control latency
 (per_motion latency_ms): success and mean tracked time per bin, the failure analysis for dr.
+--by-dr pools the episodes of dr runs and ranks every value of their DR samples (per_motion
+dr: latency, friction, COM offset, each body's mass scale, each joint's kp / kd scale) by how
+strongly it goes with a fall, then crosses the strongest one with the latency.
 """
 from __future__ import annotations
 
@@ -84,6 +88,69 @@ def latency_table(files: List[Path], bin_ms: float = 20.0, control_hz: float = 5
     return "\n".join(rows)
 
 
+def _dr_features(m: dict) -> Dict[str, float]:
+    d = m["dr"]
+    f = {"latency_ms": float(m["latency_ms"]), "friction_scale": float(d["friction_scale"])}
+    for i, ax in enumerate("xyz"):
+        f[f"com_offset_{ax}"] = float(d["com_offset"][i])
+    for key in ("mass_scale", "kp_scale", "kd_scale"):
+        for i, v in enumerate(d[key]):
+            f[f"{key}[{i}]"] = float(v)
+    return f
+
+
+def _corr(x: List[float], y: List[float]) -> float:
+    n = len(x)
+    mx, my = sum(x) / n, sum(y) / n
+    sxy = sum((a - mx) * (b - my) for a, b in zip(x, y))
+    sxx = sum((a - mx) ** 2 for a in x)
+    syy = sum((b - my) ** 2 for b in y)
+    return sxy / (sxx * syy) ** 0.5 if sxx > 0 and syy > 0 else 0.0
+
+
+def dr_table(files: List[Path], top: int = 8) -> str:
+    """Falls against the DR sample, pooled over the files' episodes: the `top` values that
+    correlate most with a fall (Pearson r of value and fall, fall % in the value's lower and
+    upper half), then fall % of the strongest non-latency value's terciles × latency terciles."""
+    feats: List[Dict[str, float]] = []
+    fell: List[float] = []
+    for f in files:
+        try:
+            for m in json.loads(Path(f).read_text())["per_motion"]:
+                feats.append(_dr_features(m))
+                fell.append(0.0 if m["success"] else 1.0)
+        except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError, IndexError) as e:
+            raise ValueError(f"{f}: no per_motion dr/latency_ms/success ({e!r}; hdc-eval --json of this version?)") from None
+    if not feats:
+        raise ValueError("no episodes in the given files")
+    names = [k for k in feats[0] if all(k in e for e in feats)]
+    cols = {k: [e[k] for e in feats] for k in names}
+
+    def rate(sel: List[bool]) -> str:
+        n = sum(sel)
+        return f"{100 * sum(y for y, s in zip(fell, sel) if s) / n:.1f}% ({n})" if n else "–"
+
+    ranked = sorted(((_corr(cols[k], fell), k) for k in names), key=lambda t: -abs(t[0]))
+    rows = [f"{len(fell)} episodes, {int(sum(fell))} falls ({100 * sum(fell) / len(fell):.1f}%)", "",
+            "| DR value | r with a fall | fall % (episodes), lower half | upper half |", "|---|---|---|---|"]
+    for r, k in ranked[:top]:
+        med = sorted(cols[k])[len(fell) // 2]
+        rows.append(f"| {k} | {r:+.3f} | {rate([v < med for v in cols[k]])} | {rate([v >= med for v in cols[k]])} |")
+    best = next((k for _, k in ranked if k != "latency_ms"), None)
+    if best is not None and "latency_ms" in cols:
+        def terciles(v: List[float]) -> List[float]:
+            s = sorted(v)
+            return [s[len(s) // 3], s[2 * len(s) // 3]]
+        tb, tl = terciles(cols[best]), terciles(cols["latency_ms"])
+        which = lambda v, t: 0 if v < t[0] else (1 if v < t[1] else 2)  # noqa: E731
+        rows += ["", f"| {best} \\ latency_ms | < {tl[0]:g} | {tl[0]:g}–{tl[1]:g} | ≥ {tl[1]:g} |", "|---|---|---|---|"]
+        for i, lab in enumerate((f"< {tb[0]:.3f}", f"{tb[0]:.3f}–{tb[1]:.3f}", f"≥ {tb[1]:.3f}")):
+            cells = [rate([which(b, tb) == i and which(l, tl) == j for b, l in zip(cols[best], cols["latency_ms"])])
+                     for j in range(3)]
+            rows.append(f"| {lab} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
 def render(dir_: Path, policies: List[str], splits: List[str], envs: List[str], reference: str) -> str:
     out: List[str] = []
     for s in splits:
@@ -96,14 +163,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--dir", type=Path)
     ap.add_argument("--by-latency", nargs="+", type=Path, metavar="JSON", help="latency bins of these hdc-eval runs")
     ap.add_argument("--bin-ms", type=float, default=20.0)
+    ap.add_argument("--by-dr", nargs="+", type=Path, metavar="JSON", help="falls against the DR samples of these runs")
+    ap.add_argument("--top", type=int, default=8, help="--by-dr: how many DR values to list")
     ap.add_argument("--policies", default="oracle,h1-3point,h1-full")
     ap.add_argument("--splits", default="val,holdout")
     ap.add_argument("--envs", default="clean,dr,dr_noise")
     ap.add_argument("--reference", default="oracle")
     ap.add_argument("--out", type=Path)
     a = ap.parse_args(argv)
-    if (a.dir is None) == (a.by_latency is None):
-        print("hdc-results: error: give --dir (Table 1) or --by-latency (latency bins)", file=sys.stderr)
+    if sum(x is not None for x in (a.dir, a.by_latency, a.by_dr)) != 1:
+        print("hdc-results: error: give one of --dir (Table 1), --by-latency (latency bins) or --by-dr (DR samples)",
+              file=sys.stderr)
         return 2
     if not a.bin_ms > 0:
         print(f"hdc-results: error: --bin-ms must be > 0, got {a.bin_ms}", file=sys.stderr)
@@ -111,6 +181,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         if a.by_latency:
             text = latency_table(a.by_latency, a.bin_ms)
+        elif a.by_dr:
+            text = dr_table(a.by_dr, a.top)
         else:
             text = render(a.dir, a.policies.split(","), a.splits.split(","), a.envs.split(","), a.reference)
     except ValueError as e:

@@ -55,3 +55,26 @@ def test_latency_bins(tmp_path: Path, capsys) -> None:
     assert results.main(["--by-latency", str(old)]) == 2
     assert "old.json" in capsys.readouterr().err
     assert results.main([]) == 2
+
+
+def test_dr_falls_ranked(tmp_path: Path, capsys) -> None:
+    # Falls exactly where joint 1's kp is weak: that value ranks first, latency does not matter.
+    per = []
+    for i in range(40):
+        weak = i % 2 == 0
+        per.append({"name": f"m{i}", "success": not weak, "frames": 100, "latency_ms": 30.0 + (i % 7) * 10,
+                    "dr": {"friction_scale": 0.6 + 0.01 * i, "com_offset": [0.0, 0.0, 0.0],
+                           "mass_scale": [1.0, 0.7 + 0.015 * ((i * 7) % 40)],
+                           "kp_scale": [1.0, 0.8 if weak else 1.2], "kd_scale": [1.0, 1.0]}})
+    f = tmp_path / "h1-full-val-dr.json"
+    f.write_text(json.dumps({"per_motion": per}))
+    text = results.dr_table([f], top=3)
+    assert text.startswith("40 episodes, 20 falls (50.0%)")
+    first = [line for line in text.splitlines() if line.startswith("| kp_scale")][0]
+    assert first.startswith("| kp_scale[1] | -1.000 | 100.0% (20) | 0.0% (20) |")
+    assert "| kp_scale[1] \\ latency_ms |" in text
+    old = tmp_path / "old.json"
+    old.write_text(json.dumps({"per_motion": [{"name": "a", "success": True, "frames": 5, "latency_ms": 30.0}]}))
+    assert results.main(["--by-dr", str(old)]) == 2
+    assert "old.json" in capsys.readouterr().err
+    assert results.main(["--by-dr", str(f), "--by-latency", str(f)]) == 2
