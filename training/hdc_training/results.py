@@ -108,10 +108,11 @@ def _corr(x: List[float], y: List[float]) -> float:
     return sxy / (sxx * syy) ** 0.5 if sxx > 0 and syy > 0 else 0.0
 
 
-def dr_table(files: List[Path], top: int = 8) -> str:
+def dr_table(files: List[Path], top: int = 8, cross: Optional[str] = None) -> str:
     """Falls against the DR sample, pooled over the files' episodes: the `top` values that
     correlate most with a fall (Pearson r of value and fall, fall % in the value's lower and
-    upper half), then fall % of the strongest non-latency value's terciles × latency terciles."""
+    upper half), then fall % of terciles of `cross` (default: the strongest non-latency value)
+    × latency terciles."""
     feats: List[Dict[str, float]] = []
     fell: List[float] = []
     for f in files:
@@ -136,7 +137,9 @@ def dr_table(files: List[Path], top: int = 8) -> str:
     for r, k in ranked[:top]:
         med = sorted(cols[k])[len(fell) // 2]
         rows.append(f"| {k} | {r:+.3f} | {rate([v < med for v in cols[k]])} | {rate([v >= med for v in cols[k]])} |")
-    best = next((k for _, k in ranked if k != "latency_ms"), None)
+    if cross is not None and cross not in cols:
+        raise ValueError(f"--cross {cross}: no such DR value (expected e.g. kp_scale[4], com_offset_x, friction_scale)")
+    best = cross if cross is not None else next((k for _, k in ranked if k != "latency_ms"), None)
     if best is not None and "latency_ms" in cols:
         def terciles(v: List[float]) -> List[float]:
             s = sorted(v)
@@ -165,6 +168,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--bin-ms", type=float, default=20.0)
     ap.add_argument("--by-dr", nargs="+", type=Path, metavar="JSON", help="falls against the DR samples of these runs")
     ap.add_argument("--top", type=int, default=8, help="--by-dr: how many DR values to list")
+    ap.add_argument("--cross", help="--by-dr: the DR value to cross with the latency (default: the strongest)")
     ap.add_argument("--policies", default="oracle,h1-3point,h1-full")
     ap.add_argument("--splits", default="val,holdout")
     ap.add_argument("--envs", default="clean,dr,dr_noise")
@@ -182,7 +186,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if a.by_latency:
             text = latency_table(a.by_latency, a.bin_ms)
         elif a.by_dr:
-            text = dr_table(a.by_dr, a.top)
+            text = dr_table(a.by_dr, a.top, a.cross)
         else:
             text = render(a.dir, a.policies.split(","), a.splits.split(","), a.envs.split(","), a.reference)
     except ValueError as e:

@@ -78,3 +78,6 @@ def test_dr_falls_ranked(tmp_path: Path, capsys) -> None:
     assert results.main(["--by-dr", str(old)]) == 2
     assert "old.json" in capsys.readouterr().err
     assert results.main(["--by-dr", str(f), "--by-latency", str(f)]) == 2
+    assert "| friction_scale \\ latency_ms |" in results.dr_table([f], top=1, cross="friction_scale")
+    assert results.main(["--by-dr", str(f), "--cross", "kp[1]"]) == 2
+    assert "kp[1]" in capsys.readouterr().err
