@@ -1,6 +1,8 @@
 // Domain randomization: samples inside the paper's ranges, determinism per seed.
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "domain_randomization.h"
 #include "hdc/error.h"
 
@@ -75,18 +77,20 @@ TEST_CASE("dr: the sample's JSON holds every randomized value", "[dr]") {
   hdc::Rng rng(5);
   const DrSample s = sample_dr(DrRanges::eval(), 20, 19, 0.005, rng);
   const nlohmann::json j = dr_sample_json(s);
-  CHECK(j["friction_scale"] == s.friction_scale);
+  const auto near = [](const nlohmann::json& v, double x) { return std::abs(v.get<double>() - x) <= 5e-7; };
+  CHECK(near(j["friction_scale"], s.friction_scale));
   REQUIRE(j["com_offset"].size() == 3);
-  CHECK(j["com_offset"][2] == s.com_offset.z());
+  CHECK(near(j["com_offset"][2], s.com_offset.z()));
   REQUIRE(j["mass_scale"].size() == 20);
-  CHECK(j["mass_scale"][19] == s.mass_scale[19]);
+  CHECK(near(j["mass_scale"][19], s.mass_scale[19]));
   REQUIRE(j["kp_scale"].size() == 19);
-  CHECK(j["kp_scale"][3] == s.kp_scale[3]);
+  CHECK(near(j["kp_scale"][3], s.kp_scale[3]));
   REQUIRE(j["kd_scale"].size() == 19);
-  CHECK(j["kd_scale"][18] == s.kd_scale[18]);
-  CHECK(j["torque_noise"] == s.torque_noise);
-  CHECK(j["latency_s"] == s.latency_s);
+  CHECK(near(j["kd_scale"][18], s.kd_scale[18]));
+  CHECK(near(j["torque_noise"], s.torque_noise));
+  CHECK(near(j["latency_s"], s.latency_s));
   CHECK(j["push_interval_s"] == s.push_interval_s);
+  CHECK(j.dump().size() < 900);  // six decimals, not 17 digits (~1300 characters)
 }
 
 TEST_CASE("dr: --dr-range narrows the named ranges and names a bad item", "[dr]") {

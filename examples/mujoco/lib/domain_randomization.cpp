@@ -130,18 +130,25 @@ DrSample DrSample::nominal(int num_bodies, int num_joints) {
 }
 
 namespace {
-nlohmann::json vector_json(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+// Six decimals (1e-6 of a scale, 1 µm, 1 µs) are all an analysis needs, and they keep a
+// 100-episode report's samples at a third of the size of full doubles.
+double r6(double v) { return std::round(v * 1e6) / 1e6; }
+nlohmann::json vector_json(const Eigen::VectorXd& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(r6(v[i]));
+  return a;
+}
 }  // namespace
 
 nlohmann::json dr_sample_json(const DrSample& s) {
-  return {{"friction_scale", s.friction_scale},
-          {"com_offset", {s.com_offset.x(), s.com_offset.y(), s.com_offset.z()}},
+  return {{"friction_scale", r6(s.friction_scale)},
+          {"com_offset", {r6(s.com_offset.x()), r6(s.com_offset.y()), r6(s.com_offset.z())}},
           {"mass_scale", vector_json(s.mass_scale)},
           {"kp_scale", vector_json(s.kp_scale)},
           {"kd_scale", vector_json(s.kd_scale)},
-          {"torque_noise", s.torque_noise},
-          {"latency_s", s.latency_s},
-          {"push_interval_s", s.push_interval_s}};
+          {"torque_noise", r6(s.torque_noise)},
+          {"latency_s", r6(s.latency_s)},
+          {"push_interval_s", r6(s.push_interval_s)}};
 }
 
 DrSample sample_dr(const DrRanges& r, int num_bodies, int num_joints, double dt, Rng& rng) {

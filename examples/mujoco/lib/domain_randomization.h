@@ -75,7 +75,8 @@ struct DrSample {
 
 // The sample as JSON (hdc-eval's per_motion "dr", hdc-collect's manifest): friction_scale,
 // com_offset [3], mass_scale [bodies], kp_scale / kd_scale [joints], torque_noise, latency_s,
-// push_interval_s: what a failure analysis needs to find the conditions a model falls in.
+// push_interval_s, each to six decimals: what a failure analysis needs to find the conditions
+// a model falls in.
 nlohmann::json dr_sample_json(const DrSample& sample);
 
 // Draws one episode's sample. dt is the sim step (for latency_steps).
