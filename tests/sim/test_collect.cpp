@@ -185,7 +185,7 @@ TEST_CASE("collect: post-training adds observation noise to the recorded observa
         read_npy<float>(pre / "shard-00000" / "executed_action.npy", ha));
 }
 
-TEST_CASE("collect: --dr-range narrows the data ranges; the manifest records them and each sample", "[collect]") {
+TEST_CASE("collect: --dr-range narrows the data ranges, the manifest and episodes record them", "[collect]") {
   const fs::path out = scratch("dr_range");
   auto o = tiny(CollectStage::Pretrain);
   o.max_episodes = 1;
