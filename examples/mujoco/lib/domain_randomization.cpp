@@ -130,8 +130,8 @@ DrSample DrSample::nominal(int num_bodies, int num_joints) {
 }
 
 namespace {
-// Six decimals (1e-6 of a scale, 1 µm, 1 µs) are all an analysis needs, and they keep a
-// 100-episode report's samples at a third of the size of full doubles.
+// Six decimals (1e-6 of a scale, 1 µm, 1 µs) are all an analysis needs, at half the digits
+// of a full double.
 double r6(double v) { return std::round(v * 1e6) / 1e6; }
 nlohmann::json vector_json(const Eigen::VectorXd& v) {
   nlohmann::json a = nlohmann::json::array();
