@@ -134,6 +134,10 @@ void CollectOptions::validate() const {
   if (!(effective_obs_noise() <= 10)) bad("observation noise level above 10");
   if (!(fall_trim_s >= 0)) bad("fall_trim_s must be >= 0");
   if (!(push_max_vel >= 0 && push_max_vel <= 5)) bad("push_max_vel must be in [0, 5] m/s");
+  if (!dr_range.empty()) {
+    if (!domain_randomization) bad("--dr-range with --no-dr");
+    (void)DrRanges::data().with_ranges(dr_range);  // a bad spec fails here, naming its item
+  }
 }
 
 // ---- npy
@@ -232,10 +236,7 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
   so.seed = opt.seed;
   so.dr = opt.domain_randomization ? DrRanges::data() : DrRanges::none();
   if (!opt.pushes) so.dr.push_interval_s = 0.0;
-  if (!opt.dr_range.empty()) {
-    if (!opt.domain_randomization) throw Error(Status::InvalidArgument, "collect: --dr-range with --no-dr");
-    so.dr = so.dr.with_ranges(opt.dr_range);
-  }
+  if (!opt.dr_range.empty()) so.dr = so.dr.with_ranges(opt.dr_range);
   so.dr.push_max_vel = opt.push_max_vel;
   so.obs_noise_level = 0;  // observation noise goes into the recorded observations, below
   auto sim_model = std::make_shared<const SimModel>(scene_path, RobotConfig::h1());

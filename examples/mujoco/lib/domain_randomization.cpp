@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
 #include "hdc/error.h"
+#include "parse_whole.h"
 
 namespace hdc::sim {
 
@@ -71,15 +71,9 @@ DrRanges DrRanges::with_ranges(const std::string& spec) const {
     if (eq == std::string::npos || colon == std::string::npos) bad("expected NAME=LO:HI");
     const std::string name = item.substr(0, eq);
     double lo = 0, hi = 0;
-    try {
-      std::size_t n1 = 0, n2 = 0;
-      const std::string a = item.substr(eq + 1, colon - eq - 1), b = item.substr(colon + 1);
-      lo = std::stod(a, &n1);
-      hi = std::stod(b, &n2);
-      if (n1 != a.size() || n2 != b.size()) bad("LO and HI must be numbers");
-    } catch (const std::logic_error&) {
+    const auto stod = [](const std::string& v, std::size_t* n) { return std::stod(v, n); };
+    if (!parse_whole(item.substr(eq + 1, colon - eq - 1), stod, lo) || !parse_whole(item.substr(colon + 1), stod, hi))
       bad("LO and HI must be numbers");
-    }
     if (!(std::isfinite(lo) && std::isfinite(hi) && lo <= hi)) bad("need finite LO <= HI");
     if (name == "friction") {
       r.friction_lo = lo, r.friction_hi = hi;

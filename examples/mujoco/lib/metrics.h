@@ -50,8 +50,7 @@ struct MotionResult {
   int frames = 0;        // frames scored
   int total_frames = 0;  // frames of the reference
   int fail_frame = -1;   // first failing frame, −1 if none
-  double latency_ms = 0;  // the episode's control latency as applied (DR sample; 0 in clean)
-  DrSample dr;            // the episode's whole DR sample (empty scales before a rollout)
+  DrSample dr;  // the episode's DR sample, latency included (nominal in clean; empty scales before a rollout)
   MetricSums sums;
 };
 

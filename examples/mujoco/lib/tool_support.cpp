@@ -10,6 +10,7 @@
 #include "hdc/error.h"
 #include "controller_policy.h"
 #include "oracle_policy.h"
+#include "parse_whole.h"
 #include "track.h"
 
 namespace hdc::sim {
@@ -40,20 +41,6 @@ const std::string& Args::get(const std::string& key) const {
 std::string Args::get_or(const std::string& key, const std::string& fallback) const {
   return has(key) ? get(key) : fallback;
 }
-
-namespace {
-// Parses all of `v` with `parse` (a std::sto* call); false when it throws or leaves characters.
-template <class T, class Parse>
-bool parse_whole(const std::string& v, Parse parse, T& out) {
-  size_t used = 0;
-  try {
-    out = parse(v, &used);
-  } catch (...) {
-    return false;
-  }
-  return !v.empty() && used == v.size();
-}
-}  // namespace
 
 double Args::get_double(const std::string& key) const {
   const std::string& v = get(key);
@@ -253,7 +240,7 @@ nlohmann::json report_json(const EvalReport& r) {
                    {"frames", m.frames},
                    {"total_frames", m.total_frames},
                    {"fail_frame", m.fail_frame},
-                   {"latency_ms", m.latency_ms},
+                   {"latency_ms", 1000.0 * SimOptions::kDt * m.dr.latency_steps},  // as applied
                    {"dr", dr_sample_json(m.dr)},
                    {"mpjpe_g_mm", num(m.sums.mpjpe_g_mm())},
                    {"mpjpe_mm", num(m.sums.mpjpe_mm())},

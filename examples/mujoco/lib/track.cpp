@@ -6,10 +6,6 @@
 
 namespace hdc::sim {
 
-namespace {
-double latency_ms(const Sim& sim) { return 1000.0 * SimOptions::kDt * sim.dr().latency_steps; }
-}  // namespace
-
 TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, const std::string& name,
                          uint64_t episode, const FrameHook& hook, int max_frames) {
   const int nb = sim.sim_model().num_bodies();
@@ -28,7 +24,6 @@ TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, c
     scorer.add_frame(sim.body_positions(), f0.body_pos);
     scorer.fail_now();
     out.metrics = scorer.finish();
-    out.metrics.latency_ms = latency_ms(sim);
     out.metrics.dr = sim.dr();
     return out;
   }
@@ -50,7 +45,6 @@ TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, c
     sim.step();
   }
   out.metrics = scorer.finish();
-  out.metrics.latency_ms = latency_ms(sim);
   out.metrics.dr = sim.dr();
   return out;
 }
