@@ -12,6 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "collect.h"
+#include "controller_policy.h"
+#include "sim_fixture.h"
+#include "track.h"
 #include "hdc/error.h"
 
 namespace fs = std::filesystem;
@@ -214,6 +217,88 @@ TEST_CASE("collect: --dr-range narrows the data ranges, the manifest and episode
   bad.dr_range = "gain=0.8:0.9";
   bad.domain_randomization = false;
   CHECK_THROWS_AS(collect_dataset(demo_motions(), scratch("dr_range_bad").string(), bad), hdc::Error);
+}
+
+namespace {
+
+// Forwards to a ControllerPolicy and keeps every tick's targets.
+class RecordingPolicy final : public Policy {
+ public:
+  explicit RecordingPolicy(ControllerPolicy& p) : p_(p) {}
+  std::string name() const override { return p_.name(); }
+  hdc::Status reset(Sim& sim, const hdc::ReferenceMotion& ref) override { return p_.reset(sim, ref); }
+  hdc::Status act(Sim& sim, const hdc::ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> t) override {
+    const hdc::Status st = p_.act(sim, ref, tick, t);
+    for (Eigen::Index j = 0; j < t.size(); ++j) targets.push_back(static_cast<float>(t[j]));
+    return st;
+  }
+  std::vector<float> targets;
+
+ private:
+  ControllerPolicy& p_;
+};
+
+}  // namespace
+
+TEST_CASE("collect: with an executor the learned policy acts and the oracle labels", "[collect]") {
+  const std::string weights = HDC_SOURCE_DIR "/weights/h1-full.safetensors";
+  auto o = tiny(CollectStage::Pretrain);
+  o.domain_randomization = false;
+  o.action_noise_max = 0;
+  o.max_episodes = 1;
+  o.executor = weights;
+  const fs::path out = scratch("executor");
+  collect_dataset(demo_motions(), out.string(), o);
+  const fs::path d = out / "shard-00000";
+  const auto ha = read_npy_header((d / "action.npy").string());
+  REQUIRE(ha.shape == std::vector<long>{50, 19});
+  const auto label = read_npy<float>(d / "action.npy", ha), executed = read_npy<float>(d / "executed_action.npy", ha);
+  // What hdc-eval's rollout of the same weights sends in the nominal simulator, tick by tick.
+  const auto ref = hdc::ReferenceMotion::load_csv(demo_motions()[0], hdc_test::robot());
+  Sim sim(hdc_test::sim_model(), SimOptions::for_env(Env::Clean, o.seed));
+  ControllerPolicy learner(weights, hdc_test::robot(), ref);
+  RecordingPolicy rec(learner);
+  track_motion(sim, rec, ref, "punch", 0, {}, 51);
+  REQUIRE(rec.targets.size() == executed.size());
+  double max_diff = 0, label_gap = 0;
+  for (std::size_t i = 0; i < executed.size(); ++i) {
+    max_diff = std::max(max_diff, static_cast<double>(std::abs(executed[i] - rec.targets[i])));
+    label_gap = std::max(label_gap, static_cast<double>(std::abs(executed[i] - label[i])));
+  }
+  CHECK(max_diff < 1e-5);
+  CHECK(label_gap > 1e-3);  // the labels are the oracle's, not the learner's
+  std::ifstream mf(out / "manifest.json");
+  const auto st = nlohmann::json::parse(mf).at("collect").at("settings");
+  CHECK(st.at("executor") == "h1-full.safetensors");
+  CHECK(st.at("executor_mix") == 1.0);
+  // Half the learner's correction: executed = label + 0.5 (learned - label).
+  auto half = o;
+  half.executor_mix = 0.5;
+  const fs::path out_half = scratch("executor_half");
+  collect_dataset(demo_motions(), out_half.string(), half);
+  const auto l2 = read_npy<float>(out_half / "shard-00000" / "action.npy", ha);
+  const auto e2 = read_npy<float>(out_half / "shard-00000" / "executed_action.npy", ha);
+  CHECK(l2[0] == label[0]);  // the first tick: same state, so the same label
+  CHECK(e2 != executed);
+  // Bad settings are refused before anything is written.
+  auto bad = o;
+  bad.executor_mix = 0;
+  CHECK_THROWS_AS(bad.validate(), hdc::Error);
+  bad.executor_mix = 1.5;
+  CHECK_THROWS_AS(bad.validate(), hdc::Error);
+  bad = tiny(CollectStage::Pretrain);
+  bad.executor_mix = 0.5;  // without an executor
+  CHECK_THROWS_AS(bad.validate(), hdc::Error);
+  bad.executor_mix = 1.0;
+  bad.executor = (out / "missing.safetensors").string();
+  const fs::path none = scratch("executor_missing");
+  try {
+    collect_dataset(demo_motions(), none.string(), bad);
+    FAIL("a missing executor file was accepted");
+  } catch (const hdc::Error& e) {
+    CHECK(std::string(e.what()).find("missing.safetensors") != std::string::npos);
+  }
+  CHECK_FALSE(fs::exists(none / "manifest.json"));
 }
 
 TEST_CASE("collect: bad input is reported", "[collect]") {

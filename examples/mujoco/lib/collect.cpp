@@ -21,6 +21,7 @@
 #include "hdc/obs_noise.h"
 #include "hdc/observation.h"
 #include "hdc/rng.h"
+#include "controller_policy.h"
 #include "metrics.h"
 #include "oracle.h"
 #include "sim.h"
@@ -45,7 +46,16 @@ std::string shard_name(long i) {
   return buf;
 }
 
-// One thread's simulator, expert and observation builders.
+// The executor as hdc-eval runs it: the stage's observation noise, the true latency.
+std::unique_ptr<ControllerPolicy> make_executor(const std::string& path, std::shared_ptr<const RobotModel> m,
+                                                const ReferenceMotion& shape_of, double obs_level, uint64_t seed) {
+  ControllerPolicyOptions po;
+  po.obs_noise_level = std::max(0.0, obs_level);
+  po.seed = seed;
+  return std::make_unique<ControllerPolicy>(path, std::move(m), shape_of, po);
+}
+
+// One thread's simulator, expert, observation builders and (optionally) executor.
 struct Worker {
   std::shared_ptr<const RobotModel> model;
   Sim sim;
@@ -53,9 +63,11 @@ struct Worker {
   ObservationBuilder b3, bf;
   ObservationNoise n3, nf;
   MotionScorer scorer;
-  Eigen::VectorXd targets, executed, lower, upper, noise;
+  std::unique_ptr<ControllerPolicy> executor;  // null: the oracle's action is executed
+  Eigen::VectorXd targets, executed, learned, lower, upper, noise;
 
-  Worker(std::shared_ptr<const RobotModel> m, std::shared_ptr<const SimModel> sm, const SimOptions& so, double obs_level)
+  Worker(std::shared_ptr<const RobotModel> m, std::shared_ptr<const SimModel> sm, const SimOptions& so, double obs_level,
+         const std::string& executor_path, const ReferenceMotion& shape_of, uint64_t seed)
       : model(m),
         sim(sm, so),
         oracle(sm->model(), OracleConfig::h1()),
@@ -65,8 +77,10 @@ struct Worker {
         nf(bf.layout(), ObservationNoiseScales{}, std::max(0.0, obs_level)),
         scorer(m->num_bodies(BodySet::Full)) {
     const int nj = m->num_joints();
+    if (!executor_path.empty()) executor = make_executor(executor_path, m, shape_of, obs_level, seed);
     targets.resize(nj);
     executed.resize(nj);
+    learned.setZero(nj);
     noise.setZero(nj);
     lower.resize(nj);
     upper.resize(nj);
@@ -134,6 +148,8 @@ void CollectOptions::validate() const {
   if (!(effective_obs_noise() <= 10)) bad("observation noise level above 10");
   if (!(fall_trim_s >= 0)) bad("fall_trim_s must be >= 0");
   if (!(push_max_vel >= 0 && push_max_vel <= 5)) bad("push_max_vel must be in [0, 5] m/s");
+  if (!(executor_mix > 0 && executor_mix <= 1)) bad("executor_mix must be in (0, 1]");
+  if (executor.empty() && executor_mix != 1.0) bad("--executor-mix without --executor");
   if (!dr_range.empty()) {
     if (!domain_randomization) bad("--dr-range with --no-dr");
     (void)DrRanges::data().with_ranges(dr_range);  // a bad spec fails here, naming its item
@@ -262,6 +278,12 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
   // Only when used, so manifests of white-noise datasets stay resumable.
   if (opt.action_noise_tau > 0) settings["action_noise_tau_s"] = opt.action_noise_tau;
   if (!opt.dr_range.empty()) settings["dr_range"] = opt.dr_range;
+  if (!opt.executor.empty()) {
+    // Load it once here: a bad or mismatched file fails before anything is written.
+    (void)make_executor(opt.executor, model, *motions[0], opt.effective_obs_noise(), opt.seed);
+    settings["executor"] = fs::path(opt.executor).filename().string();
+    settings["executor_mix"] = opt.executor_mix;
+  }
 
   fs::create_directories(out_dir);
   const fs::path manifest_path = fs::path(out_dir) / "manifest.json";
@@ -322,7 +344,9 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
       std::unique_ptr<Worker> w;
       for (long s; (s = next_shard++) < S;) {
         if (!todo[static_cast<std::size_t>(s)]) continue;
-        if (!w) w = std::make_unique<Worker>(model, sim_model, so, opt.effective_obs_noise());
+        if (!w)
+          w = std::make_unique<Worker>(model, sim_model, so, opt.effective_obs_noise(), opt.executor, *motions[0],
+                                       opt.seed);
         ShardData sd;
         MotionSample s_or = motions[0]->make_sample(), s_goal = motions[0]->make_sample();
         std::vector<float> r3(static_cast<std::size_t>(d3)), rf(static_cast<std::size_t>(df));
@@ -344,7 +368,8 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
           w->scorer.reset(fs::path(motion_files[static_cast<std::size_t>(mi)]).stem().string(), ticks);
           const std::size_t row0 = sd.act.size() / static_cast<std::size_t>(na);
           int fall_tick = -1;
-          for (int k = 0; k < ticks; ++k) {
+          if (w->executor && w->executor->reset(w->sim, ref) != Status::Ok) fall_tick = 0;
+          for (int k = 0; k < ticks && fall_tick < 0; ++k) {
             const double t = k * dt;
             ref.sample(t + w->oracle.lookahead(), s_or);
             const Status st = w->oracle.act(w->sim.model(), w->sim.data(), s_or, w->targets.data());
@@ -358,6 +383,10 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
               fall_tick = k;
               break;
             }
+            if (w->executor && w->executor->act(w->sim, ref, k, w->learned) != Status::Ok) {
+              fall_tick = k;  // a non-finite network output: the learned policy failed here
+              break;
+            }
             if (opt.effective_obs_noise() > 0) {
               w->n3.apply(r3.data(), w->sim.obs_noise_rng());
               w->nf.apply(rf.data(), w->sim.obs_noise_rng());
@@ -368,7 +397,8 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
               sd.act.push_back(static_cast<float>(w->targets[j]));
               double& n = w->noise[j];
               n = ou_a * n + ou_b * sigma * act_rng.normal();
-              w->executed[j] = std::min(w->upper[j], std::max(w->lower[j], w->targets[j] + n));
+              const double a = w->executor ? w->targets[j] + opt.executor_mix * (w->learned[j] - w->targets[j]) : w->targets[j];
+              w->executed[j] = std::min(w->upper[j], std::max(w->lower[j], a + n));
               sd.exe.push_back(static_cast<float>(w->executed[j]));
             }
             w->sim.set_targets(w->executed);

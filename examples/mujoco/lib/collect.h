@@ -8,6 +8,10 @@
 //   executed = label + action noise (pre-training: per-episode σ ~ U(0, action_noise_max),
 //          white Gaussian per tick and joint, clipped to the joint limits) — DART-style, so the
 //          data covers states off the oracle's own path together with the action that recovers.
+//   executor (optional, DAgger-style): a weights file's controller runs in the loop, seeing the
+//          observations the way it would be evaluated (with the stage's observation noise), and
+//          executed = label + executor_mix · (its action − label) + action noise; the label stays
+//          the oracle's action, so the data cover the states that the learned policy itself reaches.
 // Episodes end with their motion, or when the robot fails (mean body distance > 0.5 m or pelvis
 // below 0.5 m, the metrics' rule): the last fall_trim_s seconds before the failure are dropped
 // (the oracle can no longer recover there), the rest is kept unless drop_fallen.
@@ -53,6 +57,10 @@ struct CollectOptions {
   bool domain_randomization = true;  // DrRanges::data(): latency U(0, 90) ms, pushes, ...
   bool pushes = true;
   std::string dr_range;           // DrRanges::with_ranges spec ("" = the data ranges as they are)
+  // A weights file whose controller acts in the loop ("" = the oracle alone executes); it sees
+  // the stage's observation noise and the episode's true latency, as hdc-eval runs it.
+  std::string executor;
+  double executor_mix = 1.0;      // share of the executor's action in the executed targets, (0, 1]
   // Push strength |Δv| per horizontal axis [m/s]: DrRanges::data() has 1.0, which the oracle
   // does not survive (measured: every episode fell ~0.4 s after the first push); 0.3 it does.
   double push_max_vel = 0.3;

@@ -3,7 +3,7 @@
 //   hdc-collect --motions DIR --out DIR --stage pretrain|posttrain [--seed S] [--jobs J]
 //               [--episodes-per-shard K] [--repeats R] [--max-episodes N] [--max-seconds T]
 //               [--action-noise RAD] [--action-noise-tau S] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel V]
-//               [--dr-range NAME=LO:HI,...]
+//               [--dr-range NAME=LO:HI,...] [--executor WEIGHTS.safetensors [--executor-mix B]]
 //               [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]
 //
 // DIR holds motion CSVs (all *.csv, sorted by name). Rerunning with the same settings resumes:
@@ -27,6 +27,7 @@ const char* kHelp =
     "                   [--episodes-per-shard K] [--repeats R] [--max-episodes N] [--max-seconds T]\n"
     "                   [--action-noise RAD] [--action-noise-tau S] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel 0.3]\n"
     "                   [--dr-range NAME=LO:HI,...]  (friction, mass, gain, latency_ms, com_offset=0:HI)\n"
+    "                   [--executor WEIGHTS.safetensors [--executor-mix B]]  (the learned policy acts, the oracle labels)\n"
     "                   [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]\n";
 
 void bar(const hdc::sim::CollectProgress& p) {
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
     const hdc::sim::Args args(argc, argv,
                               {"motions", "out", "stage", "seed", "jobs", "episodes-per-shard", "repeats", "max-episodes",
                                "max-seconds", "action-noise", "action-noise-tau", "obs-noise-level", "push-max-vel", "fall-trim-s", "robot", "dr-range",
+                               "executor", "executor-mix",
                                "scene"},
                               {"no-dr", "no-pushes", "drop-fallen"});
     motions_dir = args.get("motions");
@@ -71,6 +73,8 @@ int main(int argc, char** argv) {
     opt.spec_path = args.get_or("robot", opt.spec_path);
     opt.scene_path = args.get_or("scene", opt.scene_path);
     opt.dr_range = args.get_or("dr-range", opt.dr_range);
+    opt.executor = args.get_or("executor", opt.executor);
+    opt.executor_mix = args.get_double_or("executor-mix", opt.executor_mix);
     if (args.has("no-dr")) opt.domain_randomization = false;
     if (args.has("no-pushes")) opt.pushes = false;
     if (args.has("drop-fallen")) opt.drop_fallen = true;
