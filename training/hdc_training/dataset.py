@@ -106,12 +106,13 @@ class HdcDataset:
 
     `roots` is one dataset directory or several (e.g. two `hdc-collect` runs on different motion
     sets): their shards are concatenated in order, and their manifests must agree on stage,
-    control rate and dimensions. Arrays stay memory-mapped; `check_finite=True` additionally
-    scans every value once.
+    control rate and dimensions. `mixed_stages=True` lets pre- and post-training folders be read
+    together (e.g. noised learner-in-the-loop data beside clean data); the stage is then the first
+    folder's. Arrays stay memory-mapped; `check_finite=True` additionally scans every value once.
     """
 
     def __init__(self, roots: Union[str, Path, Sequence[Union[str, Path]]], goal: str, check_finite: bool = True,
-                 terms: Sequence[str] = ()):
+                 terms: Sequence[str] = (), mixed_stages: bool = False):
         if isinstance(roots, (str, Path)):
             roots = [roots]
         self.roots: List[Path] = [Path(r) for r in roots]
@@ -132,9 +133,11 @@ class HdcDataset:
             m = self._read_manifest(root)
             shared = {"stage": m["stage"], "control_hz": m["control_hz"], "action_dim": m["action_dim"],
                       f"obs_dims.{goal}": m["obs_dims"][goal]}
+            if mixed_stages:
+                del shared["stage"]
             if first is None:
                 first = (where, shared)
-                self.stage, self.control_hz = m["stage"], m["control_hz"]
+                self.stage, self.control_hz = m["stage"], m["control_hz"]  # the first folder's
                 self.action_dim, self.recorded_obs_dim = m["action_dim"], m["obs_dims"][goal]
                 self.obs_dim = self.recorded_obs_dim + term_dims(self.terms, self.action_dim)
             for key, have in first[1].items():

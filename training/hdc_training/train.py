@@ -184,7 +184,7 @@ def model_from_checkpoint(ck: dict, use_ema: bool = True) -> DiT:
 class Trainer:
     def __init__(self, recipe: Recipe, data_dir: Union[str, Sequence[str]], out_dir: str, goal: str, dist_info: DistInfo,
                  steps: Optional[int] = None, init: Optional[str] = None, resume: bool = False,
-                 progress: bool = True):
+                 progress: bool = True, mixed_stages: bool = False):
         self.di = dist_info
         self.device = dist_info.device
         self.out = Path(out_dir)
@@ -204,7 +204,7 @@ class Trainer:
         elif (self.out / "last.pt").exists():
             raise TrainError(f"{self.out}: already holds a run (last.pt); pass --resume or pick another --out")
 
-        self.data = HdcDataset(data_dir, goal, terms=recipe.terms)
+        self.data = HdcDataset(data_dir, goal, terms=recipe.terms, mixed_stages=mixed_stages)
         self.stage = self.data.stage
         self.recipe = recipe
         tc: TrainConfig = recipe.for_stage(self.stage)
@@ -473,6 +473,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--steps", type=int, help="override the stage's step count")
     ap.add_argument("--init", help="initial weights: a training checkpoint (.pt, EMA weights) or .safetensors")
     ap.add_argument("--resume", action="store_true", help="continue --out/last.pt exactly")
+    ap.add_argument("--mix-stages", action="store_true",
+                    help="read pretrain and posttrain datasets together; the run's stage is the first --data folder's")
     ap.add_argument("--until", type=int, help="stop after this step, saving last.pt (continue with --resume)")
     ap.add_argument("--device", default="auto", help="auto | cpu | cuda | cuda:N (torchrun: LOCAL_RANK)")
     ap.add_argument("--threads", type=int, help="torch intra-op CPU threads (default: torch's choice)")
@@ -495,7 +497,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             recipe = recipe_from_dict(load_checkpoint(Path(a.out) / "last.pt")["recipe"], "last.pt")
         di = DistInfo(a.device)
         tr = Trainer(recipe, a.data, a.out, a.goal, di, steps=a.steps, init=a.init, resume=a.resume,
-                     progress=not a.no_progress)
+                     progress=not a.no_progress, mixed_stages=a.mix_stages)
         if di.is_main:
             if tr.stage == "posttrain" and a.init is None and not a.resume:
                 print("hdc-train: warning: post-training without --init (the recipe is pre-train, then post-train)",

@@ -142,9 +142,14 @@ def test_several_directories_must_agree(tmp_path):
     b = write_dataset(tmp_path / "b", synthetic_shards(episodes=2, frames=20, shards=1), stage="posttrain")
     with pytest.raises(DatasetError, match=r"b/manifest.json: field \"stage\" is 'posttrain' but .*a/manifest.json"):
         HdcDataset([a, b], "3point")
+    mixed = HdcDataset([a, b], "3point", mixed_stages=True)  # allowed when asked for: the first's stage
+    assert mixed.stage == "pretrain" and mixed.num_episodes == 4
+    assert HdcDataset([b, a], "3point", mixed_stages=True).stage == "posttrain"
     c = write_dataset(tmp_path / "c", synthetic_shards(episodes=2, frames=20, shards=1), control_hz=100)
     with pytest.raises(DatasetError, match="control_hz"):
         HdcDataset([a, c], "3point")
+    with pytest.raises(DatasetError, match="control_hz"):  # the other fields still must agree
+        HdcDataset([a, c], "3point", mixed_stages=True)
     with pytest.raises(DatasetError, match="nowhere/manifest.json: file missing"):
         HdcDataset([a, tmp_path / "nowhere"], "3point")
     with pytest.raises(DatasetError, match="no dataset directory"):

@@ -200,6 +200,9 @@ def test_cli_errors_are_one_line(data_dirs, tmp_path, capsys):
     assert T.main(["--config", str(good), "--data", str(data_dirs[0]), str(data_dirs[1]),
                    "--out", str(tmp_path / "r")]) == 2
     assert "datasets read together must agree" in capsys.readouterr().err
+    assert T.main(["--config", str(good), "--data", str(data_dirs[0]), str(data_dirs[1]), "--mix-stages",
+                   "--out", str(tmp_path / "mixed"), "--steps", "2", "--no-progress"]) == 0
+    assert T.load_checkpoint(tmp_path / "mixed" / "last.pt")["stage"] == "pretrain"
     assert T.main(["--config", str(good), "--data", str(data_dirs[0]), "--out", str(tmp_path / "r"),
                    "--goal", "full", "--steps", "3", "--no-progress"]) == 0
     assert T.load_checkpoint(tmp_path / "r" / "last.pt")["model_config"]["obs_dim"] == 251
