@@ -76,6 +76,9 @@ def _collect_row(src: str, collect: dict) -> str:
     noise = st.get("action_noise_max_rad", 0.0)
     tau = st.get("action_noise_tau_s", 0.0)
     noise_txt = "none" if not noise else f"≤ {noise:g} rad" + (f", OU τ {tau:g} s" if tau else ", white")
+    if st.get("executor"):  # hdc-collect --executor: a learned policy acted, the oracle labelled
+        mix = st.get("executor_mix", 1.0)
+        noise_txt += f"; `{st['executor']}` acting" + (f" at {mix:g}" if mix != 1.0 else "")
     dr_txt = "off" if not dr.get("enabled", st.get("domain_randomization")) else (
         f"latency {dr['latency_s'][0]:g}–{dr['latency_s'][1]:g} s, mass ×{dr['mass_scale'][0]:g}–{dr['mass_scale'][1]:g}, "
         f"friction {dr['friction'][0]:g}–{dr['friction'][1]:g}, gains ×{dr['gain_scale'][0]:g}–{dr['gain_scale'][1]:g}"

@@ -36,3 +36,10 @@ def test_collect_row_says_what_the_data_was():
     assert "latency 0–0.09 s" in row and "| none | 17 |" in row
     white = {**COLLECT, "settings": {**COLLECT["settings"], "action_noise_tau_s": 0.0}}
     assert "≤ 0.1 rad, white" in _collect_row("d", white)
+
+
+def test_collect_row_names_the_acting_policy():
+    st = {**COLLECT["settings"], "action_noise_max_rad": 0.0, "executor": "h1-3point.safetensors"}
+    assert "| none; `h1-3point.safetensors` acting |" in _collect_row("d", {**COLLECT, "settings": st})
+    half = {**st, "executor_mix": 0.5}
+    assert "| none; `h1-3point.safetensors` acting at 0.5 |" in _collect_row("d", {**COLLECT, "settings": half})
