@@ -47,12 +47,13 @@ std::string shard_name(long i) {
 }
 
 // The executor as hdc-eval runs it: the stage's observation noise, the true latency.
-std::unique_ptr<ControllerPolicy> make_executor(const std::string& path, std::shared_ptr<const RobotModel> m,
-                                                const ReferenceMotion& shape_of, double obs_level, uint64_t seed) {
+std::unique_ptr<ControllerPolicy> make_executor(std::shared_ptr<const Model> weights, const std::string& path,
+                                                std::shared_ptr<const RobotModel> m, const ReferenceMotion& shape_of,
+                                                double obs_level, uint64_t seed) {
   ControllerPolicyOptions po;
   po.obs_noise_level = std::max(0.0, obs_level);
   po.seed = seed;
-  return std::make_unique<ControllerPolicy>(path, std::move(m), shape_of, po);
+  return std::make_unique<ControllerPolicy>(std::move(weights), path, std::move(m), shape_of, po);
 }
 
 // One thread's simulator, expert, observation builders and (optionally) executor.
@@ -67,7 +68,8 @@ struct Worker {
   Eigen::VectorXd targets, executed, learned, lower, upper, noise;
 
   Worker(std::shared_ptr<const RobotModel> m, std::shared_ptr<const SimModel> sm, const SimOptions& so, double obs_level,
-         const std::string& executor_path, const ReferenceMotion& shape_of, uint64_t seed)
+         std::shared_ptr<const Model> executor_model, const std::string& executor_path, const ReferenceMotion& shape_of,
+         uint64_t seed)
       : model(m),
         sim(sm, so),
         oracle(sm->model(), OracleConfig::h1()),
@@ -77,7 +79,7 @@ struct Worker {
         nf(bf.layout(), ObservationNoiseScales{}, std::max(0.0, obs_level)),
         scorer(m->num_bodies(BodySet::Full)) {
     const int nj = m->num_joints();
-    if (!executor_path.empty()) executor = make_executor(executor_path, m, shape_of, obs_level, seed);
+    if (executor_model) executor = make_executor(std::move(executor_model), executor_path, m, shape_of, obs_level, seed);
     targets.resize(nj);
     executed.resize(nj);
     learned.setZero(nj);
@@ -278,9 +280,11 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
   // Only when used, so manifests of white-noise datasets stay resumable.
   if (opt.action_noise_tau > 0) settings["action_noise_tau_s"] = opt.action_noise_tau;
   if (!opt.dr_range.empty()) settings["dr_range"] = opt.dr_range;
+  std::shared_ptr<const Model> executor_model;  // loaded once, shared by the workers' controllers
   if (!opt.executor.empty()) {
-    // Load it once here: a bad or mismatched file fails before anything is written.
-    (void)make_executor(opt.executor, model, *motions[0], opt.effective_obs_noise(), opt.seed);
+    // Here, so that a bad or mismatched file fails before anything is written.
+    executor_model = Model::load(opt.executor);
+    (void)check_model_observation(*executor_model, opt.executor, model->spec());
     settings["executor"] = fs::path(opt.executor).filename().string();
     settings["executor_mix"] = opt.executor_mix;
   }
@@ -345,8 +349,8 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
       for (long s; (s = next_shard++) < S;) {
         if (!todo[static_cast<std::size_t>(s)]) continue;
         if (!w)
-          w = std::make_unique<Worker>(model, sim_model, so, opt.effective_obs_noise(), opt.executor, *motions[0],
-                                       opt.seed);
+          w = std::make_unique<Worker>(model, sim_model, so, opt.effective_obs_noise(), executor_model, opt.executor,
+                                       *motions[0], opt.seed);
         ShardData sd;
         MotionSample s_or = motions[0]->make_sample(), s_goal = motions[0]->make_sample();
         std::vector<float> r3(static_cast<std::size_t>(d3)), rf(static_cast<std::size_t>(df));

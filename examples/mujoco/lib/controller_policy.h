@@ -46,6 +46,10 @@ class ControllerPolicy final : public Policy {
   // reset).
   ControllerPolicy(const std::string& weights_path, std::shared_ptr<const RobotModel> robot,
                    const ReferenceMotion& shape_of, const ControllerPolicyOptions& options = {});
+  // The same from a loaded model (immutable: one per process, shared by the threads' policies);
+  // `source` names it in errors.
+  ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
+                   const ReferenceMotion& shape_of, const ControllerPolicyOptions& options = {});
   std::string name() const override { return name_; }
   Status reset(Sim& sim, const ReferenceMotion& ref) override;
   Status act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) override;
@@ -55,8 +59,6 @@ class ControllerPolicy final : public Policy {
   const std::vector<float>& last_observation() const noexcept { return obs_; }
 
  private:
-  ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
-                   const ReferenceMotion& shape_of, const ControllerPolicyOptions& options);
   static ControllerParams controller_params(const ControllerPolicyOptions& options);
   Status observe(Sim& sim, const ReferenceMotion& ref, int tick);
 
