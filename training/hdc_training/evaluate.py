@@ -9,6 +9,8 @@ oracle's clean action a_t. This is no substitute for closed-loop tracking (hdc-e
 recorded states do not react to the model's actions, but it measures what training optimises in
 deployable form (joint-target error in rad) and catches normalization or windowing mistakes.
 Baseline: the dataset's mean action (what an untrained model predicts).
+`--obs-noise-level L` noises each tick's observation once, as `hdc-eval --env dr_noise` does
+(hdc_training.obs_noise, the law of hdc::ObservationNoise), before it enters the history.
 """
 from __future__ import annotations
 
@@ -22,8 +24,9 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from . import obs_noise as obs_noise_mod
 from .config import terms_of
-from .dataset import DatasetError, HdcDataset, split_episodes
+from .dataset import DatasetError, HdcDataset, split_episodes, term_dims
 from .model import DiT
 from .streaming import StreamingPolicy
 from .train import TrainError, load_checkpoint, model_from_checkpoint
@@ -31,9 +34,11 @@ from .train import TrainError, load_checkpoint, model_from_checkpoint
 
 def evaluate_open_loop(model: DiT, config: dict, data: HdcDataset, episode_ids: Sequence[int],
                        max_frames: int = 5000, stochastic: bool = True, seed: int = 0,
-                       progress: bool = False) -> dict:
-    """Action RMSE (rad) of the streaming controller over the given episodes (at most max_frames ticks)."""
+                       progress: bool = False, obs_noise: Optional[obs_noise_mod.ObservationNoise] = None) -> dict:
+    """Action RMSE (rad) of the streaming controller over the given episodes (at most max_frames ticks).
+    obs_noise: noise every tick's observation once (fraction ignored), from its own seeded stream."""
     gen = torch.Generator().manual_seed(seed)
+    noise_gen = torch.Generator().manual_seed(seed + 1)
     policy = StreamingPolicy.from_config(model, config, stochastic=stochastic, generator=gen)
     act_mean = model.norm.act_mean.numpy().astype(np.float64)
     eps = data.episodes()[np.asarray(episode_ids, dtype=np.int64)]
@@ -49,6 +54,10 @@ def evaluate_open_loop(model: DiT, config: dict, data: HdcDataset, episode_ids: 
         b = min(int(b), int(a) + max_frames - n)
         obs = shard.obs_rows(np.arange(a, b))  # a writable copy of the memory-mapped rows
         labels = np.asarray(shard.action[a:b], dtype=np.float64)
+        if obs_noise is not None:
+            rows = torch.as_tensor(obs)
+            u = torch.rand(rows.shape, generator=noise_gen, dtype=rows.dtype) * 2.0 - 1.0
+            obs = (rows + u * obs_noise.scale.to(rows.dtype)).numpy()
         policy.reset(obs[0])
         pred = np.stack([policy.step(o).numpy() for o in obs]).astype(np.float64)
         sq += np.square(pred - labels).sum(0)
@@ -61,7 +70,8 @@ def evaluate_open_loop(model: DiT, config: dict, data: HdcDataset, episode_ids: 
     rmse = np.sqrt(sq / n)
     return {"frames": n, "episodes": int(len(eps)), "action_rmse_rad": float(np.sqrt(sq.sum() / (n * data.action_dim))),
             "mean_action_rmse_rad": float(np.sqrt(sq_base.sum() / (n * data.action_dim))),
-            "per_joint_rmse_rad": [float(x) for x in rmse], "stochastic": stochastic}
+            "per_joint_rmse_rad": [float(x) for x in rmse], "stochastic": stochastic,
+            "obs_noise_scale_max": float(obs_noise.scale.max()) if obs_noise is not None else 0.0}
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -74,6 +84,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--max-frames", type=int, default=5000)
     ap.add_argument("--deterministic", action="store_true", help="σ = 0 and zero primer (no sampling noise)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--obs-noise-level", type=float, default=0.0,
+                    help="observation noise at this level per tick (1 = hdc-eval's dr_noise); 0: none")
+    ap.add_argument("--obs-noise-terms", default="",
+                    help="comma-separated terms to noise (dof_pos,dof_vel,ang_vel,gravity,goal); empty: all")
     ap.add_argument("--json", help="write the result here")
     a = ap.parse_args(argv)
     try:
@@ -90,12 +104,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 raise TrainError(f"{path}: the run has no held-out episodes; use --episodes all")
         else:
             ids = np.arange(data.num_episodes)
+        terms = [t for t in a.obs_noise_terms.split(",") if t]
+        noise = obs_noise_mod.make(data.obs_dim, data.action_dim, 1.0, a.obs_noise_level,
+                                   extra_dims=term_dims(data.terms, data.action_dim), terms=terms)
         res = evaluate_open_loop(model, ck["recipe"], data, ids, a.max_frames, not a.deterministic, a.seed,
-                                 progress=True)
+                                 progress=True, obs_noise=noise)
     except (TrainError, DatasetError, ValueError) as e:
         print(f"hdc-evaluate: error: {e}", file=sys.stderr)
         return 2
-    res.update({"checkpoint": str(path), "data": data.source, "episodes_set": a.episodes})
+    res.update({"checkpoint": str(path), "data": data.source, "episodes_set": a.episodes,
+                "obs_noise_level": a.obs_noise_level, "obs_noise_terms": terms})
     if a.json:
         Path(a.json).write_text(json.dumps(res, indent=2) + "\n")
     print(json.dumps({k: v for k, v in res.items() if k != "per_joint_rmse_rad"}))

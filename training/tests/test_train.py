@@ -74,6 +74,13 @@ def test_loss_goes_down(data_dirs, tmp_path):
     res = evaluate_open_loop(T.model_from_checkpoint(ck), ck["recipe"], tr.data, val_eps, max_frames=200)
     assert res["frames"] == 100 and len(res["per_joint_rmse_rad"]) == 19
     assert res["action_rmse_rad"] < 0.5 * res["mean_action_rmse_rad"], res
+    # observation noise per tick: level 0 is the clean run exactly, level 1 changes the actions
+    from hdc_training import obs_noise
+    args = (T.model_from_checkpoint(ck), ck["recipe"], tr.data, val_eps)
+    zero = obs_noise.ObservationNoise(tr.data.obs_dim, 19, 1.0, 0.0)
+    assert evaluate_open_loop(*args, max_frames=200, obs_noise=zero)["action_rmse_rad"] == res["action_rmse_rad"]
+    noisy = evaluate_open_loop(*args, max_frames=200, obs_noise=obs_noise.ObservationNoise(tr.data.obs_dim, 19, 1.0, 1.0))
+    assert noisy["action_rmse_rad"] != res["action_rmse_rad"] and noisy["obs_noise_scale_max"] == 0.5
 
 
 def test_epsilon_prediction_trains(data_dirs, tmp_path):
