@@ -36,7 +36,8 @@ def evaluate_open_loop(model: DiT, config: dict, data: HdcDataset, episode_ids: 
                        max_frames: int = 5000, stochastic: bool = True, seed: int = 0,
                        progress: bool = False, obs_noise: Optional[obs_noise_mod.ObservationNoise] = None) -> dict:
     """Action RMSE (rad) of the streaming controller over the given episodes (at most max_frames ticks).
-    obs_noise: noise every tick's observation once (fraction ignored), from its own seeded stream."""
+    obs_noise: noise every tick's observation once (its fraction is not used), from its own seeded
+    stream."""
     gen = torch.Generator().manual_seed(seed)
     noise_gen = torch.Generator().manual_seed(seed + 1)
     policy = StreamingPolicy.from_config(model, config, stochastic=stochastic, generator=gen)
@@ -55,9 +56,7 @@ def evaluate_open_loop(model: DiT, config: dict, data: HdcDataset, episode_ids: 
         obs = shard.obs_rows(np.arange(a, b))  # a writable copy of the memory-mapped rows
         labels = np.asarray(shard.action[a:b], dtype=np.float64)
         if obs_noise is not None:
-            rows = torch.as_tensor(obs)
-            u = torch.rand(rows.shape, generator=noise_gen, dtype=rows.dtype) * 2.0 - 1.0
-            obs = (rows + u * obs_noise.scale.to(rows.dtype)).numpy()
+            obs = obs_noise.noise_all(torch.as_tensor(obs), noise_gen).numpy()
         policy.reset(obs[0])
         pred = np.stack([policy.step(o).numpy() for o in obs]).astype(np.float64)
         sq += np.square(pred - labels).sum(0)

@@ -57,14 +57,23 @@ class ObservationNoise:
     def enabled(self) -> bool:
         return self.fraction > 0.0 and bool(self.scale.max() > 0)
 
+    def _offsets(self, obs: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
+        """U(-1, 1) · scale · level for every value of obs [..., obs_dim]."""
+        u = torch.rand(obs.shape, generator=gen, dtype=obs.dtype) * 2.0 - 1.0
+        return u * self.scale.to(obs.dtype)
+
+    def noise_all(self, obs: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
+        """obs [..., obs_dim] -> a new tensor with every observation noised (no fraction drawn),
+        e.g. a replayed episode, one row per tick."""
+        return obs + self._offsets(obs, gen)
+
     def __call__(self, obs: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
         """obs [B, T_o, obs_dim] (CPU) -> a new tensor; draws from `gen` only when enabled."""
         if not self.enabled:
             return obs
         b = obs.shape[0]
         chosen = (torch.rand(b, generator=gen) < self.fraction).to(obs.dtype)
-        u = torch.rand(obs.shape, generator=gen, dtype=obs.dtype) * 2.0 - 1.0
-        return obs + u * self.scale.to(obs.dtype) * chosen.view(b, 1, 1)
+        return obs + self._offsets(obs, gen) * chosen.view(b, 1, 1)
 
 
 def make(obs_dim: int, num_joints: int, fraction: float, level: float,

@@ -105,6 +105,16 @@ def test_latency_term_gets_no_noise():
     assert torch.all(out[..., 71] == 0.05) and not torch.equal(out[..., :71], obs[..., :71])
 
 
+def test_noise_all_noises_every_row_within_the_scales():
+    aug = ObservationNoise(72, 19, 0.0, 0.5, extra_dims=1)  # the fraction does not apply here
+    rows = torch.zeros(300, 72)
+    out = aug.noise_all(rows, torch.Generator().manual_seed(0))
+    s = scale_vector(72, 19, extra_dims=1) * 0.5
+    assert torch.all(out.abs() <= s + 1e-7) and torch.all(out[:, -1] == 0)
+    assert torch.all(out[:, :71].abs().amax(0) > 0.9 * s[:71])  # every row drawn, the whole range used
+    assert not torch.equal(out[0], out[1])
+
+
 def test_scales_match_the_cpp_defaults_and_term_order():
     """SCALES is the Python copy of hdc::ObservationNoiseScales and hdc::kObservationNoiseTerms
     (include/hdc/obs_noise.h): the same names, order and values, or training noise drifts from
