@@ -85,8 +85,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--obs-noise-level", type=float, default=0.0,
                     help="observation noise at this level per tick (1 = hdc-eval's dr_noise); 0: none")
-    ap.add_argument("--obs-noise-terms", default="",
-                    help="comma-separated terms to noise (dof_pos,dof_vel,ang_vel,gravity,goal); empty: all")
+    ap.add_argument("--obs-noise-terms", default="all",
+                    help="all, or a comma list of the terms to noise (dof_pos,dof_vel,ang_vel,gravity,goal), "
+                         "as hdc-eval --obs-noise-terms")
     ap.add_argument("--json", help="write the result here")
     a = ap.parse_args(argv)
     try:
@@ -103,16 +104,21 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 raise TrainError(f"{path}: the run has no held-out episodes; use --episodes all")
         else:
             ids = np.arange(data.num_episodes)
-        terms = [t for t in a.obs_noise_terms.split(",") if t]
-        noise = obs_noise_mod.make(data.obs_dim, data.action_dim, 1.0, a.obs_noise_level,
-                                   extra_dims=term_dims(data.terms, data.action_dim), terms=terms)
+        terms = [] if a.obs_noise_terms == "all" else a.obs_noise_terms.split(",")
+        try:
+            noise = obs_noise_mod.make(data.obs_dim, data.action_dim, 1.0, a.obs_noise_level,
+                                       extra_dims=term_dims(data.terms, data.action_dim), terms=terms)
+        except ValueError as e:
+            raise ValueError(f"--obs-noise-terms / --obs-noise-level: {e}") from None
         res = evaluate_open_loop(model, ck["recipe"], data, ids, a.max_frames, not a.deterministic, a.seed,
                                  progress=True, obs_noise=noise)
     except (TrainError, DatasetError, ValueError) as e:
         print(f"hdc-evaluate: error: {e}", file=sys.stderr)
         return 2
     res.update({"checkpoint": str(path), "data": data.source, "episodes_set": a.episodes,
-                "obs_noise_level": a.obs_noise_level, "obs_noise_terms": terms})
+                "obs_noise_level": a.obs_noise_level})
+    if a.obs_noise_terms != "all":  # as hdc-eval --json writes it
+        res["obs_noise_terms"] = a.obs_noise_terms
     if a.json:
         Path(a.json).write_text(json.dumps(res, indent=2) + "\n")
     print(json.dumps({k: v for k, v in res.items() if k != "per_joint_rmse_rad"}))
