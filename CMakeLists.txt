@@ -2,9 +2,9 @@ cmake_minimum_required(VERSION 3.25)
 project(libhdc VERSION 0.1.0 LANGUAGES C CXX)
 
 option(HDC_BUILD_TESTS "Build the tests" ON)
-option(HDC_BUILD_EXAMPLES "Build the examples and command-line tools" ON)
+option(HDC_BUILD_EXAMPLES "Build the examples (examples/)" ON)
 option(HDC_BUILD_BENCH "Build the benchmarks" ON)
-option(HDC_WITH_MUJOCO "Build the MuJoCo adapter and simulation tools" ON)
+option(HDC_WITH_MUJOCO "Build the simulation and data pipeline (sim/) and its tools (tools/)" ON)
 option(HDC_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -65,6 +65,11 @@ set_target_properties(hdc_capi PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DI
 # Installation: the CMake package hdc (hdc::hdc, hdc::capi) and pkg-config files.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/install.cmake)
 
+# The simulation and data pipeline (MuJoCo) and the command-line tools over it.
+if(HDC_WITH_MUJOCO)
+  add_subdirectory(sim)
+  add_subdirectory(tools)
+endif()
 if(HDC_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()

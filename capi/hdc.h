@@ -119,7 +119,7 @@ HDC_API void hdc_log_set(hdc_log_fn callback, void* user_data);
 
 typedef enum { HDC_BETA_LINEAR = 0, HDC_BETA_SQUAREDCOS_CAP_V2 = 1 } hdc_beta_schedule;
 
-/* The schedule of DESIGN.md "Noise schedule" (initialize with = {0}, then set the fields). */
+/* The schedule of docs/design.md "Noise schedule" (initialize with = {0}, then set the fields). */
 typedef struct {
   int32_t num_levels;              /* N, 1 <= N <= 100000 */
   hdc_beta_schedule beta_schedule;
@@ -140,7 +140,7 @@ HDC_API hdc_status hdc_schedule_posterior(const hdc_schedule_params* params, int
 
 /* ---- model and streaming controller ----------------------------------------------- */
 
-/* A loaded HDC model (.safetensors with hdc.config, DESIGN.md). Immutable: share one across
+/* A loaded HDC model (.safetensors with hdc.config, docs/design.md). Immutable: share one across
  * threads and controllers. */
 typedef struct hdc_model hdc_model;
 
@@ -174,7 +174,7 @@ HDC_API hdc_status hdc_model_info_get(const hdc_model* model, hdc_model_info* ou
 HDC_API hdc_status hdc_model_forward(const hdc_model* model, const float* obs, const float* noisy,
                                      const int32_t* levels, float* out);
 
-/* One robot's streaming state (observation history, rolling action buffer, workspace; DESIGN.md
+/* One robot's streaming state (observation history, rolling action buffer, workspace; docs/design.md
  * "Streaming inference"). One per robot, used by one thread at a time; any number may use one
  * model. */
 typedef struct hdc_controller hdc_controller;
@@ -240,7 +240,7 @@ HDC_API hdc_status hdc_controller_faults_get(const hdc_controller* controller, h
 /* A robot loaded from its spec json (robots/h1/h1.json), which names its URDF. Immutable:
  * share one across threads. Quaternions are w,x,y,z; q is in the spec's joint order. */
 typedef struct hdc_robot hdc_robot;
-/* The tracked body sets of DESIGN.md "Conventions" (3-point: hands + head; full: 23 bodies). */
+/* The tracked body sets of docs/design.md "Conventions" (3-point: hands + head; full: 23 bodies). */
 typedef enum { HDC_BODIES_3POINT = 0, HDC_BODIES_FULL = 1 } hdc_body_set;
 
 /* Loads the spec and its URDF (path relative to the spec) and checks them against each other;
@@ -255,7 +255,7 @@ HDC_API int32_t hdc_robot_num_joints(const hdc_robot* robot);
 /* Bodies in a set (3 or 23 for the H1); 0 for NULL or an unknown set. */
 HDC_API int32_t hdc_robot_num_bodies(const hdc_robot* robot, hdc_body_set set);
 /* World positions of a body set by forward kinematics of the root pose and q (num_joints),
- * xyz per body in DESIGN.md's order into out_xyz (3 * num_bodies doubles). Thread-safe;
+ * xyz per body in docs/design.md's order into out_xyz (3 * num_bodies doubles). Thread-safe;
  * allocates a small workspace per call (a control loop should use hdc_obs_builder instead).
  * Statuses: HDC_E_INVALID_ARGUMENT (NULL pointer, unknown set, zero quaternion; a non-unit
  * quaternion is normalized), HDC_E_NONFINITE (a NaN/Inf input). */
@@ -273,7 +273,7 @@ typedef struct {
   const double* imu_quat_wxyz;  /* [4] IMU body orientation, world */
 } hdc_robot_state;
 
-/* Builds o_t = [s_t, g_t] exactly as the C++ hdc::ObservationBuilder (DESIGN.md "Observation"):
+/* Builds o_t = [s_t, g_t] exactly as the C++ hdc::ObservationBuilder (docs/design.md "Observation"):
  * s_t = q, qd, imu_gyro, gravity in the IMU frame; g_t = 9 * J goal values for the set's J
  * bodies. One builder per robot, used by one thread at a time (it holds a workspace); it keeps
  * the robot data alive, so the hdc_robot may be freed first. */

@@ -12,7 +12,7 @@
 #include "hdc/action_buffer.h"
 
 int main() {
-  hdc::ScheduleConfig sc;  // DESIGN.md defaults: N = 16, squaredcos_cap_v2
+  hdc::ScheduleConfig sc;  // docs/design.md defaults: N = 16, squaredcos_cap_v2
   const hdc::NoiseSchedule schedule(sc);
   hdc::ActionBufferConfig bc;
   bc.action_dim = 19;

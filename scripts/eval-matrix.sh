@@ -16,7 +16,7 @@ while [ $# -gt 0 ]; do
   if [ "$1" = "--" ]; then shift; splits=("$@"); break; fi
   policies+=("$1"); shift
 done
-tool="${BUILD:-$root/build}/examples/mujoco/hdc-eval"
+tool="${BUILD:-$root/build}/tools/hdc-eval"
 [ -x "$tool" ] || { echo "eval-matrix: $tool not built" >&2; exit 1; }
 mkdir -p "$out"
 jobs_file="$out/.jobs"; : > "$jobs_file"

@@ -9,7 +9,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$root/build}"
 jobs="${2:-2}"
-tool="$build/examples/mujoco/hdc-motions"
+tool="$build/tools/hdc-motions"
 [[ -x "$tool" ]] || { echo "make-motions: $tool not built (cmake --build $build --target hdc-motions)" >&2; exit 1; }
 out="$root/data/motions"
 "$tool" --out "$out/train"   --split train   --count 400 --seed 1 --jobs "$jobs"

@@ -1,4 +1,4 @@
-// hdc.config parsing and validation (DESIGN.md, "Tensor names").
+// hdc.config parsing and validation (docs/design.md, "Tensor names").
 #include "hdc/model_config.h"
 
 #include <nlohmann/json.hpp>

@@ -14,12 +14,12 @@ target_compile_definitions(hdc_h1_sdk_tests PRIVATE
   HDC_BINARY_DIR="${PROJECT_BINARY_DIR}")
 catch_discover_tests(hdc_h1_sdk_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "h1_sdk: " PROPERTIES LABELS unit)
 
-# The adapter in a loop against MuJoCo (label "sim"): needs the MuJoCo adapter of examples/mujoco.
-if(TARGET hdc_mujoco)
+# The adapter in a loop against MuJoCo (label "sim"): needs the simulation library of sim/.
+if(TARGET hdc_sim)
   file(GLOB HDC_H1_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/h1_sdk_sim/test_*.cpp)
   add_executable(hdc_h1_sim_tests ${CMAKE_CURRENT_LIST_DIR}/main.cpp ${CMAKE_CURRENT_LIST_DIR}/h1_sdk_sim/mujoco_robot.cpp
                                   ${HDC_H1_SIM_TESTS})
   target_include_directories(hdc_h1_sim_tests PRIVATE ${CMAKE_CURRENT_LIST_DIR}/h1_sdk_sim)
-  target_link_libraries(hdc_h1_sim_tests PRIVATE hdc_h1_sdk hdc_mujoco Catch2::Catch2)
+  target_link_libraries(hdc_h1_sim_tests PRIVATE hdc_h1_sdk hdc_sim Catch2::Catch2)
   catch_discover_tests(hdc_h1_sim_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "sim: " PROPERTIES LABELS sim)
 endif()

@@ -1,9 +1,9 @@
-# Simulation tests: tests/sim/test_*.cpp, linked with the MuJoCo adapter (label "sim").
-if(HDC_WITH_MUJOCO AND HDC_BUILD_EXAMPLES AND TARGET hdc_mujoco)
+# Simulation tests: tests/sim/test_*.cpp, linked with the simulation library hdc::sim (label "sim").
+if(TARGET hdc_sim)
   file(GLOB HDC_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/test_*.cpp)
   if(HDC_SIM_TESTS)
     add_executable(hdc_sim_tests main.cpp ${HDC_SIM_TESTS})
-    target_link_libraries(hdc_sim_tests PRIVATE hdc_mujoco Catch2::Catch2)
+    target_link_libraries(hdc_sim_tests PRIVATE hdc_sim Catch2::Catch2)
     target_compile_definitions(hdc_sim_tests PRIVATE
       HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
       HDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

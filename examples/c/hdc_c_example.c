@@ -23,7 +23,7 @@
 
 #include "hdc.h"
 
-#define PERIOD_S 0.02  /* 50 Hz, DESIGN.md's default policy rate */
+#define PERIOD_S 0.02  /* 50 Hz, docs/design.md's default policy rate */
 #define CIRCLE_R 0.10  /* m, radius of the hands' circle */
 #define CIRCLE_HZ 0.5  /* revolutions per second */
 #define H1_JOINTS 19
@@ -80,7 +80,7 @@ static void usage(void) {
 
 /* The goal at time t: every body at its home position except the hands, which circle in the
  * pelvis' y-z plane (opposite phases). Velocities are the analytic derivatives. Indices of the
- * hands in DESIGN.md's body orders: 3-point 0, 1; full 20, 21. */
+ * hands in docs/design.md's body orders: 3-point 0, 1; full 20, 21. */
 static void goal_at(double t, const double* home_xyz, int num_bodies, int hand0, double* pos, double* vel) {
   int b, k;
   for (b = 0; b < num_bodies; ++b) {
@@ -117,7 +117,7 @@ int main(int argc, char** argv) {
   uint32_t terms;
   hdc_status st;
   float qf[H1_JOINTS]; /* q as floats: the previous-action term's value at reset */
-  /* The home pose (DESIGN.md "Conventions"; values of robots/h1/h1.json): pelvis upright at
+  /* The home pose (docs/design.md "Conventions"; values of robots/h1/h1.json): pelvis upright at
    * z = 0.98 with hip_pitch -0.4, knee 0.8, ankle -0.4. The torso joint is 0, so the IMU body
    * (torso_link) has the pelvis' orientation. */
   double root_pos[3] = {0.0, 0.0, 0.98}, root_quat[4] = {1.0, 0.0, 0.0, 0.0};
@@ -195,7 +195,7 @@ int main(int argc, char** argv) {
   params.seed = (uint64_t)seed;
   CHECK(hdc_controller_create(model, &params, &controller));
 
-  /* Home joint angles in DESIGN.md's joint order: each leg is hip_yaw, hip_roll, hip_pitch,
+  /* Home joint angles in docs/design.md's joint order: each leg is hip_yaw, hip_roll, hip_pitch,
    * knee, ankle (left 0-4, right 5-9); torso and arms 0. */
   q[2] = q[7] = -0.4;
   q[3] = q[8] = 0.8;

@@ -392,7 +392,7 @@ class Robot(_Handle):
         return int(_lib.hdc_robot_num_bodies(self._handle, _body_set(body_set)))
 
     def body_positions(self, body_set: Union[str, int], root_pos, root_quat_wxyz, q) -> np.ndarray:
-        """World positions [J, 3] of a body set by forward kinematics (DESIGN.md's body order)."""
+        """World positions [J, 3] of a body set by forward kinematics (docs/design.md's body order)."""
         s = _body_set(body_set)
         p = _array(root_pos, np.float64, 3, "root_pos")
         r = _array(root_quat_wxyz, np.float64, 4, "root_quat_wxyz")

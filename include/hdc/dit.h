@@ -1,4 +1,4 @@
-// hdc/dit.h — the HDC Diffusion Transformer (DESIGN.md, "DiT denoiser"), float32.
+// hdc/dit.h — the HDC Diffusion Transformer (docs/design.md, "DiT denoiser"), float32.
 //
 //   mem = enc_norm(encoder(obs_emb(obs) + obs_pos_emb))                      [T_o, d]
 //   x   = act_emb(noisy) + act_pos_emb + time_mlp(sinus(k_i))               [T_a, d]
@@ -39,7 +39,7 @@ const char* kernel_name(Kernel k) noexcept;
 bool kernel_supported(Kernel k) noexcept;
 Kernel resolve_kernel(Kernel k) noexcept;  // what Auto means on this CPU; others unchanged
 
-// The tensor names and shapes a config needs, in DESIGN.md order (norm.* last).
+// The tensor names and shapes a config needs, in docs/design.md order (norm.* last).
 struct TensorSpec {
   std::string name;
   std::vector<int64_t> shape;

@@ -6,7 +6,7 @@
 //   Kinematics  per-thread workspace: forward(root pose, q) fills world poses of every frame.
 //               Allocation-free after construction.
 //
-// Conventions: quaternions w,x,y,z; q in the spec's joint order; body sets in DESIGN.md order.
+// Conventions: quaternions w,x,y,z; q in the spec's joint order; body sets in docs/design.md order.
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,4 @@
-// hdc/model_config.h — the hdc.config metadata of a model file (DESIGN.md, "Tensor names").
+// hdc/model_config.h — the hdc.config metadata of a model file (docs/design.md, "Tensor names").
 //
 // "model", "schedule" and "inference" are required and their keys are exactly the documented
 // ones; "observation", "robot" and "control_hz" are optional for the runtime and kept (with

@@ -1,6 +1,6 @@
 // hdc/motion.h — reference motions.
 //
-//   MotionClip       the raw frames of a motion file (LAFAN1 H1 CSV schema of DESIGN.md:
+//   MotionClip       the raw frames of a motion file (LAFAN1 H1 CSV schema of docs/design.md:
 //                    no header, 26 columns: pelvis x y z, quaternion x y z w, 19 joints in
 //                    URDF order). Quaternions are stored w,x,y,z like every other API.
 //   ReferenceMotion  a clip resampled to the control rate (linear for positions and joints,

@@ -1,4 +1,4 @@
-// hdc/observation.h — the one definition of the policy observation o_t = [s_t, g_t] (DESIGN.md),
+// hdc/observation.h — the one definition of the policy observation o_t = [s_t, g_t] (docs/design.md),
 // used by data collection, evaluation and deployment alike.
 //
 //   s_t (2·nj + 6):  q (nj) | q̇ (nj) | ω of the IMU body in its own frame (3) |

@@ -13,7 +13,7 @@
 
 namespace hdc {
 
-// The two goal body sets of DESIGN.md. Values match hdc_body_set in capi/hdc.h.
+// The two goal body sets of docs/design.md. Values match hdc_body_set in capi/hdc.h.
 enum class BodySet : int { ThreePoint = 0, Full = 1 };
 
 inline const char* body_set_name(BodySet s) noexcept { return s == BodySet::ThreePoint ? "3point" : "full"; }

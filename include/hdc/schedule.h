@@ -1,4 +1,4 @@
-// hdc/schedule.h — the discrete diffusion noise schedule (DESIGN.md, "Noise schedule").
+// hdc/schedule.h — the discrete diffusion noise schedule (docs/design.md, "Noise schedule").
 //
 // Levels k = 0..N, level 0 is clean. ᾱ_k is kept in double precision; the per-element
 // operations take float arrays (the network works in float32) but combine in double.

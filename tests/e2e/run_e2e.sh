@@ -6,7 +6,7 @@
 set -euo pipefail
 src=$1; build=$2; py=$3
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-tools=$build/examples/mujoco
+tools=$build/tools
 "$tools/hdc-motions" --out "$tmp/motions" --split train --count 2 --seed 11 --jobs 1 > /dev/null
 for stage in pretrain posttrain; do
   "$tools/hdc-collect" --motions "$tmp/motions" --out "$tmp/$stage" --stage "$stage" --jobs 1 \

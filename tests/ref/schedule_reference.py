@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent float64 reference values for the noise schedule (DESIGN.md, "Noise schedule").
+"""Independent float64 reference values for the noise schedule (docs/design.md, "Noise schedule").
 
 Written from the formulas, sharing no code with the C++ implementation. β is evaluated in
 float64 (as the formulas are); everything after that is exact rational arithmetic

@@ -1,4 +1,4 @@
-// Runs a built example tool (build/examples/mujoco/TOOL ARGS) and returns its exit code and
+// Runs a built tool (build/tools/TOOL ARGS) and returns its exit code and
 // its stdout + stderr, for the tools' tests.
 #pragma once
 
@@ -11,7 +11,7 @@
 namespace hdc_test {
 
 inline std::pair<int, std::string> run_tool(const std::string& tool, const std::string& args) {
-  const std::string cmd = std::string(HDC_BINARY_DIR) + "/examples/mujoco/" + tool + " " + args + " 2>&1";
+  const std::string cmd = std::string(HDC_BINARY_DIR) + "/tools/" + tool + " " + args + " 2>&1";
   std::FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[512];

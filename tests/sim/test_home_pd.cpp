@@ -109,7 +109,7 @@ TEST_CASE("plain PD to the home pose does not keep the H1 standing: it falls bac
   const int steps = static_cast<int>(std::lround(10.0 / s.m->opt.timestep));
   for (int k = 0; k < steps && fall_time < 0; ++k) {
     s.pd_step();
-    if (s.d->qpos[2] < 0.5) fall_time = s.d->time;  // DESIGN.md's fall rule: pelvis below 0.5 m
+    if (s.d->qpos[2] < 0.5) fall_time = s.d->time;  // docs/design.md's fall rule: pelvis below 0.5 m
   }
   WARN("home pose under PD: pelvis below 0.5 m at t = " << fall_time << " s, pelvis x = " << s.d->qpos[0]);
   // Measured 1.4 s (docs/robot.md). If this ever stands, the oracle notes and docs are stale.

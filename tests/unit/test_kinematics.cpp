@@ -106,7 +106,7 @@ TEST_CASE("kinematics: zero pose matches the facts table, all 23 bodies", "[kine
 
 TEST_CASE("kinematics: home pose matches the facts table, all 23 bodies", "[kinematics]") { check_pose(true); }
 
-TEST_CASE("kinematics: body sets follow DESIGN.md order", "[kinematics]") {
+TEST_CASE("kinematics: body sets follow docs/design.md order", "[kinematics]") {
   auto m = h1();
   REQUIRE(m->num_bodies(hdc::BodySet::Full) == 23);
   REQUIRE(m->num_bodies(hdc::BodySet::ThreePoint) == 3);

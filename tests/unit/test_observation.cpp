@@ -1,4 +1,4 @@
-// Observation layout (DESIGN.md): dimensions, s_t terms, grouping of g_t by quantity, heading
+// Observation layout (docs/design.md): dimensions, s_t terms, grouping of g_t by quantity, heading
 // from the pelvis, invariance to turning robot and reference together about z, the 3-point goal
 // = the matching slice of the full goal; noise injector scales and determinism.
 #include <catch2/catch.hpp>
@@ -256,7 +256,7 @@ TEST_CASE("observation: the optional latency term is one last value, set once, n
     REQUIRE(lat.build(s, ref, b.data()) == hdc::Status::Ok);
     CHECK(scope.count() == 0);
   }
-  CHECK(std::vector<float>(b.begin(), b.begin() + 251) == a);  // the DESIGN.md terms are unchanged
+  CHECK(std::vector<float>(b.begin(), b.begin() + 251) == a);  // the docs/design.md terms are unchanged
   CHECK(b[251] == 0.06f);
   const hdc::ObservationNoise noise(lat.layout());
   std::vector<float> n = b;

@@ -1,7 +1,7 @@
 """Training recipe files (training/configs/*.json).
 
-    {"model": {DESIGN.md "model" keys; obs_dim/action_dim may be left out: they come from the data},
-     "schedule": {DESIGN.md "schedule" keys}, "inference": {DESIGN.md "inference" keys},
+    {"model": {docs/design.md "model" keys; obs_dim/action_dim may be left out: they come from the data},
+     "schedule": {docs/design.md "schedule" keys}, "inference": {docs/design.md "inference" keys},
      "train": {TrainConfig fields}, "posttrain": {TrainConfig fields overridden for stage 2},
      "observation": {"latency": bool, "prev_action": bool}   (optional; default false)}
 
@@ -42,7 +42,7 @@ class TrainConfig:
     min_lr_ratio: float = 0.0
     grad_clip: float = 1.0          # max global grad norm (0 = off)
     ema_decay: float = 0.999
-    linear_fraction: float = 0.8    # DESIGN.md level sampler mix
+    linear_fraction: float = 0.8    # docs/design.md level sampler mix
     std_floor: float = 0.01         # normalization: std = max(std, std_floor)
     recompute_norm: bool = True     # False: keep the --init checkpoint's statistics
     val_fraction: float = 0.05      # held-out share of episodes

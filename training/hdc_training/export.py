@@ -1,4 +1,4 @@
-"""Export a DiT to .safetensors with hdc.config (DESIGN.md) and load it back."""
+"""Export a DiT to .safetensors with hdc.config (docs/design.md) and load it back."""
 from __future__ import annotations
 
 import json
@@ -11,7 +11,7 @@ from .model import DiT, DiTConfig
 from .schedule import NoiseSchedule, ScheduleConfig
 
 INFERENCE_KEYS = ("evals_per_tick", "primer")
-OPTIONAL_INFERENCE_KEYS = ("sampling",)  # absent = "stochastic" (DESIGN.md's streaming)
+OPTIONAL_INFERENCE_KEYS = ("sampling",)  # absent = "stochastic" (docs/design.md's streaming)
 PRIMERS = ("zero", "noise")
 SAMPLINGS = ("stochastic", "deterministic")
 
@@ -54,7 +54,7 @@ def export_safetensors(model: DiT, path: str, schedule_cfg: dict | ScheduleConfi
     """Writes model.state_dict() (float32 unless dtype says F16/BF16) with __metadata__["hdc.config"].
 
     extra_metadata: its "observation", "robot" and "control_hz" entries go into hdc.config
-    (the optional sections of DESIGN.md); any other key becomes its own __metadata__ string.
+    (the optional sections of docs/design.md); any other key becomes its own __metadata__ string.
     Returns the hdc.config dict written."""
     extra_metadata = dict(extra_metadata or {})
     config_extra = {k: extra_metadata.pop(k) for k in ("observation", "robot", "control_hz") if k in extra_metadata}

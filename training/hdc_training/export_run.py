@@ -1,4 +1,4 @@
-"""Export a training run to a deployable .safetensors model (DESIGN.md tensor names and hdc.config).
+"""Export a training run to a deployable .safetensors model (docs/design.md tensor names and hdc.config).
 
     /usr/bin/python3 -m hdc_training.export_run --run runs/h1-3point --out weights/h1-3point.safetensors
 
@@ -25,7 +25,7 @@ from .train import TrainError, load_checkpoint, model_from_checkpoint
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_ROBOT = REPO_ROOT / "robots" / "h1" / "h1.json"
-STATE_DIM = 44  # q, q̇ (19 each), ω (3), gravity (3): DESIGN.md "Observation"
+STATE_DIM = 44  # q, q̇ (19 each), ω (3), gravity (3): docs/design.md "Observation"
 DTYPES = {"f32": torch.float32, "f16": torch.float16, "bf16": torch.bfloat16}
 
 

@@ -1,4 +1,4 @@
-"""Per-action noise levels for training (DESIGN.md, "Streaming inference").
+"""Per-action noise levels for training (docs/design.md, "Streaming inference").
 
 At inference the rolling buffer holds actions at increasing levels [N/T_a, 2N/T_a, ..., N] and
 moves down between ticks, so training mostly shows the model that staircase ("linear"), with a
@@ -10,7 +10,7 @@ from typing import Optional
 
 import torch
 
-LINEAR_FRACTION = 0.8  # DESIGN.md: 80 % linear, 20 % independent
+LINEAR_FRACTION = 0.8  # docs/design.md: 80 % linear, 20 % independent
 
 
 def check_levels_config(num_levels: int, action_horizon: int) -> None:

@@ -1,4 +1,4 @@
-"""The HDC Diffusion Transformer exactly as DESIGN.md ("DiT denoiser") defines it.
+"""The HDC Diffusion Transformer exactly as docs/design.md ("DiT denoiser") defines it.
 
 Module names are the tensor names of the .safetensors file, so ``model.state_dict()``
 exports without renaming (see export.py). The network works in normalized space; the
@@ -60,7 +60,7 @@ class DiTConfig:
 
 
 def sinusoidal_embedding(levels: torch.Tensor, dim: int) -> torch.Tensor:
-    """sinus(k) of DESIGN.md: [sin(k f_0..f_{h-1}), cos(k f_0..f_{h-1})], f_j = exp(-ln(1e4) j/(h-1)).
+    """sinus(k) of docs/design.md: [sin(k f_0..f_{h-1}), cos(k f_0..f_{h-1})], f_j = exp(-ln(1e4) j/(h-1)).
 
     Evaluated in float64 and rounded to float32, so that the C++ runtime (which does the same)
     agrees to the last bit instead of to float32 rounding of the argument.

@@ -18,7 +18,7 @@ SCALES = {"dof_pos": 0.01, "dof_vel": 0.1, "ang_vel": 0.5, "gravity": 0.1, "goal
 
 def scale_vector(obs_dim: int, num_joints: int, extra_dims: int = 0,
                  terms: Sequence[str] = ()) -> torch.Tensor:
-    """Per-element scale for the DESIGN.md layout [q (J), q̇ (J), ω (3), gravity (3), goal, extra];
+    """Per-element scale for the docs/design.md layout [q (J), q̇ (J), ω (3), gravity (3), goal, extra];
     the last extra_dims values are the optional terms (latency, previous action): not sensor
     readings, so no noise. terms: noise only these SCALES names (empty: all)."""
     unknown = [t for t in terms if t not in SCALES]

@@ -1,4 +1,4 @@
-"""The noise schedule of DESIGN.md ("Noise schedule"), same formulas as include/hdc/schedule.h.
+"""The noise schedule of docs/design.md ("Noise schedule"), same formulas as include/hdc/schedule.h.
 
 ᾱ is kept in float64; the element-wise operations accept float32 tensors and combine in float64
 before rounding back, as the C++ runtime does.

@@ -1,4 +1,4 @@
-"""Streaming inference (Algorithm 1, DESIGN.md "Streaming inference") with the PyTorch DiT.
+"""Streaming inference (Algorithm 1, docs/design.md "Streaming inference") with the PyTorch DiT.
 
 Mirrors hdc::Controller step by step — float32 network, float64 schedule arithmetic rounded to
 float32 per element — so that with stochastic=False (σ = 0, zero primed/appended actions: the

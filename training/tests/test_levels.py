@@ -1,4 +1,4 @@
-"""The per-action level sampler against DESIGN.md (80 % linear, 20 % independent)."""
+"""The per-action level sampler against docs/design.md (80 % linear, 20 % independent)."""
 import pytest
 import torch
 

@@ -1,4 +1,4 @@
-"""The PyTorch DiT against DESIGN.md, written out with plain tensor ops (no nn.Transformer)."""
+"""The PyTorch DiT against docs/design.md, written out with plain tensor ops (no nn.Transformer)."""
 import math
 
 import pytest
@@ -137,7 +137,7 @@ def test_state_dict_names_are_design_names():
 def test_paper_size_param_count():
     from hdc_training.model import num_params
     n = num_params(DiT(DiTConfig()))
-    assert 7.5e6 < n < 8.3e6  # DESIGN.md: about 7.9 M
+    assert 7.5e6 < n < 8.3e6  # docs/design.md: about 7.9 M
 
 
 def test_sinusoidal_layout():

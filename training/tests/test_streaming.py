@@ -71,7 +71,7 @@ def test_invalid_settings_rejected():
 def test_from_config_follows_inference_sampling():
     m = random_model(CFG, 5)
     base = {"schedule": SCHED.config.to_dict(), "inference": {"evals_per_tick": 1, "primer": "zero"}}
-    assert StreamingPolicy.from_config(m, base).stochastic  # absent: DESIGN.md's stochastic streaming
+    assert StreamingPolicy.from_config(m, base).stochastic  # absent: docs/design.md's stochastic streaming
     det = {**base, "inference": {**base["inference"], "sampling": "deterministic"}}
     assert not StreamingPolicy.from_config(m, det).stochastic
     assert StreamingPolicy.from_config(m, det, stochastic=True).stochastic  # an explicit choice wins

@@ -62,7 +62,7 @@ struct OracleConfig {
   // bias), low-passed with this time constant [s]; compensated in the feed-forward. 0 = off.
   double dob_time_constant = 0.1;
 
-  // The Unitree H1 (19 joints, OmniH2O gains, home pose of DESIGN.md).
+  // The Unitree H1 (19 joints, OmniH2O gains, home pose of docs/design.md).
   static OracleConfig h1();
   void validate() const;  // throws hdc::Error(InvalidArgument/Shape)
 };
