@@ -1,5 +1,5 @@
 // metrics.h — motion-tracking metrics with the PHC / OmniH2O definitions (design.md "Metrics",
-// h1-facts §5: compute_metrics_lite).
+// docs/robot.md "Tracking metrics": compute_metrics_lite).
 //
 // Per control frame t, robot body positions p_tj and reference positions p̂_tj (world, metres)
 // over the full body set (23 bodies, pelvis first):

@@ -96,7 +96,7 @@ struct SimOptions {
   int decimation = 4;                   // sim steps per control tick (50 Hz)
   DrRanges dr = DrRanges::none();
   double obs_noise_level = 0;           // > 0: policies add observation noise at this level (dr_noise: 1)
-  ObservationNoiseScales obs_noise_scales;  // its per-term scales (facts §4.4; hdc-eval --obs-noise-terms)
+  ObservationNoiseScales obs_noise_scales;  // its per-term scales (docs/robot.md "Observation noise"; hdc-eval --obs-noise-terms)
   // What a model with the latency term is told (hdc-eval --policy-latency-ms); < 0: each
   // episode's true latency (DrSample::latency_s), as the oracle is told.
   double policy_latency_s = -1;

@@ -39,7 +39,7 @@ int main(void) {
   EXPECT(hdc_robot_num_bodies(robot, HDC_BODIES_FULL) == 23);
   EXPECT(hdc_robot_num_bodies(robot, (hdc_body_set)7) == 0);
 
-  /* zero pose, pelvis at (1, 2, 1): hands and head (facts §1.6) */
+  /* zero pose, pelvis at (1, 2, 1): hands and head (docs/robot.md "Forward kinematics and home pose") */
   pos[0] = 1, pos[1] = 2, pos[2] = 1;
   EXPECT(hdc_robot_body_positions(robot, HDC_BODIES_3POINT, pos, quat, q, xyz) == HDC_OK);
   EXPECT(fabs(xyz[0] - (1 + 0.3185)) < 1e-5 && fabs(xyz[1] - (2 + 0.21353)) < 1e-5 && fabs(xyz[2] - (1 + 0.10661)) < 1e-5);

@@ -35,7 +35,7 @@ TEST_CASE("sim: state and full-set bodies at the home pose match the robot facts
   CHECK(s.qd.norm() == 0.0);
   CHECK(s.imu_quat.angularDistance(rq) < 1e-9);  // torso_joint = 0: torso frame = pelvis frame
   CHECK(s.imu_gyro.norm() < 1e-12);
-  // Body positions relative to the pelvis, in the pelvis frame (h1-facts §1.6, home pose).
+  // Body positions relative to the pelvis, in the pelvis frame (docs/robot.md "Forward kinematics and home pose").
   const auto& b = sim.body_positions();
   const auto local = [&](int i) -> Eigen::Vector3d { return rq.inverse() * (b.col(i) - root); };
   CHECK(local(0).norm() < 1e-12);

@@ -1,4 +1,4 @@
-// Forward kinematics of robots/h1 against the reference table of h1-facts.md §1.6.
+// Forward kinematics of robots/h1 against the table of docs/robot.md "Forward kinematics and home pose".
 #include <catch2/catch.hpp>
 #include <cmath>
 

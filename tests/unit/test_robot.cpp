@@ -40,7 +40,7 @@ TEST_CASE("robot spec: h1.json holds the facts' joints, gains, home pose and SDK
   CHECK(s.imu_body == "torso_link");
   CHECK(s.root_body == "pelvis");
   CHECK(s.urdf_path == kDir + "/h1.urdf");
-  // OmniH2O gains (facts §3.1)
+  // OmniH2O gains (docs/robot.md "Gains (OmniH2O)")
   const std::vector<double> kp = {200, 200, 200, 300, 40, 200, 200, 200, 300, 40, 300,
                                   100, 100, 100, 100, 100, 100, 100, 100};
   const std::vector<double> kd = {5, 5, 5, 6, 2, 5, 5, 5, 6, 2, 6, 2, 2, 2, 2, 2, 2, 2, 2};

@@ -12,7 +12,7 @@ from typing import Optional, Sequence
 
 import torch
 
-# hdc::ObservationNoiseScales (facts §4.4): per-term scales of one observation vector.
+# hdc::ObservationNoiseScales (docs/robot.md "Observation noise"): per-term scales of one observation vector.
 SCALES = {"dof_pos": 0.01, "dof_vel": 0.1, "ang_vel": 0.5, "gravity": 0.1, "goal": 0.05}
 
 

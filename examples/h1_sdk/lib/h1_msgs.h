@@ -1,6 +1,6 @@
 // h1_msgs.h — plain C++ mirrors of the Unitree H1 low-level messages (unitree_go IDL, 20 motors:
 // LowCmd_, LowState_, MotorCmd_, MotorState_, IMUState_, BmsCmd_, BmsState_), with the fields in
-// the IDL's order (facts: ../shared/reference/h1-facts.md §2.2), and the LowCmd CRC.
+// the IDL's order (docs/robot.md "SDK messages"), and the LowCmd CRC.
 //
 // These are our own definitions, not the SDK's. What goes on the wire is the SDK's DDS (CDR)
 // serialization of its generated classes — never a memcpy of these structs. The in-memory
