@@ -5,6 +5,10 @@ foreach(src ${HDC_BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE hdc::hdc benchmark::benchmark)
 endforeach()
+# bench_robot also times the observation-noise injector, which is hdc::sim's (sim/obs_noise.h).
+if(TARGET hdc_sim)
+  target_link_libraries(bench_robot PRIVATE hdc::sim)
+endif()
 # hdc-bench (the latency tool) and other custom benchmark targets live in bench/*.cmake.
 file(GLOB HDC_BENCH_PARTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(part ${HDC_BENCH_PARTS})

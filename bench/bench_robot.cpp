@@ -4,8 +4,11 @@
 
 #include <vector>
 
-#include "hdc/obs_noise.h"
 #include "hdc/observation.h"
+#if __has_include("obs_noise.h")  // the injector is hdc::sim's (sim/obs_noise.h): linked when built
+#include "obs_noise.h"
+#define HDC_BENCH_OBS_NOISE 1
+#endif
 
 #ifndef HDC_SOURCE_DIR
 #error "HDC_SOURCE_DIR must be defined"
@@ -77,6 +80,7 @@ static void BM_ReferenceSample(benchmark::State& state) {
 }
 BENCHMARK(BM_ReferenceSample);
 
+#ifdef HDC_BENCH_OBS_NOISE
 static void BM_ObservationNoise(benchmark::State& state) {
   const hdc::ObservationNoise noise(hdc::ObservationLayout::make(19, 23));
   hdc::Rng rng(1);
@@ -87,5 +91,6 @@ static void BM_ObservationNoise(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ObservationNoise);
+#endif
 
 BENCHMARK_MAIN();

@@ -18,7 +18,7 @@
 #include "hdc/error.h"
 #include "hdc/kinematics.h"
 #include "hdc/motion.h"
-#include "hdc/obs_noise.h"
+#include "obs_noise.h"
 #include "hdc/observation.h"
 #include "hdc/rng.h"
 #include "controller_policy.h"

@@ -11,7 +11,7 @@
 #include "hdc/controller.h"
 #include "hdc/kinematics.h"
 #include "hdc/model.h"
-#include "hdc/obs_noise.h"
+#include "obs_noise.h"
 #include "hdc/observation.h"
 #include "policy.h"
 

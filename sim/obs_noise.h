@@ -1,5 +1,7 @@
-// hdc/obs_noise.h — observation noise for data collection and evaluation (OmniH2O style):
-// obs[i] += U(−1, 1) · scale(term of i) · level, drawn from a seeded hdc::Rng.
+// obs_noise.h — the paper's observation noise for data collection and evaluation (OmniH2O
+// style): obs[i] += U(−1, 1) · scale(term of i) · level, drawn from a seeded hdc::Rng. An
+// evaluation concern, so it lives in hdc::sim; the default scales and the terms they cover are
+// the core's layout table (hdc/observation.h, kObservationNoiseGroups / kObservationTerms).
 #pragma once
 
 #include <array>
@@ -10,23 +12,23 @@
 
 namespace hdc {
 
-// Per-term scales (facts §4.4, noise_teleop.yaml); goal covers the whole g_t block.
+// Per-group scales, default the paper's (kObservationNoiseGroups); goal covers the whole g_t block.
 struct ObservationNoiseScales {
-  double dof_pos = 0.01;
-  double dof_vel = 0.1;
-  double ang_vel = 0.5;
-  double gravity = 0.1;
-  double goal = 0.05;
+  double dof_pos = kObservationNoiseGroups[0].scale;
+  double dof_vel = kObservationNoiseGroups[1].scale;
+  double ang_vel = kObservationNoiseGroups[2].scale;
+  double gravity = kObservationNoiseGroups[3].scale;
+  double goal = kObservationNoiseGroups[4].scale;
 };
 
-// The terms by name (the names of hdc-eval --obs-noise-terms and the recipe's obs_noise_terms),
+// The groups by name (the names of hdc-eval --obs-noise-terms and the recipe's obs_noise_terms),
 // in layout order: the one list that parsers and checks walk.
 inline constexpr std::array<std::pair<const char*, double ObservationNoiseScales::*>, 5> kObservationNoiseTerms{{
-    {"dof_pos", &ObservationNoiseScales::dof_pos},
-    {"dof_vel", &ObservationNoiseScales::dof_vel},
-    {"ang_vel", &ObservationNoiseScales::ang_vel},
-    {"gravity", &ObservationNoiseScales::gravity},
-    {"goal", &ObservationNoiseScales::goal}}};
+    {kObservationNoiseGroups[0].name, &ObservationNoiseScales::dof_pos},
+    {kObservationNoiseGroups[1].name, &ObservationNoiseScales::dof_vel},
+    {kObservationNoiseGroups[2].name, &ObservationNoiseScales::ang_vel},
+    {kObservationNoiseGroups[3].name, &ObservationNoiseScales::gravity},
+    {kObservationNoiseGroups[4].name, &ObservationNoiseScales::goal}}};
 
 class ObservationNoise {
  public:
@@ -35,7 +37,8 @@ class ObservationNoise {
 
   const ObservationNoiseScales& scales() const noexcept { return scales_; }
   double level() const noexcept { return level_; }
-  // Adds noise to one observation of layout().dim floats. No allocation.
+  // Adds noise to one observation of layout().dim floats, term by term in layout order (the
+  // optional terms get none: they are not sensor readings). No allocation.
   void apply(float* obs, Rng& rng) const noexcept;
 
  private:

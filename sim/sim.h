@@ -19,7 +19,7 @@
 
 #include "domain_randomization.h"
 #include "hdc/action_buffer.h"
-#include "hdc/obs_noise.h"
+#include "obs_noise.h"
 #include "hdc/rng.h"
 #include "hdc/robot.h"
 #include "hdc/robot_state.h"

@@ -1,7 +1,8 @@
-// The observation builder and the observation noise (hdc/observation.h, hdc/obs_noise.h).
+// The observation builder and the layout table as JSON (hdc/observation.h).
 #include <cmath>
 
-#include "hdc/obs_noise.h"
+#include <nlohmann/json.hpp>
+
 #include "hdc/observation.h"
 
 namespace hdc {
@@ -98,27 +99,27 @@ Status ObservationBuilder::build(const RobotState& s, const MotionSample& ref, f
   return build(s, ref_pos_, ref_vel_, out);
 }
 
-ObservationNoise::ObservationNoise(const ObservationLayout& layout, const ObservationNoiseScales& scales, double level)
-    : layout_(layout), scales_(scales), level_(level) {
-  auto check = [](const char* name, double v) {
-    if (!(v >= 0) || !std::isfinite(v))
-      throw Error(Status::InvalidArgument, std::string("ObservationNoise: ") + name + " must be finite and >= 0");
-  };
-  for (const auto& [name, member] : kObservationNoiseTerms) check(name, scales.*member);
-  check("level", level);
-}
-
-void ObservationNoise::apply(float* obs, Rng& rng) const noexcept {
-  const ObservationLayout& l = layout_;
-  auto add = [&](int begin, int count, double scale) {
-    const double s = scale * level_;
-    for (int i = begin; i < begin + count; ++i) obs[i] += static_cast<float>(rng.uniform(-1.0, 1.0) * s);
-  };
-  add(l.dof_pos, l.num_joints, scales_.dof_pos);
-  add(l.dof_vel, l.num_joints, scales_.dof_vel);
-  add(l.ang_vel, 3, scales_.ang_vel);
-  add(l.gravity, 3, scales_.gravity);
-  add(l.goal, l.goal_dim, scales_.goal);
+std::string observation_layout_json() {
+  using json = nlohmann::ordered_json;
+  json terms = json::array();
+  for (const ObservationTermSpec& t : kObservationTerms)
+    terms.push_back({{"name", t.name},
+                     {"block", block_name(t.block)},
+                     {"per_joint", t.per_joint},
+                     {"per_body", t.per_body},
+                     {"fixed", t.fixed},
+                     {"noise", t.noise >= 0 ? json(kObservationNoiseGroups[static_cast<std::size_t>(t.noise)].name) : json()},
+                     {"optional", t.flag != nullptr}});
+  json scales = json::object();
+  for (const ObservationNoiseGroup& g : kObservationNoiseGroups) scales[g.name] = g.scale;
+  const json j = {
+      {"about", "The observation layout of libhdc (docs/design.md, \"Observation\"), generated from the table "
+                "kObservationTerms in include/hdc/observation.h; do not edit: cmake --build BUILD --target "
+                "observation_layout_json rewrites it, the ctest \"observation: layout JSON is the library's\" checks it."},
+      {"size", "per_joint * num_joints + per_body * num_goal_bodies + fixed"},
+      {"terms", terms},
+      {"noise_scales", scales}};
+  return j.dump(2) + "\n";
 }
 
 }  // namespace hdc

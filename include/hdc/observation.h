@@ -14,11 +14,16 @@
 //                       constant of the robot's pipeline): set_latency();
 //     prev_action (nj): the joint targets commanded at the previous tick (the policy's own
 //                       output; at reset the measured q): set_prev_action() after every step.
+//   The definition is the table kObservationTerms below (with the noise scales); these lines and
+//   docs/design.md describe it, Python reads it as generated JSON.
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <memory>
+#include <string>
 
 #include "hdc/error.h"
 #include "hdc/kinematics.h"
@@ -28,7 +33,77 @@
 
 namespace hdc {
 
-// Offsets of the terms inside one observation vector.
+// ---- The observation layout table: the one definition of the terms, their order, their sizes
+// and the scales of the paper's observation noise. ObservationLayout::make (offsets), the noise
+// injector (sim/obs_noise.h) and observation_layout_json() read it; Python reads that JSON,
+// committed as training/hdc_training/observation_layout.json, written from this table by
+// hdc_observation_layout (`cmake --build B --target observation_layout_json`) and compared with
+// it by the ctest "observation: layout JSON is the library's" — so the copies cannot drift.
+
+// Noise groups of the paper's observation noise (OmniH2O, noise_teleop.yaml), in layout order:
+// obs[i] += U(−1, 1) · scale · level. The names are those of hdc-eval --obs-noise-terms and of
+// the recipe's obs_noise_terms; "goal" covers the whole g_t block.
+struct ObservationNoiseGroup {
+  const char* name;
+  double scale;
+};
+inline constexpr std::array<ObservationNoiseGroup, 5> kObservationNoiseGroups{{
+    {"dof_pos", 0.01}, {"dof_vel", 0.1}, {"ang_vel", 0.5}, {"gravity", 0.1}, {"goal", 0.05}}};
+
+enum class ObservationBlock { State, Goal, Extra };  // s_t, g_t, the optional terms after g_t
+inline constexpr const char* block_name(ObservationBlock b) noexcept {
+  return b == ObservationBlock::State ? "state" : b == ObservationBlock::Goal ? "goal" : "extra";
+}
+
+// One term: per_joint·num_joints + per_body·num_bodies + fixed floats (num_bodies: the goal set's).
+struct ObservationTermSpec {
+  const char* name;
+  ObservationBlock block;
+  int per_joint, per_body, fixed;
+  int noise;                      // index in kObservationNoiseGroups; −1: never noised (no sensor)
+  bool ObservationTerms::*flag;   // optional term: the flag that turns it on; nullptr: always there
+  constexpr int size(int num_joints, int num_bodies) const noexcept {
+    return per_joint * num_joints + per_body * num_bodies + fixed;
+  }
+};
+
+// The terms in order (index = ObservationTerm).
+enum class ObservationTerm { DofPos, DofVel, AngVel, Gravity, GoalPosDiff, GoalRefPos, GoalRefVel, Latency, PrevAction };
+inline constexpr std::array<ObservationTermSpec, 9> kObservationTerms{{
+    {"dof_pos", ObservationBlock::State, 1, 0, 0, 0, nullptr},        // q
+    {"dof_vel", ObservationBlock::State, 1, 0, 0, 1, nullptr},        // q̇
+    {"ang_vel", ObservationBlock::State, 0, 0, 3, 2, nullptr},        // ω of the IMU body
+    {"gravity", ObservationBlock::State, 0, 0, 3, 3, nullptr},        // gravity in the IMU frame
+    {"goal_pos_diff", ObservationBlock::Goal, 0, 3, 0, 4, nullptr},   // [H⁻¹(p̂_j − p_j)]_j
+    {"goal_ref_pos", ObservationBlock::Goal, 0, 3, 0, 4, nullptr},    // [H⁻¹(p̂_j − p_root)]_j
+    {"goal_ref_vel", ObservationBlock::Goal, 0, 3, 0, 4, nullptr},    // [H⁻¹ v̂_j]_j
+    {"latency", ObservationBlock::Extra, 0, 0, 1, -1, &ObservationTerms::latency},
+    {"prev_action", ObservationBlock::Extra, 1, 0, 0, -1, &ObservationTerms::prev_action}}};
+inline constexpr const ObservationTermSpec& term_spec(ObservationTerm t) noexcept {
+  return kObservationTerms[static_cast<std::size_t>(t)];
+}
+
+namespace detail {
+// Blocks in order, optional terms only after g_t, noise groups used in order (the injector draws
+// its random numbers in layout order, group by group).
+constexpr bool observation_table_is_ordered() noexcept {
+  int noise = 0;
+  for (std::size_t i = 0; i < kObservationTerms.size(); ++i) {
+    const ObservationTermSpec& t = kObservationTerms[i];
+    if (i > 0 && t.block < kObservationTerms[i - 1].block) return false;
+    if ((t.flag != nullptr) != (t.block == ObservationBlock::Extra)) return false;
+    if (t.noise >= 0 && t.noise != noise && t.noise != noise + 1) return false;
+    if (t.noise >= 0) noise = t.noise;
+  }
+  return noise + 1 == static_cast<int>(kObservationNoiseGroups.size());
+}
+}  // namespace detail
+static_assert(detail::observation_table_is_ordered(), "kObservationTerms: blocks, optional terms or noise groups out of order");
+
+// The table (and the noise scales) as JSON, the text of training/hdc_training/observation_layout.json.
+std::string observation_layout_json();
+
+// Offsets of the terms inside one observation vector, from kObservationTerms.
 struct ObservationLayout {
   int num_joints = 0, num_bodies = 0;
   int dof_pos = 0, dof_vel = 0, ang_vel = 0, gravity = 0;  // s_t terms
@@ -36,26 +111,35 @@ struct ObservationLayout {
   int goal_pos_diff = 0, goal_ref_pos = 0, goal_ref_vel = 0;  // the three 3·J groups
   int latency = -1, prev_action = -1;                         // optional terms, -1 if absent
   int state_dim = 0, goal_dim = 0, dim = 0;
+  std::array<int, kObservationTerms.size()> offset{};  // per term (ObservationTerm), -1 if absent
+  std::array<int, kObservationTerms.size()> size{};    // per term, 0 if absent
 
   static ObservationLayout make(int num_joints, int num_bodies, ObservationTerms terms = {}) noexcept {
     ObservationLayout l;
     l.num_joints = num_joints;
     l.num_bodies = num_bodies;
-    l.dof_pos = 0;
-    l.dof_vel = num_joints;
-    l.ang_vel = 2 * num_joints;
-    l.gravity = l.ang_vel + 3;
-    l.state_dim = l.gravity + 3;
-    l.goal = l.goal_pos_diff = l.state_dim;
-    l.goal_ref_pos = l.goal + 3 * num_bodies;
-    l.goal_ref_vel = l.goal_ref_pos + 3 * num_bodies;
-    l.goal_dim = 9 * num_bodies;
-    l.dim = l.state_dim + l.goal_dim;
-    if (terms.latency) l.latency = l.dim++;
-    if (terms.prev_action) {
-      l.prev_action = l.dim;
-      l.dim += num_joints;
+    for (std::size_t i = 0; i < kObservationTerms.size(); ++i) {
+      const ObservationTermSpec& t = kObservationTerms[i];
+      if (t.flag && !(terms.*t.flag)) {
+        l.offset[i] = -1;
+        continue;
+      }
+      l.offset[i] = l.dim;
+      l.size[i] = t.size(num_joints, num_bodies);
+      l.dim += l.size[i];
+      if (t.block == ObservationBlock::State) l.state_dim += l.size[i];
+      if (t.block == ObservationBlock::Goal) l.goal_dim += l.size[i];
     }
+    const auto at = [&l](ObservationTerm t) { return l.offset[static_cast<std::size_t>(t)]; };
+    l.dof_pos = at(ObservationTerm::DofPos);
+    l.dof_vel = at(ObservationTerm::DofVel);
+    l.ang_vel = at(ObservationTerm::AngVel);
+    l.gravity = at(ObservationTerm::Gravity);
+    l.goal = l.goal_pos_diff = at(ObservationTerm::GoalPosDiff);
+    l.goal_ref_pos = at(ObservationTerm::GoalRefPos);
+    l.goal_ref_vel = at(ObservationTerm::GoalRefVel);
+    l.latency = at(ObservationTerm::Latency);
+    l.prev_action = at(ObservationTerm::PrevAction);
     return l;
   }
 };

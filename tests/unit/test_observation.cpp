@@ -1,13 +1,14 @@
 // Observation layout (docs/design.md): dimensions, s_t terms, grouping of g_t by quantity, heading
 // from the pelvis, invariance to turning robot and reference together about z, the 3-point goal
-// = the matching slice of the full goal; noise injector scales and determinism.
+// = the matching slice of the full goal; the layout table and its JSON (the observation-noise
+// injector, hdc::sim, is tested in tests/sim/test_obs_noise.cpp).
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
 
 #include "../alloc_counter.h"
-#include "hdc/obs_noise.h"
 #include "hdc/observation.h"
+#include "hdc/rng.h"
 
 namespace {
 
@@ -66,6 +67,52 @@ TEST_CASE("observation: dimensions and term offsets", "[observation]") {
   CHECK(l.goal_ref_vel == 62);
   CHECK(full.layout().goal_ref_pos == 44 + 69);
   CHECK(full.layout().goal_dim == 207);
+}
+
+TEST_CASE("observation: the layout table gives every term's offset and size", "[observation]") {
+  using T = hdc::ObservationTerm;
+  const auto idx = [](T t) { return static_cast<std::size_t>(t); };
+  const hdc::ObservationLayout l = hdc::ObservationLayout::make(19, 23, {true, true});
+  CHECK(l.dim == 271);
+  int at = 0;
+  for (std::size_t i = 0; i < hdc::kObservationTerms.size(); ++i) {
+    INFO(hdc::kObservationTerms[i].name);
+    CHECK(l.offset[i] == at);  // the terms in table order, back to back
+    CHECK(l.size[i] == hdc::kObservationTerms[i].size(19, 23));
+    at += l.size[i];
+  }
+  CHECK(at == l.dim);
+  CHECK(l.size[idx(T::DofPos)] == 19);
+  CHECK(l.size[idx(T::AngVel)] == 3);
+  CHECK(l.size[idx(T::GoalRefVel)] == 69);
+  CHECK(l.size[idx(T::Latency)] == 1);
+  CHECK(l.size[idx(T::PrevAction)] == 19);
+  CHECK(l.latency == l.offset[idx(T::Latency)]);
+  CHECK(l.prev_action == 252);
+  // A robot with another joint count and goal set: the same table.
+  const hdc::ObservationLayout o = hdc::ObservationLayout::make(7, 2, {false, true});
+  CHECK(o.state_dim == 2 * 7 + 6);
+  CHECK(o.goal_dim == 18);
+  CHECK(o.latency == -1);
+  CHECK(o.offset[idx(T::Latency)] == -1);
+  CHECK(o.size[idx(T::Latency)] == 0);
+  CHECK(o.prev_action == 38);
+  CHECK(o.dim == 45);
+  CHECK(hdc::ObservationLayout::make(19, 3, {false, true}).dim == 90);
+}
+
+TEST_CASE("observation: the layout JSON is the table", "[observation]") {
+  const std::string j = hdc::observation_layout_json();
+  CHECK(j.back() == '\n');
+  std::size_t at = 0;
+  for (const hdc::ObservationTermSpec& t : hdc::kObservationTerms) {  // every term, in order
+    const std::size_t k = j.find("\"name\": \"" + std::string(t.name) + "\"", at);
+    INFO(t.name);
+    REQUIRE(k != std::string::npos);
+    at = k;
+  }
+  CHECK(j.find("\"goal\": 0.05") != std::string::npos);
+  CHECK(j.find("\"ang_vel\": 0.5") != std::string::npos);
 }
 
 TEST_CASE("observation: s_t and g_t terms, grouped by quantity, heading from the pelvis", "[observation]") {
@@ -192,47 +239,7 @@ TEST_CASE("observation: build checks shapes and finiteness and does not allocate
   CHECK(b.build(s, ref, o.data()) == hdc::Status::Shape);
 }
 
-TEST_CASE("observation noise: per-term uniform scales, seeded, configurable", "[observation]") {
-  const hdc::ObservationLayout l = hdc::ObservationLayout::make(19, 3);
-  const hdc::ObservationNoise noise(l);
-  const int n = 4000;
-  std::vector<double> max_abs(71, 0.0), sum_sq(71, 0.0);
-  hdc::Rng rng(42);
-  std::vector<float> o(71);
-  for (int t = 0; t < n; ++t) {
-    std::fill(o.begin(), o.end(), 0.0f);
-    noise.apply(o.data(), rng);
-    for (int i = 0; i < 71; ++i) {
-      max_abs[static_cast<std::size_t>(i)] = std::max(max_abs[static_cast<std::size_t>(i)], std::abs(double(o[static_cast<std::size_t>(i)])));
-      sum_sq[static_cast<std::size_t>(i)] += double(o[static_cast<std::size_t>(i)]) * o[static_cast<std::size_t>(i)];
-    }
-  }
-  auto scale_of = [&](int i) { return i < 19 ? 0.01 : i < 38 ? 0.1 : i < 41 ? 0.5 : i < 44 ? 0.1 : 0.05; };
-  for (int i = 0; i < 71; ++i) {
-    const double s = scale_of(i);
-    INFO("entry " << i);
-    CHECK(max_abs[static_cast<std::size_t>(i)] <= s * (1 + 1e-6));
-    CHECK(max_abs[static_cast<std::size_t>(i)] > 0.95 * s);
-    // Var of U(−s, s) = s²/3; 4000 draws → ±~5 % on the RMS.
-    CHECK(std::sqrt(sum_sq[static_cast<std::size_t>(i)] / n) == Approx(s / std::sqrt(3.0)).epsilon(0.06));
-  }
-  // Same seed, same noise; level 0 adds nothing.
-  std::vector<float> a(71, 0.0f), c(71, 0.0f);
-  hdc::Rng r1(7), r2(7);
-  noise.apply(a.data(), r1);
-  noise.apply(c.data(), r2);
-  CHECK(a == c);
-  hdc::ObservationNoiseScales custom;
-  custom.goal = 0.0;
-  const hdc::ObservationNoise off(l, custom, 0.0);
-  std::vector<float> z(71, 1.0f);
-  off.apply(z.data(), r1);
-  CHECK(z == std::vector<float>(71, 1.0f));
-  custom.dof_vel = -0.1;
-  CHECK_THROWS_AS(hdc::ObservationNoise(l, custom), hdc::Error);
-}
-
-TEST_CASE("observation: the optional latency term is one last value, set once, never noised", "[observation]") {
+TEST_CASE("observation: the optional latency term is one last value, set once", "[observation]") {
   hdc::Rng rng(5);
   hdc::ObservationBuilder plain(h1(), hdc::BodySet::Full), lat(h1(), hdc::BodySet::Full, {true, false});
   CHECK_FALSE(plain.has_latency_term());
@@ -258,9 +265,4 @@ TEST_CASE("observation: the optional latency term is one last value, set once, n
   }
   CHECK(std::vector<float>(b.begin(), b.begin() + 251) == a);  // the docs/design.md terms are unchanged
   CHECK(b[251] == 0.06f);
-  const hdc::ObservationNoise noise(lat.layout());
-  std::vector<float> n = b;
-  noise.apply(n.data(), rng);
-  CHECK(n[251] == 0.06f);  // a property of the pipeline, not a sensor reading
-  CHECK(n[0] != b[0]);
 }

@@ -7,7 +7,8 @@ Observations before the episode start are the episode's first observation repeat
 what the C++ controller's reset does); no window crosses an episode end.
 
 Optional observation terms (docs/design.md, "Extensions to the contract"), appended after
-[s_t, g_t] in the order of EXTRA_TERMS:
+[s_t, g_t] in the order of EXTRA_TERMS (the library's layout: observation_layout.py), each from
+its source in _TERM_VALUES:
   "latency"      1 value: the episode's control latency in seconds, from the shard's
                  episodes.json (dr.latency_s; 0 without domain randomization);
   "prev_action"  action_dim values: the joint targets sent to the robot at the previous tick
@@ -28,9 +29,11 @@ from typing import Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 import torch
 
+from . import observation_layout as layout
+
 FORMAT = "hdc-dataset-v1"
 GOALS = ("3point", "full")
-EXTRA_TERMS = ("latency", "prev_action")
+EXTRA_TERMS = layout.OPTIONAL_TERMS  # ("latency", "prev_action")
 STAGES = ("pretrain", "posttrain")
 
 
@@ -48,6 +51,7 @@ class Shard:
     latency: Optional[np.ndarray] = None  # [frames] float32 seconds: the "latency" term, if used
     prev_row: Optional[np.ndarray] = None  # [frames] int64: the previous frame's row, -1 at an episode start
     executed: Optional[np.ndarray] = None  # [frames, action_dim] float32: the targets sent (prev_action term)
+    terms: Tuple[str, ...] = ()  # the optional terms obs_rows appends, in EXTRA_TERMS order
 
     @property
     def frames(self) -> int:
@@ -57,17 +61,30 @@ class Shard:
         """Observation rows [len(rows), obs_dim] float32 (a copy), the extra terms appended if used."""
         rows = np.asarray(rows, dtype=np.int64)
         base = np.asarray(self.obs[rows], dtype=np.float32)
-        parts = [base]
-        if self.latency is not None:
-            parts.append(self.latency[rows][:, None])
-        if self.prev_row is not None:
-            nj = self.action.shape[1]
-            prev = self.prev_row[rows]
-            a = base[:, :nj].copy()  # q (dof_pos leads the observation) where the episode starts
-            has = prev >= 0
-            a[has] = self.executed[prev[has]]
-            parts.append(a)
+        parts = [base] + [_TERM_VALUES[t](self, rows, base) for t in self.terms]
         return parts[0] if len(parts) == 1 else np.concatenate(parts, axis=1)
+
+    def _latency(self, rows: np.ndarray, base: np.ndarray) -> np.ndarray:
+        """The "latency" term of rows [len(rows), 1]: the episode's control latency (s)."""
+        return self.latency[rows][:, None]
+
+    def _prev_action(self, rows: np.ndarray, base: np.ndarray) -> np.ndarray:
+        """The "prev_action" term of rows [len(rows), action_dim]: the targets sent at the previous
+        tick, the measured q (the dof_pos term of base) where the episode starts."""
+        nj = self.action.shape[1]
+        q0 = layout.offsets(nj, 0)["dof_pos"][0]
+        prev = self.prev_row[rows]
+        a = base[:, q0:q0 + nj].copy()
+        has = prev >= 0
+        a[has] = self.executed[prev[has]]
+        return a
+
+
+# Where each optional term's values come from (obs_rows appends them in EXTRA_TERMS order).
+_TERM_VALUES = {"latency": Shard._latency, "prev_action": Shard._prev_action}
+if set(_TERM_VALUES) != set(EXTRA_TERMS):
+    raise ImportError(f"dataset.py has values for the optional terms {sorted(_TERM_VALUES)}, "
+                      f"the observation layout has {list(EXTRA_TERMS)}")
 
 
 def _require(d: dict, key: str, kind, where: str):
@@ -214,7 +231,7 @@ class HdcDataset:
                 if check_finite and not np.isfinite(exe).all():
                     r, c = np.argwhere(~np.isfinite(exe))[0]
                     raise DatasetError(f"{d / 'executed_action.npy'}: non-finite value at row {r}, column {c}")
-            self.shards.append(Shard(f"{root}/{name}", self.frames, obs, act, ends, lat, prev, exe))
+            self.shards.append(Shard(f"{root}/{name}", self.frames, obs, act, ends, lat, prev, exe, self.terms))
             self.frames += frames
 
     @property
@@ -242,8 +259,9 @@ def _read_json(path: Path, why_needed: str):
 
 
 def term_dims(terms: Sequence[str], action_dim: int) -> int:
-    """Values the extra observation terms add to each frame."""
-    return sum(1 if t == "latency" else action_dim for t in terms)
+    """Values the extra observation terms add to each frame (the library's layout; action_dim =
+    the robot's joint count)."""
+    return layout.optional_dims(terms, action_dim)
 
 
 def _episode_latency(path: Path, ends: np.ndarray) -> np.ndarray:

@@ -26,7 +26,7 @@ from tqdm import tqdm
 
 from . import obs_noise as obs_noise_mod
 from .config import terms_of
-from .dataset import DatasetError, HdcDataset, split_episodes, term_dims
+from .dataset import DatasetError, HdcDataset, split_episodes
 from .model import DiT
 from .streaming import StreamingPolicy
 from .train import TrainError, load_checkpoint, model_from_checkpoint
@@ -107,7 +107,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         terms = [] if a.obs_noise_terms == "all" else a.obs_noise_terms.split(",")
         try:
             noise = obs_noise_mod.make(data.obs_dim, data.action_dim, 1.0, a.obs_noise_level,
-                                       extra_dims=term_dims(data.terms, data.action_dim), terms=terms)
+                                       optional=data.terms, terms=terms)
         except ValueError as e:
             raise ValueError(f"--obs-noise-terms / --obs-noise-level: {e}") from None
         res = evaluate_open_loop(model, ck["recipe"], data, ids, a.max_frames, not a.deterministic, a.seed,

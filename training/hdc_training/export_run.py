@@ -5,7 +5,8 @@
 Uses the EMA weights of best.pt (lowest validation loss; last.pt if the run has no best.pt).
 The "observation" block (goal, joint names, body names, IMU body), "robot" and "control_hz"
 come from the robot spec (robots/h1/h1.json) and the run, and are checked against the model's
-dimensions: obs_dim must be 44 + 9·J for the J bodies of the goal set.
+dimensions: obs_dim must be the library's layout for the robot's joints, the J bodies of the goal
+set and the optional terms (observation_layout.py; 44 + 9·J for the H1 without them).
 """
 from __future__ import annotations
 
@@ -18,14 +19,13 @@ from typing import Optional, Sequence
 import torch
 
 from .config import terms_of
-from .dataset import term_dims
+from . import observation_layout as layout
 from .export import SAMPLINGS, export_safetensors, load_safetensors
 from .model import DiT
 from .train import TrainError, load_checkpoint, model_from_checkpoint
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_ROBOT = REPO_ROOT / "robots" / "h1" / "h1.json"
-STATE_DIM = 44  # q, q̇ (19 each), ω (3), gravity (3): docs/design.md "Observation"
 DTYPES = {"f32": torch.float32, "f16": torch.float16, "bf16": torch.bfloat16}
 
 
@@ -48,7 +48,7 @@ def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_di
         raise TrainError(f"{p}: cannot read joints/body_sets.{goal}/imu_body/robot/control_dt ({e!r})") from None
     if len(joints) != action_dim:
         raise TrainError(f"{p}: {len(joints)} joints but the model has action_dim {action_dim}")
-    want = STATE_DIM + 9 * len(bodies) + term_dims(terms, action_dim)
+    want = layout.obs_dim(len(joints), len(bodies), terms)
     if obs_dim != want:
         with_terms = f" and the terms {list(terms)}" if terms else ""
         raise TrainError(f"{p}: goal {goal} has {len(bodies)} bodies{with_terms} -> obs_dim {want}, "

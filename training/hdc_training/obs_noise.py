@@ -1,6 +1,7 @@
 """Observation noise as a training-time augmentation: the same law as hdc::ObservationNoise
-(hdc/obs_noise.h), obs[i] += U(-1, 1) * scale(term of i) * level, drawn on the fly for a
-fraction of the training windows (TrainConfig.obs_noise_fraction / obs_noise_level).
+(sim/obs_noise.h), obs[i] += U(-1, 1) * scale(term of i) * level, drawn on the fly for a
+fraction of the training windows (TrainConfig.obs_noise_fraction / obs_noise_level). The terms,
+their sizes and scales are the library's (observation_layout.py, read from its generated JSON).
 
 Why: the paper's stage 2 (fine-tuning on observation-noise rollouts only) cost clean precision
 and made the closed loop fall on this machine's models (docs/results.md, recipe ablation);
@@ -12,31 +13,19 @@ from typing import Optional, Sequence
 
 import torch
 
-# hdc::ObservationNoiseScales (docs/robot.md "Observation noise"): per-term scales of one observation vector.
-SCALES = {"dof_pos": 0.01, "dof_vel": 0.1, "ang_vel": 0.5, "gravity": 0.1, "goal": 0.05}
+from . import observation_layout as layout
+
+# The noise groups and their scales (hdc::kObservationNoiseGroups), in layout order.
+SCALES = layout.NOISE_SCALES
 
 
-def scale_vector(obs_dim: int, num_joints: int, extra_dims: int = 0,
+def scale_vector(obs_dim: int, num_joints: int, optional: Sequence[str] = (),
                  terms: Sequence[str] = ()) -> torch.Tensor:
-    """Per-element scale for the docs/design.md layout [q (J), q̇ (J), ω (3), gravity (3), goal, extra];
-    the last extra_dims values are the optional terms (latency, previous action): not sensor
-    readings, so no noise. terms: noise only these SCALES names (empty: all)."""
-    unknown = [t for t in terms if t not in SCALES]
-    if unknown:
-        raise ValueError(f"unknown observation noise terms {unknown} (expected {', '.join(SCALES)})")
-    scale = {k: (v if not terms or k in terms else 0.0) for k, v in SCALES.items()}
-    state_dim = 2 * num_joints + 6
-    if num_joints <= 0 or extra_dims < 0 or obs_dim - extra_dims <= state_dim:
-        raise ValueError(f"observation of {obs_dim} floats cannot hold {num_joints} joints, ω, gravity and a goal")
-    s = torch.empty(obs_dim)
-    s[:num_joints] = scale["dof_pos"]
-    s[num_joints:2 * num_joints] = scale["dof_vel"]
-    s[2 * num_joints:2 * num_joints + 3] = scale["ang_vel"]
-    s[2 * num_joints + 3:state_dim] = scale["gravity"]
-    s[state_dim:] = scale["goal"]
-    if extra_dims:
-        s[obs_dim - extra_dims:] = 0.0
-    return s
+    """Per-element scale for an observation of obs_dim floats in the library's layout (the goal
+    set's size follows from obs_dim); the optional terms present (latency, previous action) are
+    not sensor readings, so no noise. terms: noise only these SCALES names (empty: all)."""
+    nb = layout.goal_bodies(obs_dim, num_joints, optional)
+    return torch.tensor(layout.noise_scales(num_joints, nb, optional, terms), dtype=torch.float32)
 
 
 class ObservationNoise:
@@ -44,13 +33,13 @@ class ObservationNoise:
     (every observation of a chosen window, independently per element, as at run time where
     each tick's observation is noised once)."""
 
-    def __init__(self, obs_dim: int, num_joints: int, fraction: float, level: float, extra_dims: int = 0,
+    def __init__(self, obs_dim: int, num_joints: int, fraction: float, level: float, optional: Sequence[str] = (),
                  terms: Sequence[str] = ()):
         if not 0.0 <= fraction <= 1.0:
             raise ValueError(f"obs_noise_fraction must be in [0, 1], got {fraction}")
         if not level >= 0.0:
             raise ValueError(f"obs_noise_level must be >= 0, got {level}")
-        self.scale = scale_vector(obs_dim, num_joints, extra_dims, terms) * level
+        self.scale = scale_vector(obs_dim, num_joints, optional, terms) * level
         self.fraction = fraction
 
     @property
@@ -77,7 +66,8 @@ class ObservationNoise:
 
 
 def make(obs_dim: int, num_joints: int, fraction: float, level: float,
-         extra_dims: int = 0, terms: Sequence[str] = ()) -> Optional[ObservationNoise]:
-    """None when the recipe asks for no augmentation (so the noise streams stay as before)."""
-    aug = ObservationNoise(obs_dim, num_joints, fraction, level, extra_dims, terms)
+         optional: Sequence[str] = (), terms: Sequence[str] = ()) -> Optional[ObservationNoise]:
+    """None when the recipe asks for no augmentation (so the noise streams stay as before).
+    optional: the optional observation terms the observations end with (dataset.EXTRA_TERMS)."""
+    aug = ObservationNoise(obs_dim, num_joints, fraction, level, optional, terms)
     return aug if aug.enabled else None

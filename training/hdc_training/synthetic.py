@@ -17,10 +17,12 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
+from . import observation_layout as layout
 from .dataset import FORMAT
 
-OBS_DIMS = {"3point": 71, "full": 251}
 ACTION_DIM = 19
+# The H1's observation sizes (goal sets of 3 and 23 bodies, robots/h1/h1.json): 71 and 251.
+OBS_DIMS = {"3point": layout.obs_dim(ACTION_DIM, 3), "full": layout.obs_dim(ACTION_DIM, 23)}
 CONTROL_HZ = 50
 
 

@@ -253,7 +253,7 @@ class Trainer:
                                        c.action_horizon, c.action_dim, tc.linear_fraction)
         # Drawn from the level sampler's generator (checkpointed), so resume stays exact.
         self.obs_noise = obs_noise.make(c.obs_dim, c.action_dim, tc.obs_noise_fraction, tc.obs_noise_level,
-                                        extra_dims=term_dims(recipe.terms, c.action_dim), terms=tc.obs_noise_terms)
+                                        optional=recipe.terms, terms=tc.obs_noise_terms)
         # The prev_action term is the last action_dim values when on (dataset.EXTRA_TERMS order).
         if tc.prev_action_noise > 0 and "prev_action" not in recipe.terms:
             raise TrainError(f"{recipe.path}: prev_action_noise needs the \"prev_action\" observation term")

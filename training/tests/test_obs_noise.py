@@ -97,35 +97,34 @@ def test_training_sees_the_noise_and_resumes_exactly(tmp_path):
 
 
 def test_latency_term_gets_no_noise():
-    s = scale_vector(72, 19, extra_dims=1)
+    s = scale_vector(72, 19, optional=("latency",))
     assert s[-1] == 0 and torch.equal(s[:71], scale_vector(71, 19))
-    aug = ObservationNoise(72, 19, 1.0, 1.0, extra_dims=1)
+    aug = ObservationNoise(72, 19, 1.0, 1.0, optional=("latency",))
     obs = torch.full((4, 2, 72), 0.05)
     out = aug(obs, torch.Generator().manual_seed(0))
     assert torch.all(out[..., 71] == 0.05) and not torch.equal(out[..., :71], obs[..., :71])
 
 
 def test_noise_all_noises_every_row_within_the_scales():
-    aug = ObservationNoise(72, 19, 0.0, 0.5, extra_dims=1)  # the fraction does not apply here
+    aug = ObservationNoise(72, 19, 0.0, 0.5, optional=("latency",))  # the fraction does not apply here
     rows = torch.zeros(300, 72)
     out = aug.noise_all(rows, torch.Generator().manual_seed(0))
-    s = scale_vector(72, 19, extra_dims=1) * 0.5
+    s = scale_vector(72, 19, optional=("latency",)) * 0.5
     assert torch.all(out.abs() <= s + 1e-7) and torch.all(out[:, -1] == 0)
     assert torch.all(out[:, :71].abs().amax(0) > 0.9 * s[:71])  # every row drawn, the whole range used
     assert not torch.equal(out[0], out[1])
 
 
-def test_scales_match_the_cpp_defaults_and_term_order():
-    """SCALES is the Python copy of hdc::ObservationNoiseScales and hdc::kObservationNoiseTerms
-    (include/hdc/obs_noise.h): the same names, order and values, or training noise drifts from
-    the noise hdc-eval measures under."""
-    import re
-    from pathlib import Path
-    header = (Path(__file__).resolve().parents[2] / "include" / "hdc" / "obs_noise.h").read_text()
-    struct = re.search(r"struct ObservationNoiseScales \{(.*?)\};", header, re.S)
-    assert struct, "include/hdc/obs_noise.h: struct ObservationNoiseScales not found"
-    defaults = {k: float(v) for k, v in re.findall(r"double (\w+) = ([0-9.eE+-]+);", struct.group(1))}
-    order = re.findall(r'\{"(\w+)", &ObservationNoiseScales::(\w+)\}', header)
-    assert [name for name, _ in order] == list(SCALES), "kObservationNoiseTerms order or names differ"
-    assert all(name == member for name, member in order)
-    assert defaults == SCALES
+def test_prev_action_term_gets_no_noise():
+    s = scale_vector(271, J, optional=("latency", "prev_action"))
+    assert torch.all(s[251:] == 0) and torch.equal(s[:251], scale_vector(251, J))
+    with pytest.raises(ValueError, match="cannot hold"):
+        scale_vector(252, J, optional=("latency", "prev_action"))
+
+
+def test_scales_are_the_paper_values_in_layout_order():
+    """SCALES comes from the library's generated layout (observation_layout.json; the ctest
+    "observation: layout JSON is the library's" keeps it equal to the C++ table): these are
+    the paper's values, in the order of the observation."""
+    assert list(SCALES.items()) == [("dof_pos", 0.01), ("dof_vel", 0.1), ("ang_vel", 0.5),
+                                    ("gravity", 0.1), ("goal", 0.05)]
