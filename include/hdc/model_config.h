@@ -8,8 +8,8 @@
 
 #include <string>
 
-#include "hdc/action_buffer.h"
-#include "hdc/schedule.h"
+#include "hdc/schedule.h"  // ScheduleConfig
+#include "hdc/types.h"     // Prediction, Primer, Sampling
 
 namespace hdc {
 

@@ -1,0 +1,22 @@
+// hdc/types.h — small enums shared by the model configuration (model_config.h) and the
+// action buffer (action_buffer.h), with their hdc.config spellings.
+#pragma once
+
+namespace hdc {
+
+// What the network predicts: the clean action x̂_0 or the noise ε̂ (hdc.config "model.prediction").
+enum class Prediction { X0 = 0, Epsilon = 1 };
+// "zero": x_k = √(1−ᾱ_k) z (the normalized mean action, 0, noised to level k).
+// "noise": x_k = z (a unit-variance sample, as if x_0 ~ N(0, I), at every level).
+enum class Primer { Zero = 0, Noise = 1 };
+// "stochastic": the DDPM posterior's σ z in every jump, primed and appended actions drawn as
+// the primer says (design.md). "deterministic": every draw replaced by its mean, 0 (σ = 0,
+// primed and appended actions at the normalized mean action): the same network, a
+// noise-free closed loop (docs/results.md, "Deterministic streaming").
+enum class Sampling { Stochastic = 0, Deterministic = 1 };
+
+inline const char* prediction_name(Prediction p) noexcept { return p == Prediction::X0 ? "x0" : "epsilon"; }
+inline const char* primer_name(Primer p) noexcept { return p == Primer::Zero ? "zero" : "noise"; }
+inline const char* sampling_name(Sampling s) noexcept { return s == Sampling::Stochastic ? "stochastic" : "deterministic"; }
+
+}  // namespace hdc
