@@ -1,5 +1,6 @@
-// The DiT forward pass (see hdc/dit.h for the layout and the reasons behind it).
-#include "hdc/dit.h"
+// The DiT: construction and the forward pass (src/dit_impl.h has the layout and the reasons
+// behind it), and hdc::DiT / hdc::DiTWorkspace over them.
+#include "dit_impl.h"
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/SpecialFunctions>
@@ -62,49 +63,119 @@ std::vector<TensorSpec> expected_tensors(const ModelConfig& c) {
   return s;
 }
 
-DiT::DiT(const ModelConfig& config, int num_levels, const std::map<std::string, Tensor>& tensors, Kernel kernel,
-         size_t max_table_floats)
+namespace detail {
+namespace {
+
+// Matrices get padded rows; vectors are padded at the end only.
+size_t padded_ld(const TensorSpec& s) { return s.shape.size() == 2 ? pad16(static_cast<size_t>(s.shape[1])) : 0; }
+size_t padded_size(const TensorSpec& s) {
+  return s.shape.size() == 2 ? static_cast<size_t>(s.shape[0]) * padded_ld(s) : pad16(static_cast<size_t>(s.shape[0]));
+}
+// A linear layer's weight matrix: 2-D and not one of the *_pos_emb tables (those are added,
+// not multiplied, and stay float32 like every vector).
+bool is_weight_matrix(const TensorSpec& s) {
+  return s.shape.size() == 2 && s.name.size() >= 8 && s.name.compare(s.name.size() - 8, 8, "_pos_emb") != 0;
+}
+// Weight matrices the file stores as BF16 go to the 16-bit arena.
+bool stored_as_bf16(const TensorSpec& s, const std::map<std::string, Tensor>& tensors) {
+  if (!is_weight_matrix(s)) return false;
+  auto it = tensors.find(s.name);
+  return it != tensors.end() && it->second.stored == DType::BF16;
+}
+
+// Layer views into the arenas, by tensor name.
+void bind_matrix(const DiTImpl::Placement& at, const std::string& n, Lin& l) {
+  auto h = at.bf16.find(n);
+  if (h != at.bf16.end())
+    l.wh = h->second;
+  else
+    l.w = at.f32.at(n);
+}
+Lin bind_lin(const DiTImpl::Placement& at, const std::string& n, int out, int in) {
+  Lin l;
+  bind_matrix(at, n + ".weight", l);
+  l.b = at.f32.at(n + ".bias");
+  l.out = out;
+  l.in = in;
+  l.ld = pad16(in);
+  return l;
+}
+Norm bind_norm(const DiTImpl::Placement& at, const std::string& n) {
+  return Norm{at.f32.at(n + ".weight"), at.f32.at(n + ".bias")};
+}
+Attn bind_attn(const DiTImpl::Placement& at, const std::string& n, int d, int ld_d) {
+  Attn a;
+  a.in_proj.b = at.f32.at(n + ".in_proj_bias");
+  a.in_proj.out = 3 * d;
+  a.in_proj.in = d;
+  a.in_proj.ld = ld_d;
+  bind_matrix(at, n + ".in_proj_weight", a.in_proj);
+  a.out_proj = bind_lin(at, n + ".out_proj", d, d);
+  return a;
+}
+Layer bind_layer(const DiTImpl::Placement& at, const std::string& n, bool decoder, const ModelConfig& c, int ld_d) {
+  const int d = c.d_model;
+  Layer l;
+  l.self_attn = bind_attn(at, n + ".self_attn", d, ld_d);
+  if (decoder) l.cross_attn = bind_attn(at, n + ".multihead_attn", d, ld_d);
+  l.linear1 = bind_lin(at, n + ".linear1", c.ffn_dim, d);
+  l.linear2 = bind_lin(at, n + ".linear2", d, c.ffn_dim);
+  l.norm1 = bind_norm(at, n + ".norm1");
+  l.norm2 = bind_norm(at, n + ".norm2");
+  if (decoder) l.norm3 = bind_norm(at, n + ".norm3");
+  return l;
+}
+
+}  // namespace
+
+DiTImpl::DiTImpl(const ModelConfig& config, int num_levels, const std::map<std::string, Tensor>& tensors,
+                 Kernel kernel, size_t max_table_floats)
     : config_(config), num_levels_(num_levels), kernel_(kernel) {
-  config.validate();
+  check_arguments(num_levels, kernel);
+  linear_ = linear_kernel(kernel);
+  linear_bf16_ = linear_bf16_kernel(kernel);
+  set_strides();
+  const std::vector<TensorSpec> specs = expected_tensors(config);
+  const ArenaPlan plan = plan_arenas(specs, tensors, max_table_floats);
+  arena_.allocate(plan.floats);
+  if (plan.bf16) arena16_.allocate((plan.bf16 + 1) / 2);
+  const Placement at = copy_tensors(specs, tensors);
+  bind_layers(at);
+  if (plan.tabulate) tabulate_levels(at.end);
+}
+
+void DiTImpl::check_arguments(int num_levels, Kernel kernel) const {
+  config_.validate();
   if (num_levels < 1) throw Error(Status::InvalidArgument, "DiT: num_levels must be >= 1");
   if (!kernel_supported(kernel))
     throw Error(Status::InvalidArgument, std::string("DiT: kernel \"") + kernel_name(kernel) +
                                              "\" is not supported on this CPU");
-  linear_ = detail::linear_kernel(kernel);
-  linear_bf16_ = detail::linear_bf16_kernel(kernel);
-  const int d = config.d_model;
+}
+
+void DiTImpl::set_strides() noexcept {
+  const int d = config_.d_model;
   ld_d_ = pad16(d);
-  ld_f_ = pad16(config.ffn_dim);
+  ld_f_ = pad16(config_.ffn_dim);
   ld_t_ = pad16(4 * d);
-  ld_obs_ = pad16(config.obs_dim);
-  ld_act_ = pad16(config.action_dim);
+  ld_obs_ = pad16(config_.obs_dim);
+  ld_act_ = pad16(config_.action_dim);
+}
 
-  // Pass 1: sizes. Matrices get padded rows; vectors are padded at the end only.
-  const std::vector<TensorSpec> specs = expected_tensors(config);
-  auto ld_of = [&](const TensorSpec& s) -> size_t {
-    return s.shape.size() == 2 ? pad16(static_cast<size_t>(s.shape[1])) : 0;
-  };
-  auto padded = [&](const TensorSpec& s) -> size_t {
-    return s.shape.size() == 2 ? static_cast<size_t>(s.shape[0]) * ld_of(s) : pad16(static_cast<size_t>(s.shape[0]));
-  };
-  // Linear-layer matrices the file stores as BF16 go to the 16-bit arena (the *_pos_emb
-  // tables are added, not multiplied, and stay float32 like every vector).
-  auto in_bf16 = [&](const TensorSpec& s) {
-    if (s.shape.size() != 2 || s.name.size() < 8 || s.name.compare(s.name.size() - 8, 8, "_pos_emb") == 0) return false;
-    auto it = tensors.find(s.name);
-    return it != tensors.end() && it->second.stored == DType::BF16;
-  };
-  size_t total = 0, total16 = 0;
-  for (const auto& s : specs) (in_bf16(s) ? total16 : total) += padded(s);
-  const size_t table_floats = static_cast<size_t>(num_levels + 1) * ld_d_;
-  const bool tabulate = table_floats <= max_table_floats;
-  if (tabulate) total += table_floats;
-  arena_.allocate(total);
-  if (total16) arena16_.allocate((total16 + 1) / 2);
+// Pass 1: sizes of both arenas, the level table (k = 0..N) after the float32 tensors if it fits.
+DiTImpl::ArenaPlan DiTImpl::plan_arenas(const std::vector<TensorSpec>& specs,
+                                        const std::map<std::string, Tensor>& tensors, size_t max_table_floats) const {
+  ArenaPlan plan;
+  for (const auto& s : specs) (stored_as_bf16(s, tensors) ? plan.bf16 : plan.floats) += padded_size(s);
+  const size_t table_floats = static_cast<size_t>(num_levels_ + 1) * ld_d_;
+  plan.tabulate = table_floats <= max_table_floats;
+  if (plan.tabulate) plan.floats += table_floats;
+  return plan;
+}
 
-  // Pass 2: copy, checking presence and shape.
-  std::map<std::string, const float*> where;
-  std::map<std::string, const uint16_t*> where16;
+// Pass 2: copy every tensor into its arena, checking presence and shape, in `specs` order.
+DiTImpl::Placement DiTImpl::copy_tensors(const std::vector<TensorSpec>& specs,
+                                         const std::map<std::string, Tensor>& tensors) {
+  Placement at;
   float* p = arena_.data();
   uint16_t* p16 = reinterpret_cast<uint16_t*>(arena16_.data());
   for (const auto& s : specs) {
@@ -115,10 +186,10 @@ DiT::DiT(const ModelConfig& config, int num_levels, const std::map<std::string, 
                                      ", expected " + shape_str(s.shape) + " = " + s.dims);
     const float* src = it->second.data.data();
     if (s.name.compare(0, 5, "norm.") != 0) num_params_ += it->second.numel();
-    if (s.shape.size() == 2 && s.name.compare(s.name.size() - 8, 8, "_pos_emb") != 0) ++num_matrices_;
-    if (in_bf16(s)) {
+    if (is_weight_matrix(s)) ++num_matrices_;
+    if (stored_as_bf16(s, tensors)) {
       // Exact: the float32 values came from bf16, so their low 16 bits are zero.
-      const size_t rows = static_cast<size_t>(s.shape[0]), cols = static_cast<size_t>(s.shape[1]), ld = ld_of(s);
+      const size_t rows = static_cast<size_t>(s.shape[0]), cols = static_cast<size_t>(s.shape[1]), ld = padded_ld(s);
       for (size_t r = 0; r < rows; ++r)
         for (size_t c = 0; c < cols; ++c) {
           uint32_t bits;
@@ -126,81 +197,52 @@ DiT::DiT(const ModelConfig& config, int num_levels, const std::map<std::string, 
           p16[r * ld + c] = static_cast<uint16_t>(bits >> 16);
         }
       ++bf16_matrices_;
-      where16[s.name] = p16;
-      p16 += padded(s);
+      at.bf16[s.name] = p16;
+      p16 += padded_size(s);
       continue;
     }
     if (s.shape.size() == 2) {
-      const size_t rows = static_cast<size_t>(s.shape[0]), cols = static_cast<size_t>(s.shape[1]), ld = ld_of(s);
+      const size_t rows = static_cast<size_t>(s.shape[0]), cols = static_cast<size_t>(s.shape[1]), ld = padded_ld(s);
       for (size_t r = 0; r < rows; ++r) std::memcpy(p + r * ld, src + r * cols, cols * sizeof(float));
     } else {
       std::memcpy(p, src, static_cast<size_t>(s.shape[0]) * sizeof(float));
     }
-    where[s.name] = p;
-    p += padded(s);
+    at.f32[s.name] = p;
+    p += padded_size(s);
   }
-  auto matrix = [&](const std::string& n, Lin& l) {
-    auto h = where16.find(n);
-    if (h != where16.end())
-      l.wh = h->second;
-    else
-      l.w = where.at(n);
-  };
-  auto lin = [&](const std::string& n, int out, int in) {
-    Lin l;
-    matrix(n + ".weight", l);
-    l.b = where.at(n + ".bias");
-    l.out = out;
-    l.in = in;
-    l.ld = pad16(in);
-    return l;
-  };
-  auto norm = [&](const std::string& n) { return Norm{where.at(n + ".weight"), where.at(n + ".bias")}; };
-  auto attn = [&](const std::string& n) {
-    Attn a;
-    a.in_proj.b = where.at(n + ".in_proj_bias");
-    a.in_proj.out = 3 * d;
-    a.in_proj.in = d;
-    a.in_proj.ld = ld_d_;
-    matrix(n + ".in_proj_weight", a.in_proj);
-    a.out_proj = lin(n + ".out_proj", d, d);
-    return a;
-  };
-  auto layer = [&](const std::string& n, bool decoder) {
-    Layer l;
-    l.self_attn = attn(n + ".self_attn");
-    if (decoder) l.cross_attn = attn(n + ".multihead_attn");
-    l.linear1 = lin(n + ".linear1", config.ffn_dim, d);
-    l.linear2 = lin(n + ".linear2", d, config.ffn_dim);
-    l.norm1 = norm(n + ".norm1");
-    l.norm2 = norm(n + ".norm2");
-    if (decoder) l.norm3 = norm(n + ".norm3");
-    return l;
-  };
-  obs_emb_ = lin("obs_emb", d, config.obs_dim);
-  act_emb_ = lin("act_emb", d, config.action_dim);
-  time1_ = lin("time_mlp.0", 4 * d, d);
-  time2_ = lin("time_mlp.2", d, 4 * d);
-  head_ = lin("head", config.action_dim, d);
-  obs_pos_ = where.at("obs_pos_emb");
-  act_pos_ = where.at("act_pos_emb");
-  enc_norm_ = norm("enc_norm");
-  ln_f_ = norm("ln_f");
-  for (int i = 0; i < config.n_enc_layers; ++i) enc_.push_back(layer("encoder.layers." + std::to_string(i), false));
-  for (int i = 0; i < config.n_dec_layers; ++i) dec_.push_back(layer("decoder.layers." + std::to_string(i), true));
-  norm_[0] = where.at("norm.obs_mean");
-  norm_[1] = where.at("norm.obs_std");
-  norm_[2] = where.at("norm.act_mean");
-  norm_[3] = where.at("norm.act_std");
-
-  if (tabulate) {
-    DiTWorkspace ws(*this);
-    for (int k = 0; k <= num_levels; ++k) time_embedding(k, p + static_cast<size_t>(k) * ld_d_, ws);
-    time_table_ = p;
-  }
+  at.end = p;
+  return at;
 }
 
-size_t DiT::encode_bytes() const noexcept {
+// The layer views (Lin, Norm, Attn, Layer) into the arenas.
+void DiTImpl::bind_layers(const Placement& at) {
+  const ModelConfig& c = config_;
+  const int d = c.d_model;
+  obs_emb_ = bind_lin(at, "obs_emb", d, c.obs_dim);
+  act_emb_ = bind_lin(at, "act_emb", d, c.action_dim);
+  time1_ = bind_lin(at, "time_mlp.0", 4 * d, d);
+  time2_ = bind_lin(at, "time_mlp.2", d, 4 * d);
+  head_ = bind_lin(at, "head", c.action_dim, d);
+  obs_pos_ = at.f32.at("obs_pos_emb");
+  act_pos_ = at.f32.at("act_pos_emb");
+  enc_norm_ = bind_norm(at, "enc_norm");
+  ln_f_ = bind_norm(at, "ln_f");
+  for (int i = 0; i < c.n_enc_layers; ++i) enc_.push_back(bind_layer(at, "encoder.layers." + std::to_string(i), false, c, ld_d_));
+  for (int i = 0; i < c.n_dec_layers; ++i) dec_.push_back(bind_layer(at, "decoder.layers." + std::to_string(i), true, c, ld_d_));
+  norm_[0] = at.f32.at("norm.obs_mean");
+  norm_[1] = at.f32.at("norm.obs_std");
+  norm_[2] = at.f32.at("norm.act_mean");
+  norm_[3] = at.f32.at("norm.act_std");
+}
+
+// time_mlp(sinus(k)) for k = 0..N into `table` ([N+1][ld_d], inside the float arena).
+void DiTImpl::tabulate_levels(float* table) {
+  DiTWorkspaceImpl ws(*this);
+  for (int k = 0; k <= num_levels_; ++k) time_embedding(k, table + static_cast<size_t>(k) * ld_d_, ws);
+  time_table_ = table;
+}
+
+size_t DiTImpl::encode_bytes() const noexcept {
   const int d = config_.d_model;
   size_t b = obs_emb_.bytes();
   for (const Layer& l : enc_) b += l.self_attn.in_proj.bytes() + l.self_attn.out_proj.bytes() + l.linear1.bytes() + l.linear2.bytes();
@@ -208,7 +250,7 @@ size_t DiT::encode_bytes() const noexcept {
   return b;
 }
 
-size_t DiT::decode_bytes() const noexcept {
+size_t DiTImpl::decode_bytes() const noexcept {
   const int d = config_.d_model;
   size_t b = act_emb_.bytes() + head_.bytes();
   for (const Layer& l : dec_)
@@ -217,7 +259,7 @@ size_t DiT::decode_bytes() const noexcept {
   return b;
 }
 
-DiTWorkspace::DiTWorkspace(const DiT& dit) {
+DiTWorkspaceImpl::DiTWorkspaceImpl(const DiTImpl& dit) {
   const ModelConfig& c = dit.config_;
   const size_t to = static_cast<size_t>(c.obs_horizon), ta = static_cast<size_t>(c.action_horizon);
   const size_t tm = std::max(to, ta), ld_d = static_cast<size_t>(dit.ld_d_);
@@ -245,7 +287,7 @@ DiTWorkspace::DiTWorkspace(const DiT& dit) {
   }
 }
 
-void DiT::layer_norm(const Norm& n, const float* x, int T, float* y) const noexcept {
+void DiTImpl::layer_norm(const Norm& n, const float* x, int T, float* y) const noexcept {
   const int d = config_.d_model;
   for (int t = 0; t < T; ++t) {
     const float* xt = x + static_cast<ptrdiff_t>(t) * ld_d_;
@@ -261,7 +303,7 @@ void DiT::layer_norm(const Norm& n, const float* x, int T, float* y) const noexc
   }
 }
 
-void DiT::gelu(float* x, int T) const noexcept {
+void DiTImpl::gelu(float* x, int T) const noexcept {
   // Exact GELU 0.5 x (1 + erf(x/√2)); Eigen's vectorized float erf is accurate to a few ulp.
   for (int t = 0; t < T; ++t) {
     Eigen::Map<Eigen::ArrayXf> a(x + static_cast<ptrdiff_t>(t) * ld_f_, config_.ffn_dim);
@@ -269,8 +311,8 @@ void DiT::gelu(float* x, int T) const noexcept {
   }
 }
 
-void DiT::attention(const float* q, int ldq, const float* k, const float* v, int ldkv, int T, int S, bool causal,
-                    float* o, DiTWorkspace& ws) const noexcept {
+void DiTImpl::attention(const float* q, int ldq, const float* k, const float* v, int ldkv, int T, int S, bool causal,
+                    float* o, DiTWorkspaceImpl& ws) const noexcept {
   const int d = config_.d_model, H = config_.n_heads, dh = d / H;
   const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
   float* s = ws.scores_;
@@ -300,7 +342,7 @@ void DiT::attention(const float* q, int ldq, const float* k, const float* v, int
   }
 }
 
-void DiT::time_embedding(int level, float* out, DiTWorkspace& ws) const noexcept {
+void DiTImpl::time_embedding(int level, float* out, DiTWorkspaceImpl& ws) const noexcept {
   // sinus(k) in double, rounded to float (the PyTorch reference does the same).
   const int d = config_.d_model, half = d / 2;
   float* in = ws.tmlp_;
@@ -319,7 +361,7 @@ void DiT::time_embedding(int level, float* out, DiTWorkspace& ws) const noexcept
   linear(time2_, hid, ld_t_, 1, out, ld_d_, false);
 }
 
-void DiT::encode(const float* obs, DiTWorkspace& ws) const noexcept {
+void DiTImpl::encode(const float* obs, DiTWorkspaceImpl& ws) const noexcept {
   const int d = config_.d_model, to = config_.obs_horizon, od = config_.obs_dim, ld3 = 3 * ld_d_;
   for (int t = 0; t < to; ++t)
     std::memcpy(ws.obs_ + static_cast<ptrdiff_t>(t) * ld_obs_, obs + static_cast<ptrdiff_t>(t) * od, sizeof(float) * od);
@@ -348,7 +390,7 @@ void DiT::encode(const float* obs, DiTWorkspace& ws) const noexcept {
   }
 }
 
-void DiT::decode(const float* noisy, const int* levels, float* out, DiTWorkspace& ws) const noexcept {
+void DiTImpl::decode(const float* noisy, const int* levels, float* out, DiTWorkspaceImpl& ws) const noexcept {
   const int d = config_.d_model, ta = config_.action_horizon, to = config_.obs_horizon, ad = config_.action_dim;
   const int ld3 = 3 * ld_d_, ldkv = 2 * ld_d_;
   for (int t = 0; t < ta; ++t)
@@ -387,5 +429,41 @@ void DiT::decode(const float* noisy, const int* levels, float* out, DiTWorkspace
   // head writes [T_a][action_dim] unpadded straight into out.
   linear(head_, ws.h_, ld_d_, ta, out, ad, false);
 }
+
+}  // namespace detail
+
+// ---- hdc::DiT and hdc::DiTWorkspace forward to their Impl (one pointer each).
+
+DiT::DiT(const ModelConfig& config, int num_levels, const std::map<std::string, Tensor>& tensors, Kernel kernel,
+         size_t max_table_floats)
+    : impl_(std::make_unique<detail::DiTImpl>(config, num_levels, tensors, kernel, max_table_floats)) {}
+DiT::~DiT() = default;
+DiT::DiT(DiT&&) noexcept = default;
+DiT& DiT::operator=(DiT&&) noexcept = default;
+
+const ModelConfig& DiT::config() const noexcept { return impl_->config_; }
+int DiT::num_levels() const noexcept { return impl_->num_levels_; }
+Kernel DiT::kernel() const noexcept { return impl_->kernel_; }
+int64_t DiT::num_params() const noexcept { return impl_->num_params_; }
+size_t DiT::weight_bytes() const noexcept { return (impl_->arena_.size + impl_->arena16_.size) * sizeof(float); }
+int DiT::bf16_matrices() const noexcept { return impl_->bf16_matrices_; }
+int DiT::num_matrices() const noexcept { return impl_->num_matrices_; }
+size_t DiT::encode_bytes() const noexcept { return impl_->encode_bytes(); }
+size_t DiT::decode_bytes() const noexcept { return impl_->decode_bytes(); }
+const float* DiT::obs_mean() const noexcept { return impl_->norm_[0]; }
+const float* DiT::obs_std() const noexcept { return impl_->norm_[1]; }
+const float* DiT::act_mean() const noexcept { return impl_->norm_[2]; }
+const float* DiT::act_std() const noexcept { return impl_->norm_[3]; }
+
+void DiT::encode(const float* obs, DiTWorkspace& ws) const noexcept { impl_->encode(obs, *ws.impl_); }
+void DiT::decode(const float* noisy, const int* levels, float* out, DiTWorkspace& ws) const noexcept {
+  impl_->decode(noisy, levels, out, *ws.impl_);
+}
+
+DiTWorkspace::DiTWorkspace(const DiT& dit) : impl_(std::make_unique<detail::DiTWorkspaceImpl>(*dit.impl_)) {}
+DiTWorkspace::~DiTWorkspace() = default;
+DiTWorkspace::DiTWorkspace(DiTWorkspace&&) noexcept = default;
+DiTWorkspace& DiTWorkspace::operator=(DiTWorkspace&&) noexcept = default;
+size_t DiTWorkspace::bytes() const noexcept { return impl_->buf_.size * sizeof(float); }
 
 }  // namespace hdc

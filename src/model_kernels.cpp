@@ -13,7 +13,7 @@
 #include <cstring>
 #include <new>
 
-#include "hdc/dit.h"
+#include "dit_impl.h"
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define HDC_HAVE_AVX2_KERNEL 1

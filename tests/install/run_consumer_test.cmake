@@ -16,6 +16,15 @@ endfunction()
 
 run("install into ${prefix}" ${CMAKE_COMMAND} --install ${HDC_BINARY_DIR} --prefix ${prefix})
 
+# Only the public headers install: the library's private headers (src/*.h) stay behind.
+file(GLOB src_headers RELATIVE ${HDC_CONSUMER_SOURCE}/../../../src ${HDC_CONSUMER_SOURCE}/../../../src/*.h)
+foreach(h ${src_headers})
+  file(GLOB_RECURSE leaked ${prefix}/include/${h} ${prefix}/include/*/${h})
+  if(leaked)
+    message(FATAL_ERROR "private header src/${h} was installed: ${leaked}")
+  endif()
+endforeach()
+
 # find_package(hdc) with nothing but the prefix (no path into the source or build tree).
 run("configure consumer" ${CMAKE_COMMAND} -S ${HDC_CONSUMER_SOURCE} -B ${build} -G ${CMAKE_GENERATOR}
     -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_BUILD_TYPE=Release

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include <hdc/controller.h>  // with model.h, dit.h, types.h: the installed headers alone, no src/
 #include <hdc/error.h>
 #include <hdc/kinematics.h>
 #include <hdc/robot.h>
@@ -35,7 +36,14 @@ int main() {
     }
     if (!rejected) throw hdc::Error(hdc::Status::Internal, "a missing spec file was not an IO error");
 
-    std::printf("consumer_cpp: hdc %s, %d joints, head z %.3f\n", hdc::version(), model->num_joints(), head_z);
+    // The DiT is opaque here (its layout is private to the library); its API links.
+    const hdc::Kernel kernel = hdc::resolve_kernel(hdc::Kernel::Auto);
+    if (!hdc::kernel_supported(kernel)) throw hdc::Error(hdc::Status::Internal, "resolved kernel unsupported");
+    if (std::string(hdc::prediction_name(hdc::Prediction::Epsilon)) != "epsilon")
+      throw hdc::Error(hdc::Status::Internal, "prediction_name");
+
+    std::printf("consumer_cpp: hdc %s, %d joints, head z %.3f, kernel %s\n", hdc::version(), model->num_joints(), head_z,
+                hdc::kernel_name(kernel));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "consumer_cpp: %s\n", e.what());

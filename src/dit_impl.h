@@ -1,0 +1,151 @@
+// src/dit_impl.h — the DiT's internals behind hdc/dit.h (private: not installed).
+//
+// Performance layout: all weights live in one 64-byte-aligned float arena, each matrix
+// row-major with rows padded to a multiple of 16 floats (zeros), so the linear kernel streams
+// every weight exactly once per call with aligned SIMD loads. Weight matrices that the file
+// stores as BF16 stay BF16 in memory (a second, 16-bit arena) and are widened to float32 inside
+// the kernel: the arithmetic is unchanged (bf16 -> f32 is exact), the bytes streamed per tick
+// halve, and that is what bounds a tick of a large model. time_mlp(sinus(k)) depends only
+// on the level, so it is tabulated for k = 0..N at construction. encode() computes the
+// memory and every decoder layer's cross-attention K/V once; decode() (E times per tick)
+// reuses them. All activations live in a DiTWorkspaceImpl sized at construction: encode/decode
+// never allocate and never throw.
+//
+// hdc::DiT and hdc::DiTWorkspace (hdc/dit.h) each own one of these through a pointer; their
+// member functions forward here (model_dit.cpp). Tests and benchmarks that need the internals
+// put src/ on their own include path and use these types directly.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hdc/dit.h"
+
+namespace hdc {
+namespace detail {
+
+// Aligned float storage (64 bytes), zero-initialized.
+struct AlignedFloats {
+  struct Free {
+    void operator()(float* p) const noexcept;
+  };
+  std::unique_ptr<float[], Free> ptr;
+  size_t size = 0;
+  void allocate(size_t n);
+  float* data() noexcept { return ptr.get(); }
+  const float* data() const noexcept { return ptr.get(); }
+};
+
+// y[t][j] = (accumulate ? y[t][j] : 0) + b[j] + Σ_i w[j][i] x[t][i], t < T, j < out;
+// w is [out][ldw], x rows have ldx >= ldw floats with zeros beyond the input width.
+using LinearFn = void (*)(const float* w, const float* b, int out, int ldw, const float* x, int ldx, int T,
+                          float* y, int ldy, bool accumulate) noexcept;
+LinearFn linear_kernel(Kernel k) noexcept;
+// The same with w as bfloat16 bit patterns (the upper 16 bits of the float32), 16-byte aligned rows.
+using LinearBf16Fn = void (*)(const uint16_t* w, const float* b, int out, int ldw, const float* x, int ldx, int T,
+                              float* y, int ldy, bool accumulate) noexcept;
+LinearBf16Fn linear_bf16_kernel(Kernel k) noexcept;
+
+// A linear layer inside the arenas: w (float32) or wh (bf16) is set.
+struct Lin {
+  const float* w = nullptr;
+  const float* b = nullptr;
+  int out = 0, in = 0, ld = 0;
+  const uint16_t* wh = nullptr;
+  // Rows [first, first + count) of this layer.
+  Lin rows(int first, int count) const noexcept {
+    const ptrdiff_t off = static_cast<ptrdiff_t>(first) * ld;
+    return Lin{w ? w + off : nullptr, b + first, count, in, ld, wh ? wh + off : nullptr};
+  }
+  size_t bytes() const noexcept {  // weights + bias streamed by one call
+    return static_cast<size_t>(out) * ld * (wh ? sizeof(uint16_t) : sizeof(float)) + static_cast<size_t>(out) * sizeof(float);
+  }
+};
+struct Norm {
+  const float* g = nullptr;
+  const float* b = nullptr;
+};
+struct Attn {
+  Lin in_proj, out_proj;
+};
+struct Layer {
+  Attn self_attn, cross_attn;
+  Lin linear1, linear2;
+  Norm norm1, norm2, norm3;
+};
+
+struct DiTImpl;
+
+// Per-caller activations (hdc::DiTWorkspace): one aligned buffer cut into the slots below.
+struct DiTWorkspaceImpl {
+  explicit DiTWorkspaceImpl(const DiTImpl& dit);
+  AlignedFloats buf_;
+  float *obs_ = nullptr, *mem_ = nullptr, *x_ = nullptr, *h_ = nullptr, *qkv_ = nullptr, *att_ = nullptr,
+        *ffn_ = nullptr, *memkv_ = nullptr, *act_ = nullptr, *tmlp_ = nullptr, *scores_ = nullptr;
+};
+
+// The network (hdc::DiT): the weight arenas and the layer views into them.
+struct DiTImpl {
+  DiTImpl(const ModelConfig& config, int num_levels, const std::map<std::string, Tensor>& tensors, Kernel kernel,
+          size_t max_table_floats);
+
+  size_t encode_bytes() const noexcept;
+  size_t decode_bytes() const noexcept;
+  void encode(const float* obs, DiTWorkspaceImpl& ws) const noexcept;
+  void decode(const float* noisy, const int* levels, float* out, DiTWorkspaceImpl& ws) const noexcept;
+
+  void linear(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool acc) const noexcept {
+    if (l.wh)
+      linear_bf16_(l.wh, l.b, l.out, l.ld, x, ldx, T, y, ldy, acc);
+    else
+      linear_(l.w, l.b, l.out, l.ld, x, ldx, T, y, ldy, acc);
+  }
+  void layer_norm(const Norm& n, const float* x, int T, float* y) const noexcept;
+  void gelu(float* x, int T) const noexcept;
+  // o[i] = Σ_j softmax_j(q_i·k_j/√dh + mask) v_j per head; q/k/v rows with the given strides.
+  void attention(const float* q, int ldq, const float* k, const float* v, int ldkv, int T, int S, bool causal,
+                 float* o, DiTWorkspaceImpl& ws) const noexcept;
+  void time_embedding(int level, float* out, DiTWorkspaceImpl& ws) const noexcept;  // time_mlp(sinus(level))
+
+  // The construction steps, in order (model_dit.cpp).
+  struct ArenaPlan {
+    size_t floats = 0, bf16 = 0;  // arena sizes: float32 slots, bf16 values
+    bool tabulate = false;        // the level table fits max_table_floats (and is in `floats`)
+  };
+  void check_arguments(int num_levels, Kernel kernel) const;
+  void set_strides() noexcept;
+  ArenaPlan plan_arenas(const std::vector<TensorSpec>& specs, const std::map<std::string, Tensor>& tensors,
+                        size_t max_table_floats) const;
+  struct Placement {  // where each tensor landed in the arenas
+    std::map<std::string, const float*> f32;
+    std::map<std::string, const uint16_t*> bf16;
+    float* end = nullptr;  // the first float after the tensors (the level table goes there)
+  };
+  Placement copy_tensors(const std::vector<TensorSpec>& specs, const std::map<std::string, Tensor>& tensors);
+  void bind_layers(const Placement& at);
+  void tabulate_levels(float* table);
+
+  ModelConfig config_;
+  int num_levels_ = 0;
+  Kernel kernel_ = Kernel::Auto;
+  LinearFn linear_ = nullptr;
+  LinearBf16Fn linear_bf16_ = nullptr;
+  int64_t num_params_ = 0;
+  int bf16_matrices_ = 0, num_matrices_ = 0;
+  int ld_d_ = 0, ld_f_ = 0, ld_t_ = 0, ld_obs_ = 0, ld_act_ = 0;  // padded row strides
+  AlignedFloats arena_;
+  AlignedFloats arena16_;  // bf16 matrices, two per float slot (raw storage)
+  Lin obs_emb_, act_emb_, time1_, time2_, head_;
+  const float *obs_pos_ = nullptr, *act_pos_ = nullptr;
+  Norm enc_norm_, ln_f_;
+  std::vector<Layer> enc_, dec_;
+  const float* norm_[4] = {nullptr, nullptr, nullptr, nullptr};
+  const float* time_table_ = nullptr;  // [N+1][ld_d], or nullptr when evaluated per call
+};
+
+}  // namespace detail
+}  // namespace hdc
