@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
-<!-- Unitree H1 (19 DoF), authored for libhdc from shared/reference/h1-facts.md:
-     tree and limits from the joint table (1.2, hip pitch +-1.57), inertials = set "V1" (1.3,
-     total 51.437 kg; COM and inertia in the link frame). Kinematics + dynamics only: collision
+<!-- Unitree H1 (19 DoF), authored for libhdc from the public descriptions of docs/robot.md
+     "H1 facts" (Sources): tree and limits from its joint table (hip pitch +-1.57), inertials =
+     the H2H / Menagerie set (total 51.437 kg; COM and inertia in the link frame). Kinematics + dynamics only: collision
      geometry lives in the MuJoCo scene h1.xml, the tracked/extended bodies in h1.json. -->
 <robot name="unitree_h1">
   <link name="pelvis">

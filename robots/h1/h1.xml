@@ -1,6 +1,6 @@
 <!-- Unitree H1 (19 DoF) MuJoCo scene for libhdc.
-     Written for this project from ../../shared/reference/h1-facts.md (joint table §1.2, V1
-     inertials §1.3, MEN-style primitive collision geometry §1.5). Body names = URDF link names,
+     Written for this project from the public descriptions of docs/robot.md "H1 facts" (joint
+     table, the H2H / Menagerie inertials, MEN-style primitive collision geometry). Body names = URDF link names,
      joint names = URDF joint names, actuators named like their joints, in URDF joint order.
      Actuators are plain motors (ctrl = joint torque, ctrlrange = ± effort limit): the PD law
      tau = kp (a - q) - kd qd runs in the adapter, not in MuJoCo. -->
