@@ -296,8 +296,11 @@ HDC_API uint32_t hdc_obs_builder_terms(const hdc_obs_builder* builder);
 /* The builder a model was trained with: the goal set and the optional terms of its hdc.config
  * "observation" section (docs/design.md "Extensions to the contract"): "latency" appends the
  * control latency in seconds (1 value), "prev_action" the joint targets commanded at the
- * previous tick (num_joints values), in that order. HDC_E_FORMAT if the model has no
- * "observation" section or its goal is not "3point" / "full"; INVALID_ARGUMENT for NULL. */
+ * previous tick (num_joints values), in that order. The model must fit the robot (the core's
+ * one model-robot check, hdc/compat.h): its hdc.config "robot", "control_hz" and "observation"
+ * (goal 3point / full, joint names, body set, IMU body) match the spec, and obs_dim / action_dim
+ * the observation and the joints; else HDC_E_FORMAT naming the file and the first mismatching
+ * field. INVALID_ARGUMENT for NULL. */
 HDC_API hdc_status hdc_obs_builder_create_for_model(const hdc_robot* robot, const hdc_model* model,
                                                     hdc_obs_builder** out);
 /* The latency term's value: the robot's measured delay from observation to the target acting

@@ -31,6 +31,7 @@ hdc_status hdc_model_load(const char* path, hdc_model** out) {
   return hdc::capi::guarded(fn, [&] {
     auto m = std::make_unique<hdc_model>();
     m->model = hdc::Model::load(path);
+    m->source = path;
     m->serial = g_next_serial.fetch_add(1);
     *out = m.release();
     return HDC_OK;

@@ -3,12 +3,14 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "hdc/model.h"
 
 struct hdc_model {
   std::shared_ptr<const hdc::Model> model;
   uint64_t serial = 0;  // unique per loaded model (thread-local workspace cache key)
+  std::string source;   // the file it was loaded from (names it in errors)
 };
 
 namespace hdc {

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "capi_internal.h"
+#include "hdc/compat.h"
 #include "hdc/kinematics.h"
 #include "hdc/observation.h"
 #include "hdc_model_internal.h"
@@ -110,14 +111,17 @@ hdc_status hdc_obs_builder_create_for_model(const hdc_robot* robot, const hdc_mo
   HDC_CHECK_ARG(out, fn, "out is NULL");
   *out = nullptr;
   HDC_CHECK_ARG(model, fn, "model is NULL");
-  const hdc::HdcConfig& c = model->model->config();
-  if (c.observation_json.empty())
-    return hdc::capi::fail(HDC_E_FORMAT, std::string(fn) + ": the model's hdc.config has no \"observation\" section");
-  if (c.observation_goal != "3point" && c.observation_goal != "full")
-    return hdc::capi::fail(HDC_E_FORMAT, std::string(fn) + ": the model's observation.goal is \"" + c.observation_goal +
-                                             "\" (expected 3point or full)");
-  return create_builder(fn, robot, c.observation_goal == "3point" ? HDC_BODIES_3POINT : HDC_BODIES_FULL,
-                        c.observation_terms, out);
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  // The core's model↔robot check (hdc/compat.h): robot, control rate, joints, body set, IMU
+  // body, obs_dim and action_dim; it names the file and the first mismatching field.
+  hdc::ModelObservation mo;
+  const hdc_status st = hdc::capi::guarded(fn, [&] {
+    mo = hdc::check_model_observation(*model->model, model->source, robot->model->spec());
+    return HDC_OK;
+  });
+  if (st != HDC_OK) return st;
+  return create_builder(fn, robot, mo.goal == hdc::BodySet::ThreePoint ? HDC_BODIES_3POINT : HDC_BODIES_FULL, mo.terms,
+                        out);
 }
 
 hdc_status hdc_obs_builder_set_latency(hdc_obs_builder* builder, double seconds) {

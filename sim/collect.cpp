@@ -23,7 +23,7 @@
 #include "hdc/rng.h"
 #include "controller_policy.h"
 #include "metrics.h"
-#include "oracle.h"
+#include "oracle_policy.h"
 #include "sim.h"
 
 namespace fs = std::filesystem;
@@ -72,7 +72,7 @@ struct Worker {
          uint64_t seed)
       : model(m),
         sim(sm, so),
-        oracle(sm->model(), OracleConfig::h1()),
+        oracle(sm->model(), oracle_config_for(*sm)),
         b3(m, BodySet::ThreePoint),
         bf(m, BodySet::Full),
         n3(b3.layout(), ObservationNoiseScales{}, std::max(0.0, obs_level)),
@@ -257,7 +257,7 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
   if (!opt.dr_range.empty()) so.dr = so.dr.with_ranges(opt.dr_range);
   so.dr.push_max_vel = opt.push_max_vel;
   so.obs_noise_level = 0;  // observation noise goes into the recorded observations, below
-  auto sim_model = std::make_shared<const SimModel>(scene_path, RobotConfig::h1());
+  auto sim_model = std::make_shared<const SimModel>(scene_path, RobotConfig::from_spec(model->spec()));
   if (std::abs(sim_model->model()->opt.timestep * so.decimation - dt) > 1e-9)
     throw Error(Status::InvalidArgument, "collect: scene timestep × decimation differs from the spec's control_dt");
 

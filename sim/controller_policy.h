@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "hdc/compat.h"
 #include "hdc/controller.h"
 #include "hdc/kinematics.h"
 #include "hdc/model.h"
@@ -17,16 +18,8 @@
 
 namespace hdc::sim {
 
-// What a model's "observation" section asks the ObservationBuilder for.
-struct ModelObservation {
-  BodySet goal = BodySet::ThreePoint;
-  ObservationTerms terms;  // "observation.latency" / "observation.prev_action"
-};
-
-// Checks the weights file's "robot", "control_hz" and "observation" sections against the robot
-// spec (design.md: required by the tools that build observations) and returns the goal body
-// set and terms. Throws hdc::Error(Format) naming the file and the first mismatching field.
-ModelObservation check_model_observation(const Model& model, const std::string& source, const RobotSpec& spec);
+// The model↔robot check of the core (hdc/compat.h) decides the goal set and terms:
+// hdc::check_model_observation, hdc::ModelObservation.
 
 // How a ControllerPolicy runs its model; the defaults are the clean setting.
 struct ControllerPolicyOptions {

@@ -12,31 +12,10 @@
 
 namespace hdc::sim {
 
-OracleConfig OracleConfig::h1() {
-  OracleConfig c;
-  c.joint_names = {"left_hip_yaw_joint",      "left_hip_roll_joint",       "left_hip_pitch_joint",
-                   "left_knee_joint",         "left_ankle_joint",          "right_hip_yaw_joint",
-                   "right_hip_roll_joint",    "right_hip_pitch_joint",     "right_knee_joint",
-                   "right_ankle_joint",       "torso_joint",               "left_shoulder_pitch_joint",
-                   "left_shoulder_roll_joint", "left_shoulder_yaw_joint",  "left_elbow_joint",
-                   "right_shoulder_pitch_joint", "right_shoulder_roll_joint", "right_shoulder_yaw_joint",
-                   "right_elbow_joint"};
-  c.kp.resize(19);
-  c.kd.resize(19);
-  c.kp << 200, 200, 200, 300, 40, 200, 200, 200, 300, 40, 300, 100, 100, 100, 100, 100, 100, 100, 100;
-  c.kd << 5, 5, 5, 6, 2, 5, 5, 5, 6, 2, 6, 2, 2, 2, 2, 2, 2, 2, 2;
-  c.home_q = Eigen::VectorXd::Zero(19);
-  for (int leg = 0; leg < 2; ++leg) {
-    c.home_q[5 * leg + 2] = -0.4;
-    c.home_q[5 * leg + 3] = 0.8;
-    c.home_q[5 * leg + 4] = -0.4;
-  }
-  return c;
-}
-
 void OracleConfig::validate() const {
   const auto n = static_cast<Eigen::Index>(joint_names.size());
   if (n == 0) throw Error(Status::InvalidArgument, "OracleConfig: joint_names is empty");
+  if (root_body.empty()) throw Error(Status::InvalidArgument, "OracleConfig: root_body is empty");
   if (kp.size() != n || kd.size() != n || home_q.size() != n)
     throw Error(Status::Shape, "OracleConfig: kp, kd and home_q need one entry per joint (" + std::to_string(n) +
                                    "), got " + std::to_string(kp.size()) + ", " + std::to_string(kd.size()) +

@@ -3,7 +3,7 @@
 // The oracle is the teacher whose rollouts train HDC, so it acts exactly like a policy: every
 // control tick it reads the simulator state (privileged: root pose and velocity, contacts are
 // implicit in the model) and the reference at the time its action will act, and returns the
-// 19 joint-position targets. Nothing else reaches the robot: the adapter's PD turns targets into
+// joint-position targets. Nothing else reaches the robot: the adapter's PD turns targets into
 // torques, τ = kp (a − q) − kd q̇ clipped to the effort limits, every sim step. No root forces.
 //
 // Control law (details and measurements in docs/oracle.md):
@@ -34,17 +34,19 @@
 namespace hdc::sim {
 
 struct OracleConfig {
-  // The actuated joints in policy (URDF) order and their nominal PD gains (OmniH2O, facts §3.1).
+  // The robot's facts come from its spec (robots/<name>/<name>.json) through the sim's
+  // RobotConfig: oracle_config_for() in oracle_policy.h fills these.
+  // The actuated joints in policy (URDF) order and their nominal PD gains.
   std::vector<std::string> joint_names;
   Eigen::VectorXd kp, kd;
-  std::string root_body = "pelvis";
+  std::string root_body;
   // The two feet: body names and the sole centre in each body's frame (where the contact wrench
-  // of the feed-forward is applied).
+  // of the feed-forward is applied). The robot spec has no feet yet: these are the H1's.
   std::string left_foot = "left_ankle_link", right_foot = "right_ankle_link";
   Eigen::Vector3d sole_offset{0.05, 0.0, -0.07};
   // Linearization point: joint angles (URDF order) and pelvis height of the standing pose.
   Eigen::VectorXd home_q;
-  double home_height = 0.98;
+  double home_height = 0.0;
   int decimation = 4;       // sim steps per control tick
   int latency_steps = 0;    // control latency [sim steps] the predictor assumes (reset can change it)
   int max_latency_steps = 40;
@@ -62,8 +64,6 @@ struct OracleConfig {
   // bias), low-passed with this time constant [s]; compensated in the feed-forward. 0 = off.
   double dob_time_constant = 0.1;
 
-  // The Unitree H1 (19 joints, OmniH2O gains, home pose of docs/design.md).
-  static OracleConfig h1();
   void validate() const;  // throws hdc::Error(InvalidArgument/Shape)
 };
 

@@ -3,16 +3,14 @@
 
 namespace hdc::sim {
 
-OracleConfig oracle_config_for(const SimModel& sim_model) {
-  OracleConfig c = OracleConfig::h1();
-  const RobotConfig& r = sim_model.robot();
-  if (static_cast<Eigen::Index>(r.joint_names.size()) != c.home_q.size())
-    throw Error(Status::Shape, "oracle: the sim robot has " + std::to_string(r.joint_names.size()) +
-                                   " joints, the oracle's H1 configuration 19");
+OracleConfig oracle_config_for(const RobotConfig& r) {
+  OracleConfig c;
   c.joint_names = r.joint_names;
   c.kp = r.kp;
   c.kd = r.kd;
   c.root_body = r.root_body;
+  c.home_q = r.home_q;
+  c.home_height = r.home_root_pos.z();
   c.decimation = SimOptions{}.decimation;
   return c;
 }

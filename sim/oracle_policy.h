@@ -4,7 +4,7 @@
 // Privileged inputs: the full MuJoCo state of the sim and the episode's control latency
 // (Sim::dr().latency_steps), so that the oracle's predictor matches the sim's latency queue.
 // Everything else it is not told (masses, COM offset, kp/kd scales, friction, torque noise):
-// its disturbance observer absorbs those. It still acts only through the 19 targets.
+// its disturbance observer absorbs those. It still acts only through the joint targets.
 #pragma once
 
 #include <memory>
@@ -15,9 +15,11 @@
 
 namespace hdc::sim {
 
-// The oracle configuration for a sim robot: OracleConfig::h1() with the joint names and the
-// nominal kp/kd of the sim's RobotConfig (which come from the robot spec).
-OracleConfig oracle_config_for(const SimModel& sim_model);
+// The oracle configuration for a robot: the joint names, nominal kp/kd, root body and home pose
+// of its RobotConfig (which come from the robot spec), the default tuning and the sim's
+// decimation.
+OracleConfig oracle_config_for(const RobotConfig& robot);
+inline OracleConfig oracle_config_for(const SimModel& sim_model) { return oracle_config_for(sim_model.robot()); }
 
 class OraclePolicy final : public Policy {
  public:

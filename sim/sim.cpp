@@ -22,21 +22,22 @@ RobotConfig RobotConfig::from_spec(const RobotSpec& spec) {
   r.kp = spec.kp();
   r.kd = spec.kd();
   r.effort = spec.effort_limit();
+  r.home_q = spec.home_q();
+  r.home_root_pos = spec.home_root_pos;
   if (r.kp.size() != nj) throw Error(Status::Shape, "robot spec " + spec.source + ": gains do not match the joints");
   return r;
 }
 
-RobotConfig RobotConfig::h1() { return from_spec(RobotSpec::load(default_spec_path())); }
-
 void RobotConfig::validate() const {
   const auto nj = static_cast<Eigen::Index>(joint_names.size());
   if (nj == 0) throw Error(Status::InvalidArgument, "robot config: no joints");
-  if (kp.size() != nj || kd.size() != nj || effort.size() != nj)
-    throw Error(Status::Shape, "robot config: kp/kd/effort need " + std::to_string(nj) + " values");
+  if (kp.size() != nj || kd.size() != nj || effort.size() != nj || home_q.size() != nj)
+    throw Error(Status::Shape, "robot config: kp/kd/effort/home_q need " + std::to_string(nj) + " values");
   for (Eigen::Index j = 0; j < nj; ++j)
     if (!(kp[j] >= 0 && kd[j] >= 0 && effort[j] > 0 && std::isfinite(kp[j] + kd[j] + effort[j])))
       throw Error(Status::InvalidArgument, "robot config: bad gain or effort limit for " + joint_names[j]);
   if (body_names.empty()) throw Error(Status::InvalidArgument, "robot config: no bodies");
+  if (root_body.empty() || imu_body.empty()) throw Error(Status::InvalidArgument, "robot config: no root or IMU body");
 }
 
 std::string default_scene_path() { return std::string(HDC_ROBOTS_DIR) + "/h1/h1.xml"; }

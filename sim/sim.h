@@ -2,7 +2,7 @@
 //
 // SimModel is the immutable part (the loaded scene, joint/body maps, nominal gains), shared
 // read-only across threads; Sim is one robot's mutable world (its own randomized copy of the
-// model, mjData, latency queue, noise streams). Per control tick the policy sets 19 targets;
+// model, mjData, latency queue, noise streams). Per control tick the policy sets the targets;
 // Sim::step() then runs `decimation` sim steps, each applying the PD law
 //   τ = kp (a − q) − kd q̇  (+ torque noise)  clipped to ± the effort limit
 // on the target `a` commanded latency_steps sim steps earlier.
@@ -35,14 +35,15 @@ struct RobotConfig {
   std::vector<std::string> joint_names;  // hinge joints in policy (URDF) order
   std::vector<std::string> body_names;   // the full body set: real bodies and extended names
   std::vector<Extended> extended;
-  std::string root_body = "pelvis";
-  std::string imu_body = "torso_link";
+  std::string root_body;
+  std::string imu_body;
   Eigen::VectorXd kp, kd, effort;  // nominal PD gains and effort limits, per joint
+  Eigen::VectorXd home_q;          // home pose, per joint (the oracle's linearization point)
+  Eigen::Vector3d home_root_pos = Eigen::Vector3d::Zero();  // root position at home
 
-  // From a robot spec: joints, gains and limits, the full body set and its extended bodies.
+  // From a robot spec: joints, gains, limits and home pose, the full body set and its extended
+  // bodies. The only way the robot's facts reach the simulator and the oracle.
   static RobotConfig from_spec(const RobotSpec& spec);
-  // The Unitree H1 of robots/h1/h1.json: 19 joints, 23 bodies.
-  static RobotConfig h1();
   void validate() const;  // throws hdc::Error(InvalidArgument/Shape)
 };
 

@@ -12,6 +12,7 @@
 
 #include "demo_references.h"
 #include "oracle.h"
+#include "oracle_policy.h"
 
 using namespace hdc::sim;
 
@@ -62,7 +63,9 @@ int main(int argc, char** argv) {
   char err[1000] = "";
   mjModel* m = mj_loadXML(scene.c_str(), nullptr, err, sizeof err);
   if (!m) { std::fprintf(stderr, "hdc-oracle-probe: %s: %s\n", scene.c_str(), err); return 1; }
-  OracleConfig cfg = OracleConfig::h1();
+  const hdc::RobotSpec spec = hdc::RobotSpec::load(default_spec_path());
+  OracleConfig cfg = oracle_config_for(RobotConfig::from_spec(spec));
+  DemoReferences demos(spec);
   const double dt = m->opt.timestep;
   const int lat = static_cast<int>(std::lround(latency_ms / 1000 / dt));
   if (r_action > 0) cfg.r_action = r_action;
@@ -81,7 +84,7 @@ int main(int argc, char** argv) {
     }
     mjData* d = mj_makeData(plant);
     mjData* refd = mj_makeData(plant);
-    const int nj = 19;
+    const int nj = static_cast<int>(cfg.joint_names.size());
     std::vector<int> qa(nj), da(nj);
     for (int i = 0; i < nj; ++i) {
       const int j = mj_name2id(m, mjOBJ_JOINT, cfg.joint_names[i].c_str());
@@ -90,7 +93,7 @@ int main(int argc, char** argv) {
     }
     for (DemoMotion mo : {DemoMotion::ArmWaves, DemoMotion::KneeBends, DemoMotion::BoxingTwist}) {
       hdc::MotionSample ref;
-      demo_reference(mo, 0, ref);
+      demos.sample(mo, 0, ref);
       mj_resetData(plant, d);
       d->qpos[2] = ref.root_pos.z();
       for (int i = 0; i < nj; ++i) d->qpos[qa[i]] = ref.q[i];
@@ -105,7 +108,7 @@ int main(int argc, char** argv) {
       const int ticks = static_cast<int>(seconds / (dt * cfg.decimation));
       for (int k = 0; k < ticks && ok; ++k) {
         const double t = d->time;
-        demo_reference(mo, t + oracle.lookahead(), ref);
+        demos.sample(mo, t + oracle.lookahead(), ref);
         if (oracle.act(plant, d, ref, a.data()) != hdc::Status::Ok) { std::fprintf(stderr, "act failed\n"); return 1; }
         if (push > 0 && k % 250 == 125) d->qvel[0] += push / 10, d->qvel[1] += push / 20;  // crude velocity kick
         for (int s = 0; s < cfg.decimation; ++s) {
@@ -120,7 +123,7 @@ int main(int argc, char** argv) {
           mj_step(plant, d);
         }
         // metrics against the reference at the current time
-        demo_reference(mo, d->time, ref);
+        demos.sample(mo, d->time, ref);
         mj_resetData(plant, refd);
         refd->qpos[0] = ref.root_pos.x(); refd->qpos[1] = ref.root_pos.y(); refd->qpos[2] = ref.root_pos.z();
         for (int i = 0; i < nj; ++i) refd->qpos[qa[i]] = ref.q[i];

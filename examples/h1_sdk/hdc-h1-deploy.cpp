@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
     if (!policy_path.empty()) {
       hdc::ControllerParams params;
       params.seed = seed;
-      hdc_policy = std::make_unique<hdc::h1::HdcPolicy>(hdc::Model::load(policy_path), model,
+      hdc_policy = std::make_unique<hdc::h1::HdcPolicy>(hdc::Model::load(policy_path), policy_path, model,
                                                          hdc::ReferenceMotion::load_csv(motion_path, model), params,
                                                          latency_ms < 0 ? -1.0 : latency_ms * 1e-3);
     }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "../unit/test_model_util.h"
 #include "h1_adapter.h"
@@ -27,7 +28,7 @@ struct World {
   World()
       : model(hdc::RobotModel::load(std::string(HDC_ROBOTS_DIR) + "/h1/h1.json")),
         scene(std::make_shared<const hdc::sim::SimModel>(hdc::sim::default_scene_path(),
-                                                         hdc::sim::RobotConfig::h1())),
+                                                         hdc::sim::RobotConfig::from_spec(model->spec()))),
         robot(scene, model->spec()) {
     const hdc::RobotSpec& s = model->spec();
     robot.reset(s.home_root_pos, s.home_root_quat, s.home_q());
@@ -71,13 +72,26 @@ struct Loop {
 
 // A random model over the 3-point observation (plus `obs_extra` trailing inputs) whose actions
 // stay near home: act_mean = home, act_std = 0.05. Untrained: it checks plumbing, not tracking.
-std::shared_ptr<const hdc::Model> near_home_model(const hdc::RobotSpec& spec, int obs_extra,
-                                                  const std::string& observation_json, uint64_t seed) {
+// A 3-point model for this robot (hdc.config "robot", "control_hz" and "observation" as the
+// model↔robot check of hdc/compat.h wants them); `terms` adds optional-term flags to the
+// observation section, e.g. "\"latency\": true".
+std::shared_ptr<const hdc::Model> near_home_model(const hdc::RobotSpec& spec, int obs_extra, const std::string& terms,
+                                                  uint64_t seed) {
   const VectorXd home = spec.home_q();
   hdc::HdcConfig c = hdc_test::small_config();
   c.model.obs_dim = 71 + obs_extra;
   c.model.action_dim = 19;
-  if (!observation_json.empty()) c.observation_json = observation_json;
+  c.robot = spec.robot;
+  c.control_hz = 1.0 / spec.control_dt;
+  const auto list = [](const std::vector<std::string>& names) {
+    std::string out = "[";
+    for (size_t i = 0; i < names.size(); ++i) out += (i ? ", \"" : "\"") + names[i] + "\"";
+    return out + "]";
+  };
+  std::vector<std::string> joints;
+  for (const auto& j : spec.joints) joints.push_back(j.name);
+  c.observation_json = "{\"goal\": \"3point\", \"joints\": " + list(joints) + ", \"bodies\": " + list(spec.three_point) +
+                       ", \"imu_body\": \"" + spec.imu_body + "\"" + (terms.empty() ? "" : ", " + terms) + "}";
   c.json = hdc::to_json(c);
   auto tensors = hdc_test::random_tensors(c.model, seed);
   for (int j = 0; j < 19; ++j) {
@@ -182,8 +196,8 @@ TEST_CASE("HDC controller (random model) through the SDK messages against MuJoCo
   const auto model = near_home_model(spec, 0, "", 3);
   hdc::ControllerParams params;
   params.seed = 1;
-  hdc::h1::HdcPolicy policy(model, world.model, hdc::ReferenceMotion(standing_clip(spec, 91), world.model, 0.02),
-                            params);
+  hdc::h1::HdcPolicy policy(model, "<near-home model>", world.model,
+                            hdc::ReferenceMotion(standing_clip(spec, 91), world.model, 0.02), params);
   hdc::h1::AdapterConfig cfg;
   cfg.zero_torque_s = 0.2;
   cfg.blend_s = 1.0;
@@ -214,11 +228,11 @@ TEST_CASE("HDC controller with the latency and prev_action terms needs the laten
   World world;
   const hdc::RobotSpec& spec = world.model->spec();
   const auto model =
-      near_home_model(spec, 1 + 19, R"({"goal": "3point", "latency": true, "prev_action": true})", 4);
+      near_home_model(spec, 1 + 19, R"("latency": true, "prev_action": true)", 4);
   REQUIRE(model->config().observation_terms.prev_action);
   const hdc::ReferenceMotion ref(standing_clip(spec, 31), world.model, 0.02);
-  CHECK_THROWS_WITH(hdc::h1::HdcPolicy(model, world.model, ref), Catch::Contains("--latency-ms"));
-  hdc::h1::HdcPolicy policy(model, world.model, ref, {}, 0.04);
+  CHECK_THROWS_WITH(hdc::h1::HdcPolicy(model, "<terms model>", world.model, ref), Catch::Contains("--latency-ms"));
+  hdc::h1::HdcPolicy policy(model, "<terms model>", world.model, ref, {}, 0.04);
   hdc::h1::AdapterConfig cfg;
   cfg.zero_torque_s = 0.2;
   cfg.blend_s = 0.5;

@@ -19,8 +19,13 @@ using hdc_test::sim_model;
 
 namespace {
 
+DemoReferences& demos() {
+  static DemoReferences d(robot()->spec());
+  return d;
+}
+
 hdc::ReferenceMotion demo(DemoMotion m, double seconds) {
-  return hdc::ReferenceMotion(demo_clip(m, seconds), robot(), 0.02);
+  return hdc::ReferenceMotion(demos().clip(m, seconds), robot(), 0.02);
 }
 
 // A DR setting with every term pinned: latency and mass scale fixed, the rest nominal.
@@ -111,19 +116,49 @@ TEST_CASE("oracle rejects bad configuration and input", "[oracle]") {
   CHECK_THROWS_WITH(oracle.reset(d, 1000), Catch::Contains("max_latency_steps"));
   oracle.reset(d);
   hdc::MotionSample ref;
-  demo_reference(DemoMotion::ArmWaves, 0, ref);
+  demos().sample(DemoMotion::ArmWaves, 0, ref);
   std::vector<double> a(19, 7.0);
   ref.q.resize(18);
   CHECK(oracle.act(m, d, ref, a.data()) == hdc::Status::Shape);
-  demo_reference(DemoMotion::ArmWaves, 0, ref);
+  demos().sample(DemoMotion::ArmWaves, 0, ref);
   ref.q[4] = std::nan("");
   CHECK(oracle.act(m, d, ref, a.data()) == hdc::Status::NonFinite);
   CHECK(a[0] == 7.0);  // untouched on error
-  demo_reference(DemoMotion::ArmWaves, 0, ref);
+  demos().sample(DemoMotion::ArmWaves, 0, ref);
   CHECK(oracle.act(m, d, ref, a.data()) == hdc::Status::Ok);
   // At home the targets are the home pose plus the gravity feed-forward: each knee carries half
   // the body weight (≈ 40 Nm of extension torque at kp 300 → a target ≈ 0.13 rad straighter).
   CHECK(a[3] < 0.75);
   CHECK(a[3] > 0.55);
   mj_deleteData(d);
+}
+
+TEST_CASE("oracle and demo references take the robot's facts from its spec", "[oracle]") {
+  const hdc::RobotSpec& spec = robot()->spec();
+  const OracleConfig c = oracle_config_for(*sim_model());
+  REQUIRE(c.joint_names.size() == spec.joints.size());
+  for (size_t j = 0; j < spec.joints.size(); ++j) {
+    CHECK(c.joint_names[j] == spec.joints[j].name);
+    CHECK(c.kp[static_cast<Eigen::Index>(j)] == spec.joints[j].kp);
+    CHECK(c.kd[static_cast<Eigen::Index>(j)] == spec.joints[j].kd);
+    CHECK(c.home_q[static_cast<Eigen::Index>(j)] == spec.joints[j].home);
+  }
+  CHECK(c.root_body == spec.root_body);
+  CHECK(c.home_height == spec.home_root_pos.z());
+  // The H1 values the oracle was tuned with (docs/oracle.md), so its rollouts stay the same.
+  CHECK(c.home_height == 0.98);
+  CHECK(c.kp[3] == 300.0);
+  CHECK(c.kd[4] == 2.0);
+  CHECK(c.home_q[2] == -0.4);
+  CHECK(c.home_q[3] == 0.8);
+
+  DemoReferences demos(spec);
+  CHECK(demos.num_joints() == spec.num_joints());
+  hdc::MotionSample s;
+  demos.sample(DemoMotion::ArmWaves, 0.0, s);  // at t = 0 the ramp is 0: the home pose
+  CHECK(s.q == spec.home_q());
+  CHECK(s.root_pos.z() == spec.home_root_pos.z());
+  hdc::RobotSpec other = spec;
+  other.joints[10].name = "waist_joint";
+  CHECK_THROWS_WITH(DemoReferences(other), Catch::Contains("torso_joint"));
 }

@@ -6,14 +6,13 @@
 
 #include "hdc/error.h"
 #include "sim.h"
+#include "sim_fixture.h"
 
 using namespace hdc::sim;
 
 namespace {
-std::shared_ptr<const SimModel> h1_model() {
-  static auto m = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::h1());
-  return m;
-}
+std::shared_ptr<const SimModel> h1_model() { return hdc_test::sim_model(); }
+RobotConfig h1_config() { return RobotConfig::from_spec(hdc_test::robot()->spec()); }
 Eigen::VectorXd home_q() {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(19);
   for (int leg : {0, 5}) q[leg + 2] = -0.4, q[leg + 3] = 0.8, q[leg + 4] = -0.4;
@@ -129,17 +128,17 @@ TEST_CASE("sim: identical runs for the same seed, different for another", "[sim]
 }
 
 TEST_CASE("sim: bad scene files and missing joints are named", "[sim]") {
-  CHECK_THROWS_WITH(SimModel("/nonexistent/h1.xml", RobotConfig::h1()), Catch::Contains("/nonexistent/h1.xml"));
-  RobotConfig bad = RobotConfig::h1();
+  CHECK_THROWS_WITH(SimModel("/nonexistent/h1.xml", h1_config()), Catch::Contains("/nonexistent/h1.xml"));
+  RobotConfig bad = h1_config();
   bad.joint_names[3] = "left_knee_jiont";
   CHECK_THROWS_WITH(SimModel(default_scene_path(), bad), Catch::Contains("left_knee_jiont"));
-  bad = RobotConfig::h1();
+  bad = h1_config();
   bad.kp.resize(3);
   CHECK_THROWS_AS(SimModel(default_scene_path(), bad), hdc::Error);
 }
 
 TEST_CASE("sim: rough terrain adds a seeded heightfield", "[sim]") {
-  auto rough = std::make_shared<const SimModel>(default_scene_path(), RobotConfig::h1(), Terrain::Rough);
+  auto rough = std::make_shared<const SimModel>(default_scene_path(), h1_config(), Terrain::Rough);
   REQUIRE(rough->terrain_hfield() >= 0);
   SimOptions o = SimOptions::for_env(Env::Dr, 2);
   o.dr.terrain = Terrain::Rough;

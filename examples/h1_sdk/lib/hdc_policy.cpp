@@ -3,40 +3,22 @@
 
 #include <string>
 
+#include "hdc/compat.h"
 #include "hdc/error.h"
 
 namespace hdc::h1 {
 
-namespace {
-
-BodySet goal_for(const Model& model, const RobotModel& robot) {
-  const int od = model.model_config().obs_dim;
-  const ObservationTerms terms = model.config().observation_terms;
-  for (BodySet s : {BodySet::ThreePoint, BodySet::Full}) {
-    const bool named = model.config().observation_goal == (s == BodySet::ThreePoint ? "3point" : "full");
-    if ((named || model.config().observation_goal.empty()) &&
-        ObservationLayout::make(robot.num_joints(), robot.num_bodies(s), terms).dim == od)
-      return s;
-  }
-  throw Error(Status::Shape, "hdc policy: model obs_dim " + std::to_string(od) + " (observation.goal '" +
-                                 model.config().observation_goal + "') matches neither goal set of robot " +
-                                 robot.spec().robot);
-}
-
-}  // namespace
-
-HdcPolicy::HdcPolicy(std::shared_ptr<const Model> model, std::shared_ptr<const RobotModel> robot,
-                     ReferenceMotion motion, const ControllerParams& params, double latency_s)
-    : controller_(model, params),
+HdcPolicy::HdcPolicy(std::shared_ptr<const Model> model, const std::string& source,
+                     std::shared_ptr<const RobotModel> robot, ReferenceMotion motion, const ControllerParams& params,
+                     double latency_s)
+    : fit_(check_model_observation(*model, source, robot->spec())),
+      controller_(model, params),
       motion_(std::move(motion)),
-      builder_(robot, goal_for(*model, *robot), model->config().observation_terms),
+      builder_(robot, fit_.goal, fit_.terms),
       ref_(motion_.make_sample()),
       obs_(static_cast<size_t>(builder_.dim())),
       action_(static_cast<size_t>(controller_.action_dim())),
       dt_(motion_.dt()) {
-  if (controller_.action_dim() != robot->num_joints())
-    throw Error(Status::Shape, "hdc policy: model action_dim " + std::to_string(controller_.action_dim()) +
-                                   " != the robot's " + std::to_string(robot->num_joints()) + " joints");
   if (builder_.has_latency_term() && builder_.set_latency(latency_s) != Status::Ok)
     throw Error(Status::InvalidArgument, "hdc policy: the model has the latency observation term and needs the robot's "
                                          "measured control latency (--latency-ms), got " + std::to_string(latency_s) + " s");

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "h1_adapter.h"
+#include "hdc/compat.h"
 #include "hdc/controller.h"
 #include "hdc/motion.h"
 #include "hdc/observation.h"
@@ -15,14 +17,16 @@ namespace hdc::h1 {
 
 class HdcPolicy final : public Policy {
  public:
-  // The goal set and the optional observation terms follow from the model's hdc.config
-  // "observation" (without one, the goal from obs_dim: 71 3-point, 251 full). latency_s is the
-  // robot's measured control latency, required (>= 0) by models with the latency term; models
-  // with the prev_action term see the last targets this policy returned (q at reset). Throws
-  // hdc::Error (Shape) if the model's obs_dim / action_dim do not fit the robot,
+  // The model must fit the robot: the core's model↔robot check (hdc/compat.h) compares its
+  // hdc.config "robot", "control_hz" and "observation" (goal, joints, bodies, IMU body) and its
+  // obs_dim / action_dim with the spec, and gives the goal set and the optional observation
+  // terms. `source` (the weights file) names the model in errors. latency_s is the robot's
+  // measured control latency, required (>= 0) by models with the latency term; models with the
+  // prev_action term see the last targets this policy returned (q at reset). Throws
+  // hdc::Error (Format) naming the file and the first field that does not fit the robot,
   // (InvalidArgument) if a latency-term model gets no latency.
-  HdcPolicy(std::shared_ptr<const Model> model, std::shared_ptr<const RobotModel> robot, ReferenceMotion motion,
-            const ControllerParams& params = {}, double latency_s = -1.0);
+  HdcPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
+            ReferenceMotion motion, const ControllerParams& params = {}, double latency_s = -1.0);
 
   bool reset(const RobotState& state) override;
   bool step(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> target) override;
@@ -34,6 +38,7 @@ class HdcPolicy final : public Policy {
  private:
   bool observe(const RobotState& state, double t) noexcept;
 
+  ModelObservation fit_;  // before builder_: it is built from it
   Controller controller_;
   ReferenceMotion motion_;
   ObservationBuilder builder_;
