@@ -2,6 +2,8 @@
 // model sources (hdc_core, tests/model.cmake's nomalloc build) has it.
 #include "hdc/controller.h"
 
+#include "dit_impl.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -98,7 +100,9 @@ Status Controller::step(const float* obs, float* action) noexcept {
 size_t Controller::memory_bytes() const noexcept {
   const ModelConfig& c = model_->model_config();
   const size_t ta = static_cast<size_t>(c.action_horizon), ad = static_cast<size_t>(c.action_dim);
-  return sizeof(*this) + ws_.bytes() + (history_.size() + frame_.size() + action_n_.size() + safe_.size()) * sizeof(float) +
+  // ws_ itself is one pointer to its slots (detail::DiTWorkspaceImpl), which count here.
+  return sizeof(*this) - sizeof(DiTWorkspace) + sizeof(detail::DiTWorkspaceImpl) + ws_.bytes() +
+         (history_.size() + frame_.size() + action_n_.size() + safe_.size()) * sizeof(float) +
          (2 * ta * ad + ad) * sizeof(float) + ta * sizeof(int) +
          static_cast<size_t>(model_->schedule().num_levels() + 1) * 3 * sizeof(double);
 }

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <set>
 
+#include "dit_impl.h"
 #include "hdc/model.h"
 
 namespace hdc {
@@ -82,7 +83,8 @@ std::shared_ptr<const Model> Model::load(const std::string& path, Kernel kernel)
 }
 
 size_t Model::memory_bytes() const noexcept {
-  size_t bytes = sizeof(Model) + dit_.weight_bytes();
+  // The DiT object itself is one pointer to its layer views (detail::DiTImpl), which count here.
+  size_t bytes = sizeof(Model) - sizeof(DiT) + sizeof(detail::DiTImpl) + dit_.weight_bytes();
   bytes += static_cast<size_t>(config_.schedule.num_levels + 1) * 3 * sizeof(double);  // schedule tables
   bytes += static_cast<size_t>(config_.model.n_enc_layers + config_.model.n_dec_layers) * 256;  // layer views
   bytes += config_.json.size();
