@@ -56,50 +56,6 @@ std::unique_ptr<ControllerPolicy> make_executor(std::shared_ptr<const Model> wei
   return std::make_unique<ControllerPolicy>(std::move(weights), path, std::move(m), shape_of, po);
 }
 
-// One thread's simulator, expert, observation builders and (optionally) executor.
-struct Worker {
-  std::shared_ptr<const RobotModel> model;
-  Sim sim;
-  Oracle oracle;
-  ObservationBuilder b3, bf;
-  ObservationNoise n3, nf;
-  MotionScorer scorer;
-  std::unique_ptr<ControllerPolicy> executor;  // null: the oracle's action is executed
-  Eigen::VectorXd targets, executed, learned, lower, upper, noise;
-
-  Worker(std::shared_ptr<const RobotModel> m, std::shared_ptr<const SimModel> sm, const SimOptions& so, double obs_level,
-         std::shared_ptr<const Model> executor_model, const std::string& executor_path, const ReferenceMotion& shape_of,
-         uint64_t seed)
-      : model(m),
-        sim(sm, so),
-        oracle(sm->model(), oracle_config_for(*sm)),
-        b3(m, BodySet::ThreePoint),
-        bf(m, BodySet::Full),
-        n3(b3.layout(), ObservationNoiseScales{}, std::max(0.0, obs_level)),
-        nf(bf.layout(), ObservationNoiseScales{}, std::max(0.0, obs_level)),
-        scorer(m->num_bodies(BodySet::Full)) {
-    const int nj = m->num_joints();
-    if (executor_model) executor = make_executor(std::move(executor_model), executor_path, m, shape_of, obs_level, seed);
-    targets.resize(nj);
-    executed.resize(nj);
-    learned.setZero(nj);
-    noise.setZero(nj);
-    lower.resize(nj);
-    upper.resize(nj);
-    for (int j = 0; j < nj; ++j) {
-      lower[j] = m->spec().joints[static_cast<std::size_t>(j)].lower;
-      upper[j] = m->spec().joints[static_cast<std::size_t>(j)].upper;
-    }
-  }
-};
-
-struct ShardData {
-  std::vector<float> o3, of, act, exe;  // exe: the targets sent to the robot (label + action noise)
-  std::vector<int64_t> ends;
-  json episodes = json::array();
-  long fallen = 0, dropped = 0;
-};
-
 bool shard_complete(const fs::path& dir, ShardInfo& info) {
   const fs::path meta = dir / "episodes.json";
   if (!fs::exists(meta)) return false;
@@ -232,42 +188,75 @@ NpyHeader read_npy_header(const std::string& path) {
 
 // ---- collection
 
-CollectResult collect_dataset(const std::vector<std::string>& motion_files, const std::string& out_dir,
-                              const CollectOptions& opt, const std::function<void(const CollectProgress&)>& progress) {
-  opt.validate();
-  if (motion_files.empty()) throw Error(Status::InvalidArgument, "collect: no motion files");
-  const std::string spec_path = opt.spec_path.empty() ? std::string(HDC_ROBOTS_DIR) + "/h1/h1.json" : opt.spec_path;
-  const std::string scene_path = opt.scene_path.empty() ? default_scene_path() : opt.scene_path;
-  auto model = RobotModel::load(spec_path);
-  const double dt = model->spec().control_dt;
-  // Load every motion once up front: bad files fail before any simulation.
+namespace {
+
+// What every worker reads and nobody changes: the robot, the simulator settings, the motions and
+// the episode plan (episode e runs motion e % M, its repeat e / M).
+struct CollectPlan {
+  const CollectOptions& opt;
+  const std::vector<std::string>& motion_files;
+  std::shared_ptr<const RobotModel> model;
+  std::string scene_path;
+  double dt = 0;
   std::vector<std::shared_ptr<const ReferenceMotion>> motions;
-  for (const auto& f : motion_files)
-    motions.push_back(std::make_shared<const ReferenceMotion>(ReferenceMotion::load_csv(f, model)));
-
-  const long M = static_cast<long>(motions.size());
-  long E = M * opt.repeats;
-  if (opt.max_episodes > 0) E = std::min(E, static_cast<long>(opt.max_episodes));
-  const long S = (E + opt.episodes_per_shard - 1) / opt.episodes_per_shard;
-
+  long M = 0, E = 0, S = 0;  // motions, episodes, shards
   SimOptions so;
+  std::shared_ptr<const SimModel> sim_model;
+  json motion_names = json::array();
+  std::shared_ptr<const Model> executor_model;  // loaded once, shared by the workers' controllers
+  int fall_trim = 0;                            // ticks dropped before a fall
+  int d3 = 0, df = 0, na = 0;                   // observation and action dims
+
+  CollectPlan(const std::vector<std::string>& files, const CollectOptions& o) : opt(o), motion_files(files) {}
+  long shard_begin(long s) const { return s * opt.episodes_per_shard; }
+  long shard_end(long s) const { return std::min(E, shard_begin(s) + opt.episodes_per_shard); }
+};
+
+// Loads the robot and every motion (bad files fail before any simulation) and builds the
+// simulator settings and model.
+void plan_collection(CollectPlan& p) {
+  const CollectOptions& opt = p.opt;
+  const std::string spec_path = opt.spec_path.empty() ? std::string(HDC_ROBOTS_DIR) + "/h1/h1.json" : opt.spec_path;
+  p.scene_path = opt.scene_path.empty() ? default_scene_path() : opt.scene_path;
+  p.model = RobotModel::load(spec_path);
+  p.dt = p.model->spec().control_dt;
+  for (const auto& f : p.motion_files)
+    p.motions.push_back(std::make_shared<const ReferenceMotion>(ReferenceMotion::load_csv(f, p.model)));
+
+  p.M = static_cast<long>(p.motions.size());
+  p.E = p.M * opt.repeats;
+  if (opt.max_episodes > 0) p.E = std::min(p.E, static_cast<long>(opt.max_episodes));
+  p.S = (p.E + opt.episodes_per_shard - 1) / opt.episodes_per_shard;
+
+  SimOptions& so = p.so;
   so.seed = opt.seed;
   so.dr = opt.domain_randomization ? DrRanges::data() : DrRanges::none();
   if (!opt.pushes) so.dr.push_interval_s = 0.0;
   if (!opt.dr_range.empty()) so.dr = so.dr.with_ranges(opt.dr_range);
   so.dr.push_max_vel = opt.push_max_vel;
   so.obs_noise_level = 0;  // observation noise goes into the recorded observations, below
-  auto sim_model = std::make_shared<const SimModel>(scene_path, RobotConfig::from_spec(model->spec()));
-  if (std::abs(sim_model->model()->opt.timestep * so.decimation - dt) > 1e-9)
+  auto sim_model = std::make_shared<const SimModel>(p.scene_path, RobotConfig::from_spec(p.model->spec()));
+  if (std::abs(sim_model->model()->opt.timestep * so.decimation - p.dt) > 1e-9)
     throw Error(Status::InvalidArgument, "collect: scene timestep × decimation differs from the spec's control_dt");
+  p.sim_model = std::move(sim_model);
 
-  json motion_names = json::array();
-  for (const auto& f : motion_files) motion_names.push_back(fs::path(f).filename().string());
+  for (const auto& f : p.motion_files) p.motion_names.push_back(fs::path(f).filename().string());
+  p.fall_trim = static_cast<int>(std::lround(opt.fall_trim_s / p.dt));
+  p.d3 = ObservationLayout::make(p.model->num_joints(), p.model->num_bodies(BodySet::ThreePoint)).dim;
+  p.df = ObservationLayout::make(p.model->num_joints(), p.model->num_bodies(BodySet::Full)).dim;
+  p.na = p.model->num_joints();
+}
+
+// The settings a dataset is collected with (its manifest's collect.settings): a rerun resumes only
+// with equal ones. Loads the executor here, so that a bad or mismatched file fails before
+// anything is written.
+json collect_settings(CollectPlan& p) {
+  const CollectOptions& opt = p.opt;
   json settings = {{"stage", collect_stage_name(opt.stage)},
                    {"seed", opt.seed},
                    {"episodes_per_shard", opt.episodes_per_shard},
                    {"repeats", opt.repeats},
-                   {"episodes", E},
+                   {"episodes", p.E},
                    {"max_seconds", opt.max_seconds},
                    {"action_noise_max_rad", opt.effective_action_noise()},
                    {"obs_noise_level", opt.effective_obs_noise()},
@@ -276,19 +265,34 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
                    {"push_max_vel", opt.push_max_vel},
                    {"fall_trim_s", opt.fall_trim_s},
                    {"drop_fallen", opt.drop_fallen},
-                   {"motions", motion_names}};
+                   {"motions", p.motion_names}};
   // Only when used, so manifests of white-noise datasets stay resumable.
   if (opt.action_noise_tau > 0) settings["action_noise_tau_s"] = opt.action_noise_tau;
   if (!opt.dr_range.empty()) settings["dr_range"] = opt.dr_range;
-  std::shared_ptr<const Model> executor_model;  // loaded once, shared by the workers' controllers
   if (!opt.executor.empty()) {
-    // Here, so that a bad or mismatched file fails before anything is written.
-    executor_model = Model::load(opt.executor);
-    (void)check_model_observation(*executor_model, opt.executor, model->spec());
+    p.executor_model = Model::load(opt.executor);
+    (void)check_model_observation(*p.executor_model, opt.executor, p.model->spec());
     settings["executor"] = fs::path(opt.executor).filename().string();
     settings["executor_mix"] = opt.executor_mix;
   }
+  return settings;
+}
 
+// Writes manifest.json through a temporary file, so that it is never half-written.
+void write_manifest(const fs::path& out_dir, const json& m) {
+  const fs::path tmp = out_dir / "manifest.json.tmp";
+  {
+    std::ofstream f(tmp);
+    f << m.dump(1) << "\n";
+    if (!f) throw Error(Status::IO, "cannot write " + tmp.string());
+  }
+  fs::rename(tmp, out_dir / "manifest.json");
+}
+
+// Creates the output directory; refuses one whose manifest holds other settings, and records the
+// settings before the first shard in a new one, so that an interrupted run resumes only with the
+// same settings.
+void open_output(const std::string& out_dir, const json& settings, CollectStage stage) {
   fs::create_directories(out_dir);
   const fs::path manifest_path = fs::path(out_dir) / "manifest.json";
   if (fs::exists(manifest_path)) {
@@ -303,174 +307,253 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
       throw Error(Status::InvalidArgument, "collect: " + out_dir +
                                                " holds a dataset collected with other settings; use another --out");
   }
-
-  auto write_manifest = [&](const json& m) {
-    const fs::path tmp = fs::path(out_dir) / "manifest.json.tmp";
-    {
-      std::ofstream f(tmp);
-      f << m.dump(1) << "\n";
-      if (!f) throw Error(Status::IO, "cannot write " + tmp.string());
-    }
-    fs::rename(tmp, manifest_path);
-  };
-  // Record the settings before the first shard, so that an interrupted run resumes only with
-  // the same settings.
   if (!fs::exists(manifest_path))
-    write_manifest({{"format", "hdc-dataset-v1"}, {"complete", false}, {"stage", collect_stage_name(opt.stage)},
-                    {"shards", json::array()}, {"collect", {{"settings", settings}}}});
+    write_manifest(out_dir, {{"format", "hdc-dataset-v1"}, {"complete", false}, {"stage", collect_stage_name(stage)},
+                             {"shards", json::array()}, {"collect", {{"settings", settings}}}});
+}
 
-  CollectResult res;
-  res.shards.resize(static_cast<std::size_t>(S));
-  std::vector<char> todo(static_cast<std::size_t>(S), 1);
-  long total_frames_resumed = 0, episodes_resumed = 0;
-  for (long s = 0; s < S; ++s) {
-    ShardInfo& info = res.shards[static_cast<std::size_t>(s)];
+// The shards of a previous run found complete on disk; the others are to do.
+struct ShardPlan {
+  std::vector<char> todo;
+  long frames_resumed = 0, episodes_resumed = 0;
+};
+
+ShardPlan find_finished_shards(const CollectPlan& p, const std::string& out_dir, std::vector<ShardInfo>& shards) {
+  ShardPlan plan;
+  shards.resize(static_cast<std::size_t>(p.S));
+  plan.todo.assign(static_cast<std::size_t>(p.S), 1);
+  for (long s = 0; s < p.S; ++s) {
+    ShardInfo& info = shards[static_cast<std::size_t>(s)];
     info.name = shard_name(s);
     if (shard_complete(fs::path(out_dir) / info.name, info)) {
       info.resumed = true;
-      todo[static_cast<std::size_t>(s)] = 0;
-      total_frames_resumed += info.frames;
-      episodes_resumed += std::min<long>(opt.episodes_per_shard, E - s * opt.episodes_per_shard);
+      plan.todo[static_cast<std::size_t>(s)] = 0;
+      plan.frames_resumed += info.frames;
+      plan.episodes_resumed += p.shard_end(s) - p.shard_begin(s);
+    }
+  }
+  return plan;
+}
+
+// One shard's rows and episode records, as the worker collects them.
+struct ShardData {
+  std::vector<float> o3, of, act, exe;  // exe: the targets sent to the robot (label + action noise)
+  std::vector<int64_t> ends;
+  json episodes = json::array();
+  long fallen = 0, dropped = 0;
+  long rows(int na) const { return static_cast<long>(act.size() / static_cast<std::size_t>(na)); }
+};
+
+// Writes a shard to a temporary folder, then renames it: a shard on disk is always complete.
+void write_shard(const std::string& out_dir, long s, const ShardData& sd, int d3, int df, int na) {
+  const fs::path final_dir = fs::path(out_dir) / shard_name(s);
+  const fs::path tmp = fs::path(out_dir) / (shard_name(s) + ".tmp");
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  const long N = sd.rows(na);
+  write_npy((tmp / "obs_3point.npy").string(), "<f4", {N, d3}, sd.o3.data(), sd.o3.size() * sizeof(float));
+  write_npy((tmp / "obs_full.npy").string(), "<f4", {N, df}, sd.of.data(), sd.of.size() * sizeof(float));
+  write_npy((tmp / "action.npy").string(), "<f4", {N, na}, sd.act.data(), sd.act.size() * sizeof(float));
+  write_npy((tmp / "executed_action.npy").string(), "<f4", {N, na}, sd.exe.data(), sd.exe.size() * sizeof(float));
+  write_npy((tmp / "episode_ends.npy").string(), "<i8", {static_cast<long>(sd.ends.size())}, sd.ends.data(),
+            sd.ends.size() * sizeof(int64_t));
+  {
+    std::ofstream f(tmp / "episodes.json");
+    f << json{{"shard", shard_name(s)},
+              {"frames", N},
+              {"episodes_kept", static_cast<long>(sd.ends.size())},
+              {"fallen", sd.fallen},
+              {"dropped", sd.dropped},
+              {"episodes", sd.episodes}}
+             .dump(1)
+      << "\n";
+    if (!f) throw Error(Status::IO, "cannot write " + (tmp / "episodes.json").string());
+  }
+  fs::remove_all(final_dir);
+  fs::rename(tmp, final_dir);
+}
+
+// One thread's collector: its simulator, expert, observation builders and (optionally)
+// executor. collect_shard runs a shard's episodes, each an oracle rollout recorded tick by tick.
+class CollectWorker {
+ public:
+  CollectWorker(const CollectPlan& plan, std::atomic<long>& frames_done, std::atomic<long>& episodes_done)
+      : p_(plan),
+        opt_(plan.opt),
+        frames_done_(frames_done),
+        episodes_done_(episodes_done),
+        sim_(plan.sim_model, plan.so),
+        oracle_(plan.sim_model->model(), oracle_config_for(*plan.sim_model)),
+        b3_(plan.model, BodySet::ThreePoint),
+        bf_(plan.model, BodySet::Full),
+        n3_(b3_.layout(), ObservationNoiseScales{}, std::max(0.0, plan.opt.effective_obs_noise())),
+        nf_(bf_.layout(), ObservationNoiseScales{}, std::max(0.0, plan.opt.effective_obs_noise())),
+        scorer_(plan.model->num_bodies(BodySet::Full)) {
+    const auto& m = plan.model;
+    const int nj = m->num_joints();
+    if (plan.executor_model)
+      executor_ = make_executor(plan.executor_model, opt_.executor, m, *plan.motions[0], opt_.effective_obs_noise(),
+                                opt_.seed);
+    targets_.resize(nj);
+    executed_.resize(nj);
+    learned_.setZero(nj);
+    noise_.setZero(nj);
+    lower_.resize(nj);
+    upper_.resize(nj);
+    for (int j = 0; j < nj; ++j) {
+      lower_[j] = m->spec().joints[static_cast<std::size_t>(j)].lower;
+      upper_[j] = m->spec().joints[static_cast<std::size_t>(j)].upper;
     }
   }
 
-  std::atomic<long> next_shard{0}, frames_done{0}, episodes_done{episodes_resumed};
+  // The episodes of shard s, recorded.
+  ShardData collect_shard(long s) {
+    ShardData sd;
+    s_or_ = p_.motions[0]->make_sample();
+    s_goal_ = p_.motions[0]->make_sample();
+    r3_.assign(static_cast<std::size_t>(p_.d3), 0.0f);
+    rf_.assign(static_cast<std::size_t>(p_.df), 0.0f);
+    for (long e = p_.shard_begin(s); e < p_.shard_end(s); ++e) run_episode(e, sd);
+    return sd;
+  }
+
+ private:
+  // Episode e: reset to the motion's first frame with the episode's DR sample, roll out until the
+  // motion ends or the robot fails, keep (or drop) the rows and record the episode.
+  void run_episode(long e, ShardData& sd) {
+    const long mi = e % p_.M;
+    const ReferenceMotion& ref = *p_.motions[static_cast<std::size_t>(mi)];
+    const MotionSample& f0 = ref.frame(0);
+    sim_.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, static_cast<uint64_t>(e));
+    oracle_.reset(sim_.data(), sim_.dr().latency_steps);
+    Rng act_rng(mix3(opt_.seed, static_cast<uint64_t>(e), 3));
+    const double sigma = act_rng.uniform(0.0, opt_.effective_action_noise());
+    // OU step n <- a n + b σ ξ; a = 0, b = 1 is white noise. Starts from its stationary law.
+    const double ou_a = opt_.action_noise_tau > 0 ? std::exp(-p_.dt / opt_.action_noise_tau) : 0.0;
+    const double ou_b = std::sqrt(1.0 - ou_a * ou_a);
+    for (int j = 0; j < p_.na; ++j) noise_[j] = ou_a > 0 ? sigma * act_rng.normal() : 0.0;
+    int ticks = ref.num_frames() - 1;
+    if (opt_.max_seconds > 0) ticks = std::min(ticks, static_cast<int>(std::floor(opt_.max_seconds / p_.dt + 1e-9)));
+    scorer_.reset(fs::path(p_.motion_files[static_cast<std::size_t>(mi)]).stem().string(), ticks);
+    const std::size_t row0 = static_cast<std::size_t>(sd.rows(p_.na));
+    int fall_tick = -1;
+    if (executor_ && executor_->reset(sim_, ref) != Status::Ok) fall_tick = 0;
+    for (int k = 0; k < ticks && fall_tick < 0; ++k)
+      if (!tick(ref, mi, k, act_rng, sigma, ou_a, ou_b, sd)) fall_tick = k;
+
+    const Kept kept = keep_rows(sd, row0, fall_tick);
+    const DrSample& dr = sim_.dr();
+    sd.episodes.push_back({{"episode", e},
+                           {"motion", p_.motion_names[static_cast<std::size_t>(mi)]},
+                           {"repeat", e / p_.M},
+                           {"ticks", ticks},
+                           {"frames", kept.rows},
+                           {"fell", fall_tick >= 0},
+                           {"fall_tick", fall_tick},
+                           {"dropped", kept.dropped},
+                           {"action_noise_std", sigma},
+                           {"dr", dr_sample_json(dr)}});
+    frames_done_ += kept.rows;
+    ++episodes_done_;
+  }
+
+  // Control tick k: the oracle's label, the observations of the state and the goal, the executed
+  // (noised, optionally learned) targets, one simulator step. False when the robot failed here.
+  bool tick(const ReferenceMotion& ref, long mi, int k, Rng& act_rng, double sigma, double ou_a, double ou_b,
+            ShardData& sd) {
+    const double t = k * p_.dt;
+    ref.sample(t + oracle_.lookahead(), s_or_);
+    const Status st = oracle_.act(sim_.model(), sim_.data(), s_or_, targets_.data());
+    if (st != Status::Ok)
+      throw Error(st, "oracle failed on " + p_.motion_files[static_cast<std::size_t>(mi)] + " at tick " +
+                          std::to_string(k) + ": " + status_name(st));
+    ref.sample(t + p_.dt, s_goal_);
+    const Status s3 = b3_.build(sim_.state(), s_goal_, r3_.data());
+    const Status sf = bf_.build(sim_.state(), s_goal_, rf_.data());
+    if (s3 != Status::Ok || sf != Status::Ok) return false;  // a blown-up state: end the episode as a fall
+    // A non-finite network output: the learned policy failed here.
+    if (executor_ && executor_->act(sim_, ref, k, learned_) != Status::Ok) return false;
+    if (opt_.effective_obs_noise() > 0) {
+      n3_.apply(r3_.data(), sim_.obs_noise_rng());
+      nf_.apply(rf_.data(), sim_.obs_noise_rng());
+    }
+    sd.o3.insert(sd.o3.end(), r3_.begin(), r3_.end());
+    sd.of.insert(sd.of.end(), rf_.begin(), rf_.end());
+    for (int j = 0; j < p_.na; ++j) {
+      sd.act.push_back(static_cast<float>(targets_[j]));
+      double& n = noise_[j];
+      n = ou_a * n + ou_b * sigma * act_rng.normal();
+      const double a = executor_ ? targets_[j] + opt_.executor_mix * (learned_[j] - targets_[j]) : targets_[j];
+      executed_[j] = std::min(upper_[j], std::max(lower_[j], a + n));
+      sd.exe.push_back(static_cast<float>(executed_[j]));
+    }
+    sim_.set_targets(executed_);
+    sim_.step();
+    return scorer_.add_frame(sim_.body_positions(), s_goal_.body_pos);
+  }
+
+  struct Kept {
+    long rows = 0;
+    bool dropped = false;
+  };
+  // The rows of the episode that began at row0 that stay: all of a finished one; of a fallen one
+  // all but the last fall_trim, none if that leaves fewer than 25 or with drop_fallen.
+  Kept keep_rows(ShardData& sd, std::size_t row0, int fall_tick) const {
+    Kept kept;
+    kept.rows = static_cast<long>(sd.rows(p_.na) - static_cast<long>(row0));
+    if (fall_tick >= 0) {
+      ++sd.fallen;
+      kept.rows = std::max(0L, kept.rows - p_.fall_trim);
+      if (opt_.drop_fallen || kept.rows < 25) {
+        kept.rows = 0;
+        kept.dropped = true;
+        ++sd.dropped;
+      }
+      const std::size_t end = row0 + static_cast<std::size_t>(kept.rows);
+      sd.o3.resize(end * static_cast<std::size_t>(p_.d3));
+      sd.of.resize(end * static_cast<std::size_t>(p_.df));
+      sd.act.resize(end * static_cast<std::size_t>(p_.na));
+      sd.exe.resize(sd.act.size());
+    }
+    if (kept.rows > 0) sd.ends.push_back(static_cast<int64_t>(row0) + kept.rows);
+    return kept;
+  }
+
+  const CollectPlan& p_;
+  const CollectOptions& opt_;
+  std::atomic<long>& frames_done_;
+  std::atomic<long>& episodes_done_;
+  Sim sim_;
+  Oracle oracle_;
+  ObservationBuilder b3_, bf_;
+  ObservationNoise n3_, nf_;
+  MotionScorer scorer_;
+  std::unique_ptr<ControllerPolicy> executor_;  // null: the oracle's action is executed
+  Eigen::VectorXd targets_, executed_, learned_, lower_, upper_, noise_;
+  MotionSample s_or_, s_goal_;  // the oracle's (look-ahead) reference, the observation's goal
+  std::vector<float> r3_, rf_;  // one tick's observations
+};
+
+// Runs opt.jobs threads over the shards to do, each with its own worker (made at its first shard),
+// and a reporter calling `progress` about twice a second. The first error stops the others at
+// their next shard and is rethrown here.
+void run_workers(const CollectPlan& p, const std::string& out_dir, const ShardPlan& plan, CollectResult& res,
+                 std::atomic<long>& frames_done, std::atomic<long>& episodes_done,
+                 std::chrono::steady_clock::time_point t0, const std::function<void(const CollectProgress&)>& progress) {
+  std::atomic<long> next_shard{0};
   std::mutex mu;
   std::exception_ptr error;
-  const auto t0 = std::chrono::steady_clock::now();
-  const int fall_trim = static_cast<int>(std::lround(opt.fall_trim_s / dt));
-  const int d3 = ObservationLayout::make(model->num_joints(), model->num_bodies(BodySet::ThreePoint)).dim;
-  const int df = ObservationLayout::make(model->num_joints(), model->num_bodies(BodySet::Full)).dim;
-  const int na = model->num_joints();
-
   auto work = [&]() {
     try {
-      std::unique_ptr<Worker> w;
-      for (long s; (s = next_shard++) < S;) {
-        if (!todo[static_cast<std::size_t>(s)]) continue;
-        if (!w)
-          w = std::make_unique<Worker>(model, sim_model, so, opt.effective_obs_noise(), executor_model, opt.executor,
-                                       *motions[0], opt.seed);
-        ShardData sd;
-        MotionSample s_or = motions[0]->make_sample(), s_goal = motions[0]->make_sample();
-        std::vector<float> r3(static_cast<std::size_t>(d3)), rf(static_cast<std::size_t>(df));
-        const long e_begin = s * opt.episodes_per_shard, e_end = std::min(E, e_begin + opt.episodes_per_shard);
-        for (long e = e_begin; e < e_end; ++e) {
-          const long mi = e % M;
-          const ReferenceMotion& ref = *motions[static_cast<std::size_t>(mi)];
-          const MotionSample& f0 = ref.frame(0);
-          w->sim.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, static_cast<uint64_t>(e));
-          w->oracle.reset(w->sim.data(), w->sim.dr().latency_steps);
-          Rng act_rng(mix3(opt.seed, static_cast<uint64_t>(e), 3));
-          const double sigma = act_rng.uniform(0.0, opt.effective_action_noise());
-          // OU step n <- a n + b σ ξ; a = 0, b = 1 is white noise. Starts from its stationary law.
-          const double ou_a = opt.action_noise_tau > 0 ? std::exp(-dt / opt.action_noise_tau) : 0.0;
-          const double ou_b = std::sqrt(1.0 - ou_a * ou_a);
-          for (int j = 0; j < na; ++j) w->noise[j] = ou_a > 0 ? sigma * act_rng.normal() : 0.0;
-          int ticks = ref.num_frames() - 1;
-          if (opt.max_seconds > 0) ticks = std::min(ticks, static_cast<int>(std::floor(opt.max_seconds / dt + 1e-9)));
-          w->scorer.reset(fs::path(motion_files[static_cast<std::size_t>(mi)]).stem().string(), ticks);
-          const std::size_t row0 = sd.act.size() / static_cast<std::size_t>(na);
-          int fall_tick = -1;
-          if (w->executor && w->executor->reset(w->sim, ref) != Status::Ok) fall_tick = 0;
-          for (int k = 0; k < ticks && fall_tick < 0; ++k) {
-            const double t = k * dt;
-            ref.sample(t + w->oracle.lookahead(), s_or);
-            const Status st = w->oracle.act(w->sim.model(), w->sim.data(), s_or, w->targets.data());
-            if (st != Status::Ok)
-              throw Error(st, "oracle failed on " + motion_files[static_cast<std::size_t>(mi)] + " at tick " +
-                                  std::to_string(k) + ": " + status_name(st));
-            ref.sample(t + dt, s_goal);
-            const Status s3 = w->b3.build(w->sim.state(), s_goal, r3.data());
-            const Status sf = w->bf.build(w->sim.state(), s_goal, rf.data());
-            if (s3 != Status::Ok || sf != Status::Ok) {  // a blown-up state: end the episode as a fall
-              fall_tick = k;
-              break;
-            }
-            if (w->executor && w->executor->act(w->sim, ref, k, w->learned) != Status::Ok) {
-              fall_tick = k;  // a non-finite network output: the learned policy failed here
-              break;
-            }
-            if (opt.effective_obs_noise() > 0) {
-              w->n3.apply(r3.data(), w->sim.obs_noise_rng());
-              w->nf.apply(rf.data(), w->sim.obs_noise_rng());
-            }
-            sd.o3.insert(sd.o3.end(), r3.begin(), r3.end());
-            sd.of.insert(sd.of.end(), rf.begin(), rf.end());
-            for (int j = 0; j < na; ++j) {
-              sd.act.push_back(static_cast<float>(w->targets[j]));
-              double& n = w->noise[j];
-              n = ou_a * n + ou_b * sigma * act_rng.normal();
-              const double a = w->executor ? w->targets[j] + opt.executor_mix * (w->learned[j] - w->targets[j]) : w->targets[j];
-              w->executed[j] = std::min(w->upper[j], std::max(w->lower[j], a + n));
-              sd.exe.push_back(static_cast<float>(w->executed[j]));
-            }
-            w->sim.set_targets(w->executed);
-            w->sim.step();
-            if (!w->scorer.add_frame(w->sim.body_positions(), s_goal.body_pos)) {
-              fall_tick = k;
-              break;
-            }
-          }
-          long kept = static_cast<long>(sd.act.size() / static_cast<std::size_t>(na) - row0);
-          bool dropped = false;
-          if (fall_tick >= 0) {
-            ++sd.fallen;
-            kept = std::max(0L, kept - fall_trim);
-            if (opt.drop_fallen || kept < 25) {
-              kept = 0;
-              dropped = true;
-              ++sd.dropped;
-            }
-            sd.o3.resize((row0 + static_cast<std::size_t>(kept)) * static_cast<std::size_t>(d3));
-            sd.of.resize((row0 + static_cast<std::size_t>(kept)) * static_cast<std::size_t>(df));
-            sd.act.resize((row0 + static_cast<std::size_t>(kept)) * static_cast<std::size_t>(na));
-            sd.exe.resize(sd.act.size());
-          }
-          if (kept > 0) sd.ends.push_back(static_cast<int64_t>(row0) + kept);
-          const DrSample& dr = w->sim.dr();
-          sd.episodes.push_back({{"episode", e},
-                                 {"motion", motion_names[static_cast<std::size_t>(mi)]},
-                                 {"repeat", e / M},
-                                 {"ticks", ticks},
-                                 {"frames", kept},
-                                 {"fell", fall_tick >= 0},
-                                 {"fall_tick", fall_tick},
-                                 {"dropped", dropped},
-                                 {"action_noise_std", sigma},
-                                 {"dr", dr_sample_json(dr)}});
-          frames_done += kept;
-          ++episodes_done;
-        }
-        // Write to a temporary folder, then rename: a shard on disk is always complete.
-        const fs::path final_dir = fs::path(out_dir) / shard_name(s);
-        const fs::path tmp = fs::path(out_dir) / (shard_name(s) + ".tmp");
-        fs::remove_all(tmp);
-        fs::create_directories(tmp);
-        const long N = static_cast<long>(sd.act.size() / static_cast<std::size_t>(na));
-        write_npy((tmp / "obs_3point.npy").string(), "<f4", {N, d3}, sd.o3.data(), sd.o3.size() * sizeof(float));
-        write_npy((tmp / "obs_full.npy").string(), "<f4", {N, df}, sd.of.data(), sd.of.size() * sizeof(float));
-        write_npy((tmp / "action.npy").string(), "<f4", {N, na}, sd.act.data(), sd.act.size() * sizeof(float));
-        write_npy((tmp / "executed_action.npy").string(), "<f4", {N, na}, sd.exe.data(), sd.exe.size() * sizeof(float));
-        write_npy((tmp / "episode_ends.npy").string(), "<i8", {static_cast<long>(sd.ends.size())}, sd.ends.data(),
-                  sd.ends.size() * sizeof(int64_t));
-        {
-          std::ofstream f(tmp / "episodes.json");
-          f << json{{"shard", shard_name(s)},
-                    {"frames", N},
-                    {"episodes_kept", static_cast<long>(sd.ends.size())},
-                    {"fallen", sd.fallen},
-                    {"dropped", sd.dropped},
-                    {"episodes", sd.episodes}}
-                   .dump(1)
-            << "\n";
-          if (!f) throw Error(Status::IO, "cannot write " + (tmp / "episodes.json").string());
-        }
-        fs::remove_all(final_dir);
-        fs::rename(tmp, final_dir);
+      std::unique_ptr<CollectWorker> w;
+      for (long s; (s = next_shard++) < p.S;) {
+        if (!plan.todo[static_cast<std::size_t>(s)]) continue;
+        if (!w) w = std::make_unique<CollectWorker>(p, frames_done, episodes_done);
+        const ShardData sd = w->collect_shard(s);
+        write_shard(out_dir, s, sd, p.d3, p.df, p.na);
         std::lock_guard<std::mutex> lk(mu);
         ShardInfo& info = res.shards[static_cast<std::size_t>(s)];
-        info.frames = N;
+        info.frames = sd.rows(p.na);
         info.episodes = static_cast<long>(sd.ends.size());
         info.fallen = sd.fallen;
         res.dropped += sd.dropped;
@@ -478,22 +561,22 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
     } catch (...) {
       std::lock_guard<std::mutex> lk(mu);
       if (!error) error = std::current_exception();
-      next_shard = S;  // stop the others at their next shard
+      next_shard = p.S;  // stop the others at their next shard
     }
   };
 
   std::vector<std::thread> threads;
-  for (int j = 0; j < opt.jobs; ++j) threads.emplace_back(work);
+  for (int j = 0; j < p.opt.jobs; ++j) threads.emplace_back(work);
   std::atomic<bool> finished{false};
   std::thread reporter([&]() {
     while (!finished) {
       if (progress) {
-        CollectProgress p;
-        p.episodes_done = episodes_done;
-        p.episodes_total = E;
-        p.frames = frames_done;
-        p.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        progress(p);
+        CollectProgress pr;
+        pr.episodes_done = episodes_done;
+        pr.episodes_total = p.E;
+        pr.frames = frames_done;
+        pr.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        progress(pr);
       }
       for (int i = 0; i < 5 && !finished; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
@@ -502,6 +585,61 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
   finished = true;
   reporter.join();
   if (error) std::rethrow_exception(error);
+}
+
+// The finished dataset's manifest.
+json final_manifest(const CollectPlan& p, const json& settings, const CollectResult& res, const json& shards,
+                    long frames_resumed) {
+  const DrRanges& r = p.so.dr;
+  return {{"format", "hdc-dataset-v1"},
+          {"complete", true},
+          {"stage", collect_stage_name(p.opt.stage)},
+          {"control_hz", static_cast<int>(std::lround(1.0 / p.dt))},
+          {"action_dim", p.na},
+          {"obs_dims", {{"3point", p.d3}, {"full", p.df}}},
+          {"shards", shards},
+          {"collect",
+           {{"settings", settings},
+            {"robot", p.model->spec().robot},
+            {"scene", p.scene_path},
+            {"dr_ranges",
+             {{"enabled", r.enabled},
+              {"friction", {r.friction_lo, r.friction_hi}},
+              {"com_offset_m", r.com_offset},
+              {"mass_scale", {r.mass_lo, r.mass_hi}},
+              {"gain_scale", {r.gain_lo, r.gain_hi}},
+              {"torque_noise", r.torque_noise},
+              {"latency_s", {r.latency_lo_s, r.latency_hi_s}},
+              {"push_interval_s", r.push_interval_s},
+              {"push_max_vel", r.push_max_vel}}},
+            {"jobs", p.opt.jobs},
+            {"frames", res.frames},
+            {"episodes_kept", res.episodes},
+            {"episodes_fallen", res.fallen},
+            {"shards_resumed",
+             std::count_if(res.shards.begin(), res.shards.end(), [](const ShardInfo& s) { return s.resumed; })},
+            {"frames_resumed", frames_resumed},
+            {"frames_this_run", res.frames_this_run},
+            {"wall_s", res.wall_s},
+            {"frames_per_s", res.frames_per_s}}}};
+}
+
+}  // namespace
+
+CollectResult collect_dataset(const std::vector<std::string>& motion_files, const std::string& out_dir,
+                              const CollectOptions& opt, const std::function<void(const CollectProgress&)>& progress) {
+  opt.validate();
+  if (motion_files.empty()) throw Error(Status::InvalidArgument, "collect: no motion files");
+  CollectPlan p(motion_files, opt);
+  plan_collection(p);
+  const json settings = collect_settings(p);
+  open_output(out_dir, settings, opt.stage);
+
+  CollectResult res;
+  const ShardPlan plan = find_finished_shards(p, out_dir, res.shards);
+  std::atomic<long> frames_done{0}, episodes_done{plan.episodes_resumed};
+  const auto t0 = std::chrono::steady_clock::now();
+  run_workers(p, out_dir, plan, res, frames_done, episodes_done, t0, progress);
 
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   res.frames_this_run = frames_done;
@@ -513,47 +651,8 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
     res.fallen += s.fallen;
     shards.push_back({{"name", s.name}, {"frames", s.frames}, {"episodes", s.episodes}});
   }
-  if (progress) {
-    CollectProgress p;
-    p.episodes_done = E;
-    p.episodes_total = E;
-    p.frames = frames_done;
-    p.elapsed_s = res.wall_s;
-    progress(p);
-  }
-  const DrRanges& r = so.dr;
-  const json manifest = {
-      {"format", "hdc-dataset-v1"},
-      {"complete", true},
-      {"stage", collect_stage_name(opt.stage)},
-      {"control_hz", static_cast<int>(std::lround(1.0 / dt))},
-      {"action_dim", na},
-      {"obs_dims", {{"3point", d3}, {"full", df}}},
-      {"shards", shards},
-      {"collect",
-       {{"settings", settings},
-        {"robot", model->spec().robot},
-        {"scene", scene_path},
-        {"dr_ranges",
-         {{"enabled", r.enabled},
-          {"friction", {r.friction_lo, r.friction_hi}},
-          {"com_offset_m", r.com_offset},
-          {"mass_scale", {r.mass_lo, r.mass_hi}},
-          {"gain_scale", {r.gain_lo, r.gain_hi}},
-          {"torque_noise", r.torque_noise},
-          {"latency_s", {r.latency_lo_s, r.latency_hi_s}},
-          {"push_interval_s", r.push_interval_s},
-          {"push_max_vel", r.push_max_vel}}},
-        {"jobs", opt.jobs},
-        {"frames", res.frames},
-        {"episodes_kept", res.episodes},
-        {"episodes_fallen", res.fallen},
-        {"shards_resumed", std::count_if(res.shards.begin(), res.shards.end(), [](const ShardInfo& s) { return s.resumed; })},
-        {"frames_resumed", total_frames_resumed},
-        {"frames_this_run", res.frames_this_run},
-        {"wall_s", res.wall_s},
-        {"frames_per_s", res.frames_per_s}}}};
-  write_manifest(manifest);
+  if (progress) progress({p.E, p.E, frames_done, res.wall_s});
+  write_manifest(out_dir, final_manifest(p, settings, res, shards, plan.frames_resumed));
   return res;
 }
 

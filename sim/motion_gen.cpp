@@ -486,6 +486,201 @@ std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
   return h;
 }
 
+
+// ---- generation stages
+
+// A motion's plan: duration, segments (family, time span, drawn parameters) and their pose
+// functions; drawn once per motion, fixed across attempts.
+struct MotionPlan {
+  double duration = 0;
+  std::vector<double> cuts;  // segment boundaries, 0 .. duration
+  std::vector<PoseFn> fns;
+  std::vector<MotionSegment> segments;
+
+  // The planned pose at time t with the tempo scale, cross-faded across the cuts.
+  Pose at(double t, double tempo, double forward_shift) const {
+    constexpr double xfade = 1.5;
+    std::size_t s = 0;
+    while (s + 1 < fns.size() && t >= cuts[s + 1]) ++s;
+    Pose p = fns[s](t * tempo);
+    // Cross-fade over [cut - xfade/2, cut + xfade/2] with one weight on both sides of the cut.
+    if (s + 1 < fns.size() && t > cuts[s + 1] - 0.5 * xfade)
+      p = lerp(p, fns[s + 1](t * tempo), smooth((t - (cuts[s + 1] - 0.5 * xfade)) / xfade));
+    else if (s > 0 && t < cuts[s] + 0.5 * xfade)
+      p = lerp(fns[s - 1](t * tempo), p, smooth((t - (cuts[s] - 0.5 * xfade)) / xfade));
+    p.dx += forward_shift;
+    return p;
+  }
+};
+
+// Draws the plan: the duration, the number of segments and their lengths, then per segment its
+// family (the first cycles through `families` by index), its parameters and a mirror coin.
+MotionPlan plan_motion(Rng& rng, MotionSplit split, int index, const std::vector<std::string>& families,
+                       const MotionGenOptions& opt) {
+  MotionPlan plan;
+  plan.duration = std::round(rng.uniform(opt.min_seconds, opt.max_seconds) * opt.fps) / opt.fps;
+  const double D = plan.duration;
+  int nseg = 1 + static_cast<int>(std::floor(D / 20.0 * rng.uniform(0.5, 1.5)));
+  nseg = std::max(1, std::min(nseg, std::max(1, static_cast<int>(D / 6.0))));
+  plan.cuts = {0.0};
+  {
+    std::vector<double> w(static_cast<std::size_t>(nseg));
+    double sum = 0;
+    for (auto& x : w) sum += (x = rng.uniform(0.6, 1.4));
+    double acc = 0;
+    for (int s = 0; s < nseg; ++s) plan.cuts.push_back(acc += D * w[static_cast<std::size_t>(s)] / sum);
+    plan.cuts.back() = D;
+  }
+  for (int s = 0; s < nseg; ++s) {
+    MotionSegment seg;
+    // The first segment cycles through the families (balanced sets); later ones are random.
+    seg.family = families[s == 0 ? static_cast<std::size_t>(index) % families.size()
+                                 : static_cast<std::size_t>(rng.next_u64() % families.size())];
+    seg.start = plan.cuts[static_cast<std::size_t>(s)];
+    seg.end = plan.cuts[static_cast<std::size_t>(s) + 1];
+    Draw draw(rng, split, seg.params);
+    PoseFn fn = find_family(seg.family).make(draw);
+    const bool mirror = draw.coin("mirror", 0.5);
+    if (mirror) fn = [fn](double t) { return mirrored(fn(t)); };
+    plan.fns.push_back(std::move(fn));
+    plan.segments.push_back(std::move(seg));
+  }
+  return plan;
+}
+
+// "<split>_<index, 5 digits>_<family>+<family>..." (each family once, in order of appearance).
+std::string planned_motion_name(MotionSplit split, int index, const std::vector<MotionSegment>& segments) {
+  std::ostringstream name;
+  name << motion_split_name(split) << "_";
+  name.width(5);
+  name.fill('0');
+  name << index;
+  std::string fam;
+  for (const auto& s : segments)
+    if (fam.find(s.family) == std::string::npos) fam += (fam.empty() ? "" : "+") + s.family;
+  return name.str() + "_" + fam;
+}
+
+// The planned poses of an attempt at 1 / fps: faded in from and out to the home pose (hold, then
+// ramp) and scaled by the attempt's amplitude.
+std::vector<Pose> attempt_poses(const MotionPlan& plan, const MotionGenOptions& opt, int N, double amp, double tempo) {
+  constexpr double hold = 0.3, ramp = 1.5;
+  const double D = plan.duration;
+  std::vector<Pose> poses(static_cast<std::size_t>(N));
+  for (int k = 0; k < N; ++k) {
+    const double t = k / opt.fps;
+    const double env = smooth((t - hold) / ramp) * smooth((D - hold - t) / ramp);
+    poses[static_cast<std::size_t>(k)] = lerp(Pose{}, plan.at(t, tempo, opt.forward_shift), env * amp);
+  }
+  return poses;
+}
+
+// One attempt's frames: the solved poses, their CoM, the corrections applied so far (arm
+// abduction per side, pelvis shift) and those the last pass found needed.
+struct AttemptFrames {
+  int N = 0;
+  std::vector<double> abd_corr[2], dx_corr;
+  std::vector<Eigen::Vector3d> root_pos;
+  std::vector<Eigen::Quaterniond> root_quat;
+  Eigen::MatrixXd q;
+  std::vector<Eigen::Vector3d> com;
+  std::vector<double> need_abd[2], need_dx;
+
+  AttemptFrames(int frames, int nj) : N(frames) {
+    const auto n = static_cast<std::size_t>(N);
+    abd_corr[0].assign(n, 0.0);
+    abd_corr[1].assign(n, 0.0);
+    dx_corr.assign(n, 0.0);
+    root_pos.resize(n);
+    root_quat.resize(n);
+    q.resize(nj, N);
+    com.resize(n);
+    need_abd[0].resize(n);
+    need_abd[1].resize(n);
+    need_dx.resize(n);
+  }
+};
+
+// Dynamic balance after a pass: the cart-table ZMP from the CoM acceleration, and the smallest
+// CoM and ZMP margins; raises need_dx where the ZMP is too close to the polygon's front or back.
+// True when a correction is needed.
+bool check_zmp(AttemptFrames& f, MotionQuality& Q, const SupportPolygon& polygon, const MotionGenOptions& opt,
+               double ground_z) {
+  bool any_need = false;
+  const int N = f.N;
+  Q.min_com_margin_m = Q.min_zmp_margin_m = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < N; ++k) {
+    const auto ks = static_cast<std::size_t>(k);
+    Q.min_com_margin_m = std::min(Q.min_com_margin_m, polygon.inside_distance(f.com[ks].head<2>()));
+    if (k == 0 || k == N - 1) continue;
+    const Eigen::Vector3d acc = (f.com[ks + 1] - 2.0 * f.com[ks] + f.com[ks - 1]) * opt.fps * opt.fps;
+    const Eigen::Vector2d zmp = f.com[ks].head<2>() - (f.com[ks].z() - ground_z) / 9.81 * acc.head<2>();
+    Eigen::Vector2d n;
+    const double zm = polygon.inside_distance(zmp, &n);
+    Q.min_zmp_margin_m = std::min(Q.min_zmp_margin_m, zm);
+    if (zm < opt.zmp_margin && std::abs(n.x()) > 0.5) {
+      const double s = -(opt.zmp_margin - zm + 0.002) * (n.x() > 0 ? 1.0 : -1.0) / 0.8;
+      if (std::abs(s) > std::abs(f.need_dx[ks])) f.need_dx[ks] = s;
+      any_need = true;
+    }
+  }
+  return any_need;
+}
+
+// Adds the needed corrections, dilated and smoothed over time (spread), to the applied ones:
+// abduction capped at 0.8 rad, the pelvis shift at ±8 cm.
+void add_corrections(AttemptFrames& f, const MotionGenOptions& opt) {
+  const int w = static_cast<int>(std::lround(0.4 * opt.fps));
+  const double sigma = 0.15 * opt.fps;
+  for (int s = 0; s < 2; ++s) {
+    const auto add = spread(f.need_abd[s], w, sigma);
+    for (int k = 0; k < f.N; ++k) {
+      double& c = f.abd_corr[s][static_cast<std::size_t>(k)];
+      c = std::min(0.8, c + add[static_cast<std::size_t>(k)]);
+    }
+  }
+  const auto add = spread(f.need_dx, w, sigma);
+  for (int k = 0; k < f.N; ++k) {
+    double& c = f.dx_corr[static_cast<std::size_t>(k)];
+    c = std::min(0.08, std::max(-0.08, c + add[static_cast<std::size_t>(k)]));
+  }
+}
+
+// Joint limits and speeds (central differences) on the final frames.
+void check_joints(const Eigen::MatrixXd& q, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
+                  const Eigen::VectorXd& vel_limit, double fps, MotionQuality& Q) {
+  const int N = static_cast<int>(q.cols()), nj = static_cast<int>(q.rows());
+  Q.max_velocity_ratio = 0;
+  Q.max_joint_limit_violation = 0;
+  for (int k = 0; k < N; ++k)
+    for (int j = 0; j < nj; ++j) {
+      Q.max_joint_limit_violation = std::max({Q.max_joint_limit_violation, q(j, k) - upper[j], lower[j] - q(j, k)});
+      if (k > 0 && k < N - 1) {
+        const double v = (q(j, k + 1) - q(j, k - 1)) * 0.5 * fps;
+        Q.max_velocity_ratio = std::max(Q.max_velocity_ratio, std::abs(v) / vel_limit[j]);
+      }
+    }
+  Q.max_joint_limit_violation = std::max(0.0, Q.max_joint_limit_violation);
+}
+
+// The first failed check, in the order feet, CoM, ZMP, clearance, speed, limits; "" when all pass.
+std::string failure_of(const MotionQuality& Q, const MotionGenOptions& opt) {
+  std::ostringstream why;
+  if (Q.max_foot_error_m > opt.max_foot_error || Q.max_foot_rot_rad > 0.01)
+    why << "feet moved " << Q.max_foot_error_m * 1000 << " mm / " << Q.max_foot_rot_rad << " rad";
+  else if (Q.min_com_margin_m < opt.com_margin - 1e-3)
+    why << "CoM only " << Q.min_com_margin_m * 1000 << " mm inside the support polygon";
+  else if (Q.min_zmp_margin_m < opt.zmp_margin - 1e-3)
+    why << "ZMP only " << Q.min_zmp_margin_m * 1000 << " mm inside the support polygon";
+  else if (Q.min_clearance_m < 0)
+    why << "arm penetrates the body by " << -Q.min_clearance_m * 1000 << " mm";
+  else if (Q.max_velocity_ratio > opt.velocity_fraction + 1e-9)
+    why << "joint speed " << Q.max_velocity_ratio << " of its limit";
+  else if (Q.max_joint_limit_violation > 1e-9)
+    why << "joint limit exceeded by " << Q.max_joint_limit_violation << " rad";
+  return why.str();
+}
+
 }  // namespace
 
 MotionSplit parse_motion_split(const std::string& name) {
@@ -689,6 +884,103 @@ struct MotionGenerator::Impl {
       if (a2 >= 0) viol[a2] = std::max(viol[a2], v);
     }
   }
+
+  // An arm's joints from its side-independent terms (Arm).
+  void set_arm(Eigen::VectorXd& q, const Arm& a, bool left) const {
+    const double sgn = left ? 1.0 : -1.0;
+    q[left ? j_lsp : j_rsp] = a.pitch;
+    q[left ? j_lsr : j_rsr] = sgn * a.abd;
+    q[left ? j_lsy : j_rsy] = sgn * a.yaw;
+    q[left ? j_le : j_re] = a.elbow;
+  }
+
+  // One pass over the frames with the corrections so far: the upper body set and clamped inside
+  // its limits, the pelvis posture and legs solved (warm-started from the previous frame), arm
+  // clearance and static balance measured. Fills the frames and what they need; true when some
+  // frame needs a correction.
+  bool solve_pass(const std::vector<Pose>& poses, AttemptFrames& f, MotionQuality& Q, const MotionGenOptions& opt,
+                  const SupportPolygon& polygon) {
+    Q.max_foot_error_m = Q.max_foot_rot_rad = 0;
+    Q.min_clearance_m = opt.clearance;
+    set_pose(home_pos, home_quat, home_q);
+    bool any_need = false;
+    Eigen::VectorXd qk = home_q;
+    for (int k = 0; k < f.N; ++k) {
+      const auto ks = static_cast<std::size_t>(k);
+      Pose p = poses[ks];
+      p.left.abd += f.abd_corr[0][ks];
+      p.right.abd += f.abd_corr[1][ks];
+      p.dx += f.dx_corr[ks];
+      // Upper body: set and clamp inside the limits.
+      for (int j = 0; j < nj; ++j) qk[j] = is_leg[static_cast<std::size_t>(j)] ? d->qpos[qadr[static_cast<std::size_t>(j)]] : home_q[j];
+      qk[j_torso] = p.torso;
+      set_arm(qk, p.left, true);
+      set_arm(qk, p.right, false);
+      for (int j = 0; j < nj; ++j)
+        if (!is_leg[static_cast<std::size_t>(j)]) qk[j] = std::min(upper[j] - opt.limit_margin, std::max(lower[j] + opt.limit_margin, qk[j]));
+      for (int j = 0; j < nj; ++j)
+        if (!is_leg[static_cast<std::size_t>(j)]) d->qpos[qadr[static_cast<std::size_t>(j)]] = qk[j];
+      // Pelvis posture, then legs (warm-started from the previous frame).
+      const Eigen::Vector3d want_pos = home_pos + Eigen::Vector3d(p.dx, 0.0, p.dz);
+      const Eigen::Quaterniond want_quat =
+          home_quat * Eigen::Quaterniond(Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()) *
+                                         Eigen::AngleAxisd(p.pitch, Eigen::Vector3d::UnitY()) *
+                                         Eigen::AngleAxisd(p.roll, Eigen::Vector3d::UnitX()));
+      double rot_err = 0;
+      const double ferr = solve_legs(want_pos, want_quat, &rot_err);
+      Q.max_foot_error_m = std::max(Q.max_foot_error_m, ferr);
+      Q.max_foot_rot_rad = std::max(Q.max_foot_rot_rad, rot_err);
+      Eigen::VectorXd qcur(nj);
+      get_pose(f.root_pos[ks], f.root_quat[ks], qcur);
+      f.q.col(k) = qcur;
+      f.com[ks] = com();
+      // Clearance.
+      double viol[2], mind;
+      arm_contacts(opt.clearance, viol, mind);
+      Q.min_clearance_m = std::min(Q.min_clearance_m, mind);
+      for (int s = 0; s < 2; ++s) {
+        // About 0.35 m from the shoulder to the intruding point: abduct by the angle it subtends.
+        f.need_abd[s][ks] = viol[s] > 0 ? viol[s] / 0.35 + 0.02 : 0.0;
+        any_need = any_need || viol[s] > 0;
+      }
+      // Static balance.
+      Eigen::Vector2d n;
+      const double margin = polygon.inside_distance(f.com[ks].head<2>(), &n);
+      f.need_dx[ks] = 0;
+      if (margin < opt.com_margin && std::abs(n.x()) > 0.5) {
+        f.need_dx[ks] = -(opt.com_margin - margin + 0.002) * (n.x() > 0 ? 1.0 : -1.0) / 0.8;
+        any_need = true;
+      }
+    }
+    return any_need;
+  }
+
+  // One attempt at the amplitude and tempo scales: up to 5 passes, each adding the corrections the
+  // previous one found needed, then the joint checks. Writes the frames to `clip`.
+  MotionQuality run_attempt(const MotionPlan& plan, int attempt, double amp, double tempo, const MotionGenOptions& opt,
+                            const SupportPolygon& polygon, MotionClip& clip) {
+    MotionQuality Q;
+    Q.attempts = attempt;
+    Q.amplitude_scale = amp;
+    Q.tempo_scale = tempo;
+    const int N = static_cast<int>(std::lround(plan.duration * opt.fps)) + 1;
+    const std::vector<Pose> poses = attempt_poses(plan, opt, N, amp, tempo);
+    AttemptFrames f(N, nj);
+    for (int pass = 0; pass < 5; ++pass) {
+      bool any_need = solve_pass(poses, f, Q, opt, polygon);
+      any_need = check_zmp(f, Q, polygon, opt, ground_z) || any_need;
+      if (!any_need) break;
+      add_corrections(f, opt);
+    }
+    check_joints(f.q, lower, upper, vel_limit, opt.fps, Q);
+    Q.failure = failure_of(Q, opt);
+    Q.ok = Q.failure.empty();
+    clip.fps = opt.fps;
+    clip.root_pos = f.root_pos;
+    clip.root_quat = f.root_quat;
+    clip.q = f.q;
+    return Q;
+  }
 };
 
 MotionGenerator::MotionGenerator(const RobotSpec& spec, const std::string& scene_xml, MotionGenOptions options)
@@ -838,7 +1130,6 @@ double MotionGenerator::arm_clearance(const Eigen::Vector3d& root_pos, const Eig
 
 GeneratedMotion MotionGenerator::generate(uint64_t seed, MotionSplit split, int index,
                                           const std::vector<std::string>& families_in) {
-  Impl& I = *impl_;
   std::vector<std::string> families = families_in.empty() ? split_families(split) : families_in;
   for (const auto& f : families) find_family(f);  // validates names
 
@@ -846,218 +1137,16 @@ GeneratedMotion MotionGenerator::generate(uint64_t seed, MotionSplit split, int 
   out.split = split;
   out.seed = mix(mix(seed, static_cast<uint64_t>(split) + 17), static_cast<uint64_t>(index));
   Rng rng(out.seed);
+  MotionPlan plan = plan_motion(rng, split, index, families, opt_);
+  out.duration = plan.duration;
+  out.segments = plan.segments;
+  out.name = planned_motion_name(split, index, out.segments);
 
-  // Plan: duration, segments, families and their parameters (fixed across attempts).
-  out.duration = std::round(rng.uniform(opt_.min_seconds, opt_.max_seconds) * opt_.fps) / opt_.fps;
-  const double D = out.duration;
-  int nseg = 1 + static_cast<int>(std::floor(D / 20.0 * rng.uniform(0.5, 1.5)));
-  nseg = std::max(1, std::min(nseg, std::max(1, static_cast<int>(D / 6.0))));
-  std::vector<double> cuts = {0.0};
-  {
-    std::vector<double> w(static_cast<std::size_t>(nseg));
-    double sum = 0;
-    for (auto& x : w) sum += (x = rng.uniform(0.6, 1.4));
-    double acc = 0;
-    for (int s = 0; s < nseg; ++s) cuts.push_back(acc += D * w[static_cast<std::size_t>(s)] / sum);
-    cuts.back() = D;
-  }
-  std::vector<PoseFn> fns;
-  for (int s = 0; s < nseg; ++s) {
-    MotionSegment seg;
-    // The first segment cycles through the families (balanced sets); later ones are random.
-    seg.family = families[s == 0 ? static_cast<std::size_t>(index) % families.size()
-                                 : static_cast<std::size_t>(rng.next_u64() % families.size())];
-    seg.start = cuts[static_cast<std::size_t>(s)];
-    seg.end = cuts[static_cast<std::size_t>(s) + 1];
-    Draw draw(rng, split, seg.params);
-    PoseFn fn = find_family(seg.family).make(draw);
-    const bool mirror = draw.coin("mirror", 0.5);
-    if (mirror) fn = [fn](double t) { return mirrored(fn(t)); };
-    fns.push_back(std::move(fn));
-    out.segments.push_back(std::move(seg));
-  }
-  {
-    std::ostringstream name;
-    name << motion_split_name(split) << "_";
-    name.width(5);
-    name.fill('0');
-    name << index;
-    std::string fam;
-    for (const auto& s : out.segments)
-      if (fam.find(s.family) == std::string::npos) fam += (fam.empty() ? "" : "+") + s.family;
-    out.name = name.str() + "_" + fam;
-  }
-
-  const int N = static_cast<int>(std::lround(D * opt_.fps)) + 1;
-  const double hold = 0.3, ramp = 1.5, xfade = 1.5;
-  auto planned = [&](double t, double tempo) {
-    std::size_t s = 0;
-    while (s + 1 < fns.size() && t >= cuts[s + 1]) ++s;
-    Pose p = fns[s](t * tempo);
-    // Cross-fade over [cut - xfade/2, cut + xfade/2] with one weight on both sides of the cut.
-    if (s + 1 < fns.size() && t > cuts[s + 1] - 0.5 * xfade)
-      p = lerp(p, fns[s + 1](t * tempo), smooth((t - (cuts[s + 1] - 0.5 * xfade)) / xfade));
-    else if (s > 0 && t < cuts[s] + 0.5 * xfade)
-      p = lerp(fns[s - 1](t * tempo), p, smooth((t - (cuts[s] - 0.5 * xfade)) / xfade));
-    p.dx += opt_.forward_shift;
-    return p;
-  };
-
-  const auto nq = static_cast<std::size_t>(I.nj);
-  auto set_arm = [&](Eigen::VectorXd& q, const Arm& a, bool left) {
-    const double sgn = left ? 1.0 : -1.0;
-    q[left ? I.j_lsp : I.j_rsp] = a.pitch;
-    q[left ? I.j_lsr : I.j_rsr] = sgn * a.abd;
-    q[left ? I.j_lsy : I.j_rsy] = sgn * a.yaw;
-    q[left ? I.j_le : I.j_re] = a.elbow;
-  };
-  (void)nq;
-
+  // Attempts, each smaller and slower than the one before, until every check passes.
   double amp = 1.0, tempo = 1.0;
   for (int attempt = 1; attempt <= opt_.max_attempts; ++attempt) {
-    MotionQuality Q;
-    Q.attempts = attempt;
-    Q.amplitude_scale = amp;
-    Q.tempo_scale = tempo;
-    std::vector<Pose> poses(static_cast<std::size_t>(N));
-    for (int k = 0; k < N; ++k) {
-      const double t = k / opt_.fps;
-      const double env = smooth((t - hold) / ramp) * smooth((D - hold - t) / ramp);
-      poses[static_cast<std::size_t>(k)] = lerp(Pose{}, planned(t, tempo), env * amp);
-    }
-    std::vector<double> abd_corr[2] = {std::vector<double>(static_cast<std::size_t>(N), 0.0),
-                                       std::vector<double>(static_cast<std::size_t>(N), 0.0)};
-    std::vector<double> dx_corr(static_cast<std::size_t>(N), 0.0);
-    std::vector<Eigen::Vector3d> root_pos(static_cast<std::size_t>(N));
-    std::vector<Eigen::Quaterniond> root_quat(static_cast<std::size_t>(N));
-    Eigen::MatrixXd q(I.nj, N);
-    std::vector<Eigen::Vector3d> com(static_cast<std::size_t>(N));
-    std::vector<double> need_abd[2] = {std::vector<double>(static_cast<std::size_t>(N)),
-                                       std::vector<double>(static_cast<std::size_t>(N))};
-    std::vector<double> need_dx(static_cast<std::size_t>(N));
-    const int w = static_cast<int>(std::lround(0.4 * opt_.fps));
-    const double sigma = 0.15 * opt_.fps;
-
-    for (int pass = 0; pass < 5; ++pass) {
-      Q.max_foot_error_m = Q.max_foot_rot_rad = 0;
-      Q.min_clearance_m = opt_.clearance;
-      I.set_pose(I.home_pos, I.home_quat, I.home_q);
-      bool any_need = false;
-      Eigen::VectorXd qk = I.home_q;
-      for (int k = 0; k < N; ++k) {
-        const auto ks = static_cast<std::size_t>(k);
-        Pose p = poses[ks];
-        p.left.abd += abd_corr[0][ks];
-        p.right.abd += abd_corr[1][ks];
-        p.dx += dx_corr[ks];
-        // Upper body: set and clamp inside the limits.
-        for (int j = 0; j < I.nj; ++j) qk[j] = I.is_leg[static_cast<std::size_t>(j)] ? I.d->qpos[I.qadr[static_cast<std::size_t>(j)]] : I.home_q[j];
-        qk[I.j_torso] = p.torso;
-        set_arm(qk, p.left, true);
-        set_arm(qk, p.right, false);
-        for (int j = 0; j < I.nj; ++j)
-          if (!I.is_leg[static_cast<std::size_t>(j)]) qk[j] = std::min(I.upper[j] - opt_.limit_margin, std::max(I.lower[j] + opt_.limit_margin, qk[j]));
-        for (int j = 0; j < I.nj; ++j)
-          if (!I.is_leg[static_cast<std::size_t>(j)]) I.d->qpos[I.qadr[static_cast<std::size_t>(j)]] = qk[j];
-        // Pelvis posture, then legs (warm-started from the previous frame).
-        const Eigen::Vector3d want_pos = I.home_pos + Eigen::Vector3d(p.dx, 0.0, p.dz);
-        const Eigen::Quaterniond want_quat =
-            I.home_quat * Eigen::Quaterniond(Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()) *
-                                             Eigen::AngleAxisd(p.pitch, Eigen::Vector3d::UnitY()) *
-                                             Eigen::AngleAxisd(p.roll, Eigen::Vector3d::UnitX()));
-        double rot_err = 0;
-        const double ferr = I.solve_legs(want_pos, want_quat, &rot_err);
-        Q.max_foot_error_m = std::max(Q.max_foot_error_m, ferr);
-        Q.max_foot_rot_rad = std::max(Q.max_foot_rot_rad, rot_err);
-        Eigen::VectorXd qcur(I.nj);
-        I.get_pose(root_pos[ks], root_quat[ks], qcur);
-        q.col(k) = qcur;
-        com[ks] = I.com();
-        // Clearance.
-        double viol[2], mind;
-        I.arm_contacts(opt_.clearance, viol, mind);
-        Q.min_clearance_m = std::min(Q.min_clearance_m, mind);
-        for (int s = 0; s < 2; ++s) {
-          // About 0.35 m from the shoulder to the intruding point: abduct by the angle it subtends.
-          need_abd[s][ks] = viol[s] > 0 ? viol[s] / 0.35 + 0.02 : 0.0;
-          any_need = any_need || viol[s] > 0;
-        }
-        // Static balance.
-        Eigen::Vector2d n;
-        const double margin = polygon_.inside_distance(com[ks].head<2>(), &n);
-        need_dx[ks] = 0;
-        if (margin < opt_.com_margin && std::abs(n.x()) > 0.5) {
-          need_dx[ks] = -(opt_.com_margin - margin + 0.002) * (n.x() > 0 ? 1.0 : -1.0) / 0.8;
-          any_need = true;
-        }
-      }
-      // Dynamic balance: cart-table ZMP from the CoM acceleration.
-      Q.min_com_margin_m = Q.min_zmp_margin_m = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < N; ++k) {
-        const auto ks = static_cast<std::size_t>(k);
-        Q.min_com_margin_m = std::min(Q.min_com_margin_m, polygon_.inside_distance(com[ks].head<2>()));
-        if (k == 0 || k == N - 1) continue;
-        const Eigen::Vector3d acc = (com[ks + 1] - 2.0 * com[ks] + com[ks - 1]) * opt_.fps * opt_.fps;
-        const Eigen::Vector2d zmp = com[ks].head<2>() - (com[ks].z() - I.ground_z) / 9.81 * acc.head<2>();
-        Eigen::Vector2d n;
-        const double zm = polygon_.inside_distance(zmp, &n);
-        Q.min_zmp_margin_m = std::min(Q.min_zmp_margin_m, zm);
-        if (zm < opt_.zmp_margin && std::abs(n.x()) > 0.5) {
-          const double s = -(opt_.zmp_margin - zm + 0.002) * (n.x() > 0 ? 1.0 : -1.0) / 0.8;
-          if (std::abs(s) > std::abs(need_dx[ks])) need_dx[ks] = s;
-          any_need = true;
-        }
-      }
-      if (!any_need) break;
-      for (int s = 0; s < 2; ++s) {
-        const auto add = spread(need_abd[s], w, sigma);
-        for (int k = 0; k < N; ++k) {
-          double& c = abd_corr[s][static_cast<std::size_t>(k)];
-          c = std::min(0.8, c + add[static_cast<std::size_t>(k)]);
-        }
-      }
-      const auto add = spread(need_dx, w, sigma);
-      for (int k = 0; k < N; ++k) {
-        double& c = dx_corr[static_cast<std::size_t>(k)];
-        c = std::min(0.08, std::max(-0.08, c + add[static_cast<std::size_t>(k)]));
-      }
-    }
-
-    // Joint limits and speeds on the final frames.
-    Q.max_velocity_ratio = 0;
-    Q.max_joint_limit_violation = 0;
-    for (int k = 0; k < N; ++k)
-      for (int j = 0; j < I.nj; ++j) {
-        Q.max_joint_limit_violation =
-            std::max({Q.max_joint_limit_violation, q(j, k) - I.upper[j], I.lower[j] - q(j, k)});
-        if (k > 0 && k < N - 1) {
-          const double v = (q(j, k + 1) - q(j, k - 1)) * 0.5 * opt_.fps;
-          Q.max_velocity_ratio = std::max(Q.max_velocity_ratio, std::abs(v) / I.vel_limit[j]);
-        }
-      }
-    Q.max_joint_limit_violation = std::max(0.0, Q.max_joint_limit_violation);
-
-    std::ostringstream why;
-    if (Q.max_foot_error_m > opt_.max_foot_error || Q.max_foot_rot_rad > 0.01)
-      why << "feet moved " << Q.max_foot_error_m * 1000 << " mm / " << Q.max_foot_rot_rad << " rad";
-    else if (Q.min_com_margin_m < opt_.com_margin - 1e-3)
-      why << "CoM only " << Q.min_com_margin_m * 1000 << " mm inside the support polygon";
-    else if (Q.min_zmp_margin_m < opt_.zmp_margin - 1e-3)
-      why << "ZMP only " << Q.min_zmp_margin_m * 1000 << " mm inside the support polygon";
-    else if (Q.min_clearance_m < 0)
-      why << "arm penetrates the body by " << -Q.min_clearance_m * 1000 << " mm";
-    else if (Q.max_velocity_ratio > opt_.velocity_fraction + 1e-9)
-      why << "joint speed " << Q.max_velocity_ratio << " of its limit";
-    else if (Q.max_joint_limit_violation > 1e-9)
-      why << "joint limit exceeded by " << Q.max_joint_limit_violation << " rad";
-    Q.ok = why.str().empty();
-    Q.failure = why.str();
-    out.quality = Q;
-    out.clip.fps = opt_.fps;
-    out.clip.root_pos = root_pos;
-    out.clip.root_quat = root_quat;
-    out.clip.q = q;
-    if (Q.ok) break;
+    out.quality = impl_->run_attempt(plan, attempt, amp, tempo, opt_, polygon_, out.clip);
+    if (out.quality.ok) break;
     amp *= 0.8;
     tempo *= 0.85;
   }

@@ -74,12 +74,19 @@ uint64_t Args::get_u64(const std::string& key, uint64_t fallback) const {
   return out;
 }
 
-int max_frames_arg(const Args& args, double control_dt) {
-  if (!args.has("max-seconds")) return 0;
+std::optional<double> max_seconds_arg(const Args& args) {
+  if (!args.has("max-seconds")) return std::nullopt;
   const double t = args.get_double("max-seconds");
   if (!(t > 0)) throw Error(Status::InvalidArgument, "--max-seconds must be > 0");
-  return static_cast<int>(std::floor(t / control_dt + 1e-9)) + 1;
+  return t;
 }
+
+int max_frames_for(std::optional<double> max_seconds, double control_dt) {
+  if (!max_seconds) return 0;
+  return static_cast<int>(std::floor(*max_seconds / control_dt + 1e-9)) + 1;
+}
+
+int max_frames_arg(const Args& args, double control_dt) { return max_frames_for(max_seconds_arg(args), control_dt); }
 
 double obs_noise_level_arg(const Args& args, Env env) {
   if (!args.has("obs-noise-level")) return SimOptions::for_env(env, 0).obs_noise_level;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <memory>
 #include <set>
 #include <string>
@@ -38,6 +39,10 @@ class Args {
 // --max-seconds T as a frame count for track_motion (frames 0 .. T / control_dt); 0 (the whole
 // motion) when absent. Throws on T <= 0 or a non-number.
 int max_frames_arg(const Args& args, double control_dt);
+// The same in two steps, for a tool that parses before it knows control_dt: --max-seconds T
+// (nullopt when absent; throws on T <= 0 or a non-number), then the frame count (0 for nullopt).
+std::optional<double> max_seconds_arg(const Args& args);
+int max_frames_for(std::optional<double> max_seconds, double control_dt);
 
 // What a policy needs to be built: the robot (FK for observations), the sim settings.
 struct PolicyContext {

@@ -40,6 +40,65 @@ void bar(const hdc::sim::CollectProgress& p) {
   std::fflush(stderr);
 }
 
+// What the command line asks for.
+struct CollectRun {
+  std::string motions_dir, out_dir, stage;
+  hdc::sim::CollectOptions opt;
+};
+
+CollectRun parse_run(const hdc::sim::Args& args) {
+  CollectRun r;
+  hdc::sim::CollectOptions& opt = r.opt;
+  r.motions_dir = args.get("motions");
+  r.out_dir = args.get("out");
+  r.stage = args.get("stage");
+  opt.seed = args.get_u64("seed", opt.seed);
+  opt.jobs = static_cast<int>(args.get_long("jobs", opt.jobs, 1, 256));
+  opt.episodes_per_shard = static_cast<int>(args.get_long("episodes-per-shard", opt.episodes_per_shard, 1, 1000000));
+  opt.repeats = static_cast<int>(args.get_long("repeats", opt.repeats, 1, 10000));
+  opt.max_episodes = static_cast<int>(args.get_long("max-episodes", opt.max_episodes, 0, 100000000));
+  opt.max_seconds = args.get_double_or("max-seconds", opt.max_seconds);
+  opt.action_noise_max = args.get_double_or("action-noise", opt.action_noise_max);
+  opt.action_noise_tau = args.get_double_or("action-noise-tau", opt.action_noise_tau);
+  opt.obs_noise_level = args.get_double_or("obs-noise-level", opt.obs_noise_level);
+  opt.push_max_vel = args.get_double_or("push-max-vel", opt.push_max_vel);
+  opt.fall_trim_s = args.get_double_or("fall-trim-s", opt.fall_trim_s);
+  opt.spec_path = args.get_or("robot", opt.spec_path);
+  opt.scene_path = args.get_or("scene", opt.scene_path);
+  opt.dr_range = args.get_or("dr-range", opt.dr_range);
+  opt.executor = args.get_or("executor", opt.executor);
+  opt.executor_mix = args.get_double_or("executor-mix", opt.executor_mix);
+  if (args.has("no-dr")) opt.domain_randomization = false;
+  if (args.has("no-pushes")) opt.pushes = false;
+  if (args.has("drop-fallen")) opt.drop_fallen = true;
+  return r;
+}
+
+// The folder's *.csv files, sorted by name; throws if it is missing or has none.
+std::vector<std::string> motion_files(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw hdc::Error(hdc::Status::IO, "no motion directory " + dir);
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw hdc::Error(hdc::Status::IO, "no .csv motions in " + dir);
+  return files;
+}
+
+// The collection with a progress bar, then its one-line summary.
+void run(CollectRun r) {
+  r.opt.stage = hdc::sim::parse_collect_stage(r.stage);
+  const std::vector<std::string> files = motion_files(r.motions_dir);
+  const auto res = hdc::sim::collect_dataset(files, r.out_dir, r.opt, bar);
+  std::fprintf(stderr, "\n");
+  long resumed = 0;
+  for (const auto& s : res.shards) resumed += s.resumed ? 1 : 0;
+  std::printf("hdc-collect: %s: %ld frames, %ld episodes (%ld fell, %ld dropped) in %zu shards (%ld resumed); "
+              "%ld frames this run in %.1f s = %.0f frames/s with %d jobs -> %s\n",
+              r.stage.c_str(), res.frames, res.episodes, res.fallen, res.dropped, res.shards.size(), resumed,
+              res.frames_this_run, res.wall_s, res.frames_per_s, r.opt.jobs, r.out_dir.c_str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -47,8 +106,7 @@ int main(int argc, char** argv) {
     std::fputs(kHelp, stdout);
     return 0;
   }
-  std::string motions_dir, out_dir, stage;
-  hdc::sim::CollectOptions opt;
+  CollectRun r;
   try {
     const hdc::sim::Args args(argc, argv,
                               {"motions", "out", "stage", "seed", "jobs", "episodes-per-shard", "repeats", "max-episodes",
@@ -56,48 +114,13 @@ int main(int argc, char** argv) {
                                "executor", "executor-mix",
                                "scene"},
                               {"no-dr", "no-pushes", "drop-fallen"});
-    motions_dir = args.get("motions");
-    out_dir = args.get("out");
-    stage = args.get("stage");
-    opt.seed = args.get_u64("seed", opt.seed);
-    opt.jobs = static_cast<int>(args.get_long("jobs", opt.jobs, 1, 256));
-    opt.episodes_per_shard = static_cast<int>(args.get_long("episodes-per-shard", opt.episodes_per_shard, 1, 1000000));
-    opt.repeats = static_cast<int>(args.get_long("repeats", opt.repeats, 1, 10000));
-    opt.max_episodes = static_cast<int>(args.get_long("max-episodes", opt.max_episodes, 0, 100000000));
-    opt.max_seconds = args.get_double_or("max-seconds", opt.max_seconds);
-    opt.action_noise_max = args.get_double_or("action-noise", opt.action_noise_max);
-    opt.action_noise_tau = args.get_double_or("action-noise-tau", opt.action_noise_tau);
-    opt.obs_noise_level = args.get_double_or("obs-noise-level", opt.obs_noise_level);
-    opt.push_max_vel = args.get_double_or("push-max-vel", opt.push_max_vel);
-    opt.fall_trim_s = args.get_double_or("fall-trim-s", opt.fall_trim_s);
-    opt.spec_path = args.get_or("robot", opt.spec_path);
-    opt.scene_path = args.get_or("scene", opt.scene_path);
-    opt.dr_range = args.get_or("dr-range", opt.dr_range);
-    opt.executor = args.get_or("executor", opt.executor);
-    opt.executor_mix = args.get_double_or("executor-mix", opt.executor_mix);
-    if (args.has("no-dr")) opt.domain_randomization = false;
-    if (args.has("no-pushes")) opt.pushes = false;
-    if (args.has("drop-fallen")) opt.drop_fallen = true;
+    r = parse_run(args);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hdc-collect: %s (see --help)\n", e.what());
     return 2;
   }
   try {
-    opt.stage = hdc::sim::parse_collect_stage(stage);
-    if (!fs::is_directory(motions_dir)) throw hdc::Error(hdc::Status::IO, "no motion directory " + motions_dir);
-    std::vector<std::string> files;
-    for (const auto& e : fs::directory_iterator(motions_dir))
-      if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path().string());
-    std::sort(files.begin(), files.end());
-    if (files.empty()) throw hdc::Error(hdc::Status::IO, "no .csv motions in " + motions_dir);
-    const auto r = hdc::sim::collect_dataset(files, out_dir, opt, bar);
-    std::fprintf(stderr, "\n");
-    long resumed = 0;
-    for (const auto& s : r.shards) resumed += s.resumed ? 1 : 0;
-    std::printf("hdc-collect: %s: %ld frames, %ld episodes (%ld fell, %ld dropped) in %zu shards (%ld resumed); "
-                "%ld frames this run in %.1f s = %.0f frames/s with %d jobs -> %s\n",
-                stage.c_str(), r.frames, r.episodes, r.fallen, r.dropped, r.shards.size(), resumed, r.frames_this_run,
-                r.wall_s, r.frames_per_s, opt.jobs, out_dir.c_str());
+    run(std::move(r));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nhdc-collect: %s\n", e.what());
     return 1;

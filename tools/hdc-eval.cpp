@@ -17,6 +17,9 @@
 // --sampling overrides how models' controllers sample (default: each model's inference.sampling).
 #include <cstdio>
 #include <memory>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include "hdc/error.h"
 #include "tool_support.h"
@@ -39,6 +42,58 @@ void progress(size_t done, size_t total, const std::string& what, int failures) 
   if (done == total) std::fputc('\n', stderr);
   std::fflush(stderr);
 }
+
+// What the command line asks for.
+struct EvalRun {
+  std::string policy_spec;
+  Env env = Env::Clean;
+  uint64_t seed = 0;
+  std::vector<std::string> files;
+  SimOptions sim_options;
+  std::optional<double> max_seconds;
+  std::string dr_terms, obs_noise_terms, sampling;
+  std::optional<std::string> json_path;
+};
+
+// Parses in the order the checks ran before setup; --max-seconds is checked last.
+EvalRun parse_run(const Args& args) {
+  EvalRun r;
+  r.policy_spec = args.get("policy");
+  r.env = parse_env(args.get_or("env", "clean"));
+  r.seed = args.get_u64("seed", 0);
+  r.files = list_motions(args.get("motions"));
+  r.sim_options = sim_options_from_args(args);
+  r.max_seconds = max_seconds_arg(args);
+  r.dr_terms = args.get_or("dr-terms", "all");
+  r.obs_noise_terms = args.get_or("obs-noise-terms", "all");
+  r.sampling = args.get_or("sampling", "model");
+  if (args.has("json")) r.json_path = args.get("json");
+  return r;
+}
+
+// Every motion tracked (motion i as episode i of the seed), the table printed, the JSON written.
+void run(const EvalRun& r) {
+  ToolSetup setup = make_tool_setup(r.policy_spec, r.files, r.sim_options);
+  const std::vector<hdc::ReferenceMotion>& motions = setup.motions;
+  Sim& sim = *setup.sim;
+  const auto& policy = setup.policy;
+  const int max_frames = max_frames_for(r.max_seconds, sim.control_dt());
+
+  EvalReport report{policy->name(), env_name(r.env), r.seed, {}, {}, setup.options.obs_noise_level,
+                    setup.options.policy_latency_s, r.dr_terms, r.obs_noise_terms, r.sampling};
+  int failures = 0;
+  for (size_t i = 0; i < motions.size(); ++i) {
+    progress(i, motions.size(), motion_name(r.files[i]), failures);
+    TrackResult t = track_motion(sim, *policy, motions[i], motion_name(r.files[i]), i, {}, max_frames);
+    failures += t.metrics.success ? 0 : 1;
+    report.motions.push_back(t.metrics);
+    report.tick_seconds.insert(report.tick_seconds.end(), t.tick_seconds.begin(), t.tick_seconds.end());
+  }
+  progress(motions.size(), motions.size(), "done", failures);
+  std::fputs(report_table(report).c_str(), stdout);
+  if (r.json_path) write_json(*r.json_path, report_json(report));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -49,31 +104,7 @@ int main(int argc, char** argv) {
     }
     const Args args(argc, argv, {"policy", "motions", "env", "seed", "max-seconds", "json", "obs-noise-level",
                                      "policy-latency-ms", "dr-terms", "obs-noise-terms", "sampling"});
-    const std::string policy_spec = args.get("policy");
-    const Env env = parse_env(args.get_or("env", "clean"));
-    const uint64_t seed = args.get_u64("seed", 0);
-    const std::vector<std::string> files = list_motions(args.get("motions"));
-
-    ToolSetup setup = make_tool_setup(policy_spec, files, sim_options_from_args(args));
-    const std::vector<hdc::ReferenceMotion>& motions = setup.motions;
-    Sim& sim = *setup.sim;
-    const auto& policy = setup.policy;
-    const int max_frames = max_frames_arg(args, sim.control_dt());
-
-    EvalReport report{policy->name(), env_name(env), seed, {}, {}, setup.options.obs_noise_level,
-                      setup.options.policy_latency_s, args.get_or("dr-terms", "all"),
-                      args.get_or("obs-noise-terms", "all"), args.get_or("sampling", "model")};
-    int failures = 0;
-    for (size_t i = 0; i < motions.size(); ++i) {
-      progress(i, motions.size(), motion_name(files[i]), failures);
-      TrackResult r = track_motion(sim, *policy, motions[i], motion_name(files[i]), i, {}, max_frames);
-      failures += r.metrics.success ? 0 : 1;
-      report.motions.push_back(r.metrics);
-      report.tick_seconds.insert(report.tick_seconds.end(), r.tick_seconds.begin(), r.tick_seconds.end());
-    }
-    progress(motions.size(), motions.size(), "done", failures);
-    std::fputs(report_table(report).c_str(), stdout);
-    if (args.has("json")) write_json(args.get("json"), report_json(report));
+    run(parse_run(args));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nhdc-eval: %s\n", e.what());

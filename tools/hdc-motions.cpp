@@ -81,143 +81,185 @@ nlohmann::json motion_json(const GeneratedMotion& g, int index) {
             {"failure", q.failure}}}};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// What the command line asks for.
+struct MotionsRun {
   std::string out_dir, robot = std::string(HDC_ROBOTS_DIR) + "/h1/h1.json", scene = std::string(HDC_ROBOTS_DIR) + "/h1/h1.xml";
   long count = 10, jobs = 1;
   uint64_t seed = 0;
   std::string split_name = "train";
   std::vector<std::string> families;
   hdc::sim::MotionGenOptions opt;
+};
+
+MotionsRun parse_run(const hdc::sim::Args& args) {
+  MotionsRun r;
+  r.out_dir = args.get("out");
+  r.count = args.get_long("count", r.count, 1, 1000000);
+  r.seed = args.get_u64("seed", r.seed);
+  r.split_name = args.get_or("split", r.split_name);
+  if (args.has("families")) r.families = split_csv(args.get("families"));
+  r.opt.min_seconds = args.get_double_or("min-seconds", r.opt.min_seconds);
+  r.opt.max_seconds = args.get_double_or("max-seconds", r.opt.max_seconds);
+  r.jobs = args.get_long("jobs", r.jobs, 1, 256);
+  r.robot = args.get_or("robot", r.robot);
+  r.scene = args.get_or("scene", r.scene);
+  return r;
+}
+
+void list_families() {
+  for (const auto& f : hdc::sim::motion_families()) {
+    const auto& h = hdc::sim::holdout_families();
+    std::printf("%s%s\n", f.c_str(), std::find(h.begin(), h.end(), f) != h.end() ? "  (holdout)" : "");
+  }
+}
+
+// The motions kept (their CSVs written) and those rejected, in index order.
+struct MotionSet {
+  nlohmann::json kept = nlohmann::json::array(), rejected = nlohmann::json::array();
+  long n_kept = 0;
+  double seconds = 0;  // of motion kept
+};
+
+// Motions `first` .. `first + batch - 1`, spread over the generators (one per thread).
+std::vector<GeneratedMotion> generate_batch(const MotionsRun& r, hdc::sim::MotionSplit split,
+                                            std::vector<std::unique_ptr<MotionGenerator>>& gens, long first, long batch) {
+  std::vector<GeneratedMotion> res(static_cast<std::size_t>(batch));
+  std::atomic<long> cursor{0};
+  std::mutex err_mu;
+  std::string err;
+  auto work = [&](MotionGenerator* g) {
+    for (long b; (b = cursor++) < batch;) {
+      try {
+        res[static_cast<std::size_t>(b)] = g->generate(r.seed, split, static_cast<int>(first + b), r.families);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lk(err_mu);
+        err = e.what();
+      }
+    }
+  };
+  std::vector<std::thread> th;
+  for (long j = 1; j < std::min(r.jobs, batch); ++j) th.emplace_back(work, gens[static_cast<std::size_t>(j)].get());
+  work(gens[0].get());
+  for (auto& t : th) t.join();
+  if (!err.empty()) throw hdc::Error(hdc::Status::Internal, err);
+  return res;
+}
+
+// Generates until `count` motions passed the checks (or 3 count + 10 indices were tried),
+// writing each kept motion's CSV. Batches in index order keep the result independent of --jobs.
+MotionSet generate_set(const MotionsRun& r, hdc::sim::MotionSplit split,
+                       std::vector<std::unique_ptr<MotionGenerator>>& gens) {
+  MotionSet set;
+  long next_index = 0;
+  const long max_index = 3 * r.count + 10;
+  while (set.n_kept < r.count && next_index < max_index) {
+    const long batch = std::min(r.count - set.n_kept, max_index - next_index);
+    const std::vector<GeneratedMotion> res = generate_batch(r, split, gens, next_index, batch);
+    for (long b = 0; b < batch; ++b) {
+      const auto& g = res[static_cast<std::size_t>(b)];
+      const int index = static_cast<int>(next_index + b);
+      if (g.quality.ok && set.n_kept < r.count) {
+        hdc::write_motion_csv((fs::path(r.out_dir) / (g.name + ".csv")).string(), g.clip);
+        set.kept.push_back(motion_json(g, index));
+        set.seconds += g.duration;
+        ++set.n_kept;
+      } else if (!g.quality.ok) {
+        set.rejected.push_back({{"index", index}, {"name", g.name}, {"failure", g.quality.failure}});
+      }
+    }
+    next_index += batch;
+    std::fprintf(stderr, "\rhdc-motions %s: %ld/%ld kept, %zu rejected", r.split_name.c_str(), set.n_kept, r.count,
+                 set.rejected.size());
+  }
+  std::fprintf(stderr, "\n");
+  return set;
+}
+
+nlohmann::json manifest_json(const MotionsRun& r, hdc::sim::MotionSplit split, const MotionSet& set, double wall) {
+  const auto& opt = r.opt;
+  return {{"format", "hdc-motions-v1"},
+          {"split", r.split_name},
+          {"seed", r.seed},
+          {"fps", opt.fps},
+          {"robot", fs::path(r.robot).filename().string()},
+          {"scene", fs::path(r.scene).filename().string()},
+          {"families", r.families.empty() ? hdc::sim::split_families(split) : r.families},
+          {"holdout_families", hdc::sim::holdout_families()},
+          {"options",
+           {{"min_seconds", opt.min_seconds},
+            {"max_seconds", opt.max_seconds},
+            {"com_margin_m", opt.com_margin},
+            {"zmp_margin_m", opt.zmp_margin},
+            {"clearance_m", opt.clearance},
+            {"velocity_fraction", opt.velocity_fraction},
+            {"max_foot_error_m", opt.max_foot_error},
+            {"max_attempts", opt.max_attempts}}},
+          {"count", set.n_kept},
+          {"total_seconds", set.seconds},
+          {"generation_wall_s", wall},
+          {"motions", set.kept},
+          {"rejected", set.rejected}};
+}
+
+// The whole run: checks, the motions, DIR/manifest.json. 1 when fewer than --count passed.
+int run(const MotionsRun& r) {
+  hdc::sim::MotionGenOptions opt = r.opt;
+  const auto split = hdc::sim::parse_motion_split(r.split_name);
+  opt.validate();
+  const hdc::RobotSpec spec = hdc::RobotSpec::load(r.robot);
+  if (!r.families.empty()) {
+    const auto& all = hdc::sim::motion_families();
+    for (const auto& f : r.families)
+      if (std::find(all.begin(), all.end(), f) == all.end())
+        throw hdc::Error(hdc::Status::InvalidArgument, "unknown family '" + f + "' (see --list-families)");
+  }
+  fs::create_directories(r.out_dir);
+
+  // One generator per thread (each owns its MuJoCo data).
+  std::vector<std::unique_ptr<MotionGenerator>> gens;
+  for (long j = 0; j < r.jobs; ++j) gens.push_back(std::make_unique<MotionGenerator>(spec, r.scene, opt));
+  const auto t0 = std::chrono::steady_clock::now();
+  const MotionSet set = generate_set(r, split, gens);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::ofstream mf(fs::path(r.out_dir) / "manifest.json");
+  mf << manifest_json(r, split, set, wall).dump(1) << "\n";
+  if (!mf) throw hdc::Error(hdc::Status::IO, "cannot write " + (fs::path(r.out_dir) / "manifest.json").string());
+  std::printf("hdc-motions: wrote %ld motions (%.0f s of motion, %zu rejected) to %s in %.1f s\n", set.n_kept,
+              set.seconds, set.rejected.size(), r.out_dir.c_str(), wall);
+  if (set.n_kept < r.count) {
+    std::fprintf(stderr, "hdc-motions: only %ld of %ld motions passed the checks\n", set.n_kept, r.count);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
   if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
     std::fputs(kHelp, stdout);
     return 0;
   }
+  MotionsRun r;
   try {
     const hdc::sim::Args args(argc, argv,
                               {"out", "count", "seed", "split", "families", "min-seconds", "max-seconds", "jobs", "robot",
                                "scene"},
                               {"list-families"});
     if (args.has("list-families")) {
-      for (const auto& f : hdc::sim::motion_families()) {
-        const auto& h = hdc::sim::holdout_families();
-        std::printf("%s%s\n", f.c_str(), std::find(h.begin(), h.end(), f) != h.end() ? "  (holdout)" : "");
-      }
+      list_families();
       return 0;
     }
-    out_dir = args.get("out");
-    count = args.get_long("count", count, 1, 1000000);
-    seed = args.get_u64("seed", seed);
-    split_name = args.get_or("split", split_name);
-    if (args.has("families")) families = split_csv(args.get("families"));
-    opt.min_seconds = args.get_double_or("min-seconds", opt.min_seconds);
-    opt.max_seconds = args.get_double_or("max-seconds", opt.max_seconds);
-    jobs = args.get_long("jobs", jobs, 1, 256);
-    robot = args.get_or("robot", robot);
-    scene = args.get_or("scene", scene);
+    r = parse_run(args);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hdc-motions: %s (see --help)\n", e.what());
     return 2;
   }
-
   try {
-    const auto split = hdc::sim::parse_motion_split(split_name);
-    opt.validate();
-    const hdc::RobotSpec spec = hdc::RobotSpec::load(robot);
-    if (!families.empty()) {
-      const auto& all = hdc::sim::motion_families();
-      for (const auto& f : families)
-        if (std::find(all.begin(), all.end(), f) == all.end())
-          throw hdc::Error(hdc::Status::InvalidArgument, "unknown family '" + f + "' (see --list-families)");
-    }
-    fs::create_directories(out_dir);
-
-    // One generator per thread (each owns its MuJoCo data).
-    std::vector<std::unique_ptr<MotionGenerator>> gens;
-    for (long j = 0; j < jobs; ++j) gens.push_back(std::make_unique<MotionGenerator>(spec, scene, opt));
-
-    const auto t0 = std::chrono::steady_clock::now();
-    nlohmann::json kept = nlohmann::json::array(), rejected = nlohmann::json::array();
-    long next_index = 0, n_kept = 0;
-    double seconds = 0;
-    const long max_index = 3 * count + 10;
-    // Batches in index order keep the result independent of --jobs.
-    while (n_kept < count && next_index < max_index) {
-      const long batch = std::min(count - n_kept, max_index - next_index);
-      std::vector<GeneratedMotion> res(static_cast<std::size_t>(batch));
-      std::atomic<long> cursor{0};
-      std::mutex err_mu;
-      std::string err;
-      auto work = [&](MotionGenerator* g) {
-        for (long b; (b = cursor++) < batch;) {
-          try {
-            res[static_cast<std::size_t>(b)] = g->generate(seed, split, static_cast<int>(next_index + b), families);
-          } catch (const std::exception& e) {
-            std::lock_guard<std::mutex> lk(err_mu);
-            err = e.what();
-          }
-        }
-      };
-      std::vector<std::thread> th;
-      for (long j = 1; j < std::min(jobs, batch); ++j) th.emplace_back(work, gens[static_cast<std::size_t>(j)].get());
-      work(gens[0].get());
-      for (auto& t : th) t.join();
-      if (!err.empty()) throw hdc::Error(hdc::Status::Internal, err);
-      for (long b = 0; b < batch; ++b) {
-        const auto& g = res[static_cast<std::size_t>(b)];
-        const int index = static_cast<int>(next_index + b);
-        if (g.quality.ok && n_kept < count) {
-          hdc::write_motion_csv((fs::path(out_dir) / (g.name + ".csv")).string(), g.clip);
-          kept.push_back(motion_json(g, index));
-          seconds += g.duration;
-          ++n_kept;
-        } else if (!g.quality.ok) {
-          rejected.push_back({{"index", index}, {"name", g.name}, {"failure", g.quality.failure}});
-        }
-      }
-      next_index += batch;
-      std::fprintf(stderr, "\rhdc-motions %s: %ld/%ld kept, %zu rejected", split_name.c_str(), n_kept, count,
-                   rejected.size());
-    }
-    std::fprintf(stderr, "\n");
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-    nlohmann::json manifest = {
-        {"format", "hdc-motions-v1"},
-        {"split", split_name},
-        {"seed", seed},
-        {"fps", opt.fps},
-        {"robot", fs::path(robot).filename().string()},
-        {"scene", fs::path(scene).filename().string()},
-        {"families", families.empty() ? hdc::sim::split_families(split) : families},
-        {"holdout_families", hdc::sim::holdout_families()},
-        {"options",
-         {{"min_seconds", opt.min_seconds},
-          {"max_seconds", opt.max_seconds},
-          {"com_margin_m", opt.com_margin},
-          {"zmp_margin_m", opt.zmp_margin},
-          {"clearance_m", opt.clearance},
-          {"velocity_fraction", opt.velocity_fraction},
-          {"max_foot_error_m", opt.max_foot_error},
-          {"max_attempts", opt.max_attempts}}},
-        {"count", n_kept},
-        {"total_seconds", seconds},
-        {"generation_wall_s", wall},
-        {"motions", kept},
-        {"rejected", rejected}};
-    std::ofstream mf(fs::path(out_dir) / "manifest.json");
-    mf << manifest.dump(1) << "\n";
-    if (!mf) throw hdc::Error(hdc::Status::IO, "cannot write " + (fs::path(out_dir) / "manifest.json").string());
-    std::printf("hdc-motions: wrote %ld motions (%.0f s of motion, %zu rejected) to %s in %.1f s\n", n_kept, seconds,
-                rejected.size(), out_dir.c_str(), wall);
-    if (n_kept < count) {
-      std::fprintf(stderr, "hdc-motions: only %ld of %ld motions passed the checks\n", n_kept, count);
-      return 1;
-    }
+    return run(r);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hdc-motions: %s\n", e.what());
     return 1;
   }
-  return 0;
 }

@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 
 #include "controller_policy.h"
 #include "hdc/error.h"
@@ -127,6 +128,189 @@ nlohmann::json window_json(const Window& w) {
   return {{"p50_ms", w.p50}, {"p99_ms", w.p99}, {"max_ms", w.max}, {"ticks", w.n}};
 }
 
+// What the command line asks for.
+struct SoakRun {
+  bool skip_failed = false;
+  std::string policy_spec;
+  double minutes = 10.0;
+  Env env = Env::Clean;
+  uint64_t seed = 0;
+  std::vector<std::string> files;
+  SimOptions sim_options;
+  std::string sampling;
+  std::optional<std::string> json_path;
+};
+
+SoakRun parse_run(const Args& args) {
+  SoakRun r;
+  r.skip_failed = args.has("skip-failed");
+  r.policy_spec = args.get("policy");
+  if (args.has("motions") == args.has("motion")) throw hdc::Error(hdc::Status::InvalidArgument, "give one of --motions DIR or --motion CSV");
+  r.minutes = args.has("minutes") ? args.get_double("minutes") : 10.0;
+  if (!(r.minutes > 0.0)) throw hdc::Error(hdc::Status::InvalidArgument, "--minutes must be > 0");
+  r.env = parse_env(args.get_or("env", "clean"));
+  r.seed = args.get_u64("seed", 0);
+  r.files = args.has("motions") ? list_motions(args.get("motions")) : std::vector<std::string>{args.get("motion")};
+  r.sim_options = sim_options_from_args(args);
+  r.sampling = args.get_or("sampling", "model");
+  if (args.has("json")) r.json_path = args.get("json");
+  return r;
+}
+
+// The run's length: policy ticks, simulated seconds and minutes (the last one maybe partial).
+struct SoakLength {
+  long total_ticks = 0;
+  double duration = 0;
+  int n_minutes = 0;
+};
+
+// What the chained episodes came to.
+struct SoakTally {
+  long ticks = 0, episodes = 0, completed = 0, falls = 0, lost = 0;
+  std::vector<long> runs;  // episodes started per motion
+  double warmup_s = 0, rss_setup = 0, rss_warm = 0, rss_max = 0, rss_end = 0, wall = 0;
+};
+
+// The motions chained and looped until total_ticks: a failed motion restarts from its start
+// unless skip_failed; RSS after setup, after the warm-up and at its largest.
+SoakTally run_episodes(const SoakRun& r, const ToolSetup& setup, Probe& probe, SoakStats& s, const FrameHook& hook,
+                       const SoakLength& len) {
+  const std::vector<hdc::ReferenceMotion>& motions = setup.motions;
+  Sim& sim = *setup.sim;
+  const double dt = sim.control_dt();
+  SoakTally t;
+  t.warmup_s = std::min(10.0, len.duration / 2);
+  t.rss_setup = rss_bytes();
+  t.runs.assign(motions.size(), 0);
+  size_t mi = 0;
+  const auto wall0 = Clock::now();
+  while (t.ticks < len.total_ticks) {
+    const hdc::ReferenceMotion& ref = motions[mi];
+    const long left = len.total_ticks - t.ticks;
+    const int max_frames = left + 1 < ref.num_frames() ? static_cast<int>(left + 1) : 0;
+    const TrackResult res = track_motion(sim, probe, ref, motion_name(r.files[mi]), static_cast<uint64_t>(t.episodes), hook, max_frames);
+    ++t.episodes;
+    ++t.runs[mi];
+    const long n = static_cast<long>(res.tick_seconds.size());
+    if (n == 0) throw hdc::Error(hdc::Status::State, "policy '" + setup.policy->name() + "' failed at the first frame of '" + r.files[mi] + "'");
+    t.ticks += n;
+    s.time_offset += static_cast<double>(n) * dt;
+    if (res.metrics.success && max_frames == 0) ++t.completed;
+    if (!res.metrics.success) {
+      if (s.last_pelvis_z < MetricThresholds{}.min_pelvis_height)
+        ++t.falls;
+      else
+        ++t.lost;
+    }
+    // chained; a failed motion restarts from its start unless --skip-failed
+    if (res.metrics.success || r.skip_failed) mi = (mi + 1) % motions.size();
+    if (t.rss_warm == 0.0 && s.time_offset >= t.warmup_s) t.rss_warm = rss_bytes();
+    t.rss_max = std::max(t.rss_max, rss_bytes());
+  }
+  t.wall = std::chrono::duration<double>(Clock::now() - wall0).count();
+  t.rss_end = rss_bytes();
+  return t;
+}
+
+// The report (the JSON of --json; the printed summary is read from it).
+nlohmann::json soak_json(const SoakRun& r, const ToolSetup& setup, const Probe& probe, const SoakStats& s,
+                         const SoakLength& len, const SoakTally& t, double rss_start, const std::string& hash) {
+  const double win = std::min(60.0, len.duration / 2);
+  const Window first = window(s, 0.0, win), last = window(s, len.duration - win, len.duration + 1.0);
+  nlohmann::json j;
+  j["policy"] = setup.policy->name();
+  j["env"] = env_name(r.env);
+  j["obs_noise_level"] = setup.options.obs_noise_level;
+  j["sampling"] = r.sampling;
+  j["seed"] = r.seed;
+  j["motions"] = r.files.size();
+  j["skip_failed"] = r.skip_failed;
+  nlohmann::json per = nlohmann::json::object();
+  for (size_t i = 0; i < r.files.size(); ++i) per[motion_name(r.files[i])] = t.runs[i];
+  j["episodes_per_motion"] = per;
+  j["sim_seconds"] = len.duration;
+  j["wall_seconds"] = t.wall;
+  j["ticks"] = t.ticks;
+  j["episodes"] = t.episodes;
+  j["motions_completed"] = t.completed;
+  j["falls"] = t.falls;
+  j["lost"] = t.lost;
+  j["nonfinite"] = {{"state", s.nonfinite_state}, {"obs", probe.controller_policy() ? nlohmann::json(s.nonfinite_obs) : nlohmann::json(nullptr)},
+                    {"actions", s.nonfinite_actions}};
+  j["policy_errors"] = s.policy_errors;
+  if (const ControllerPolicy* cp = probe.controller_policy()) {
+    const hdc::ControllerFaults& f = cp->controller().faults();
+    j["controller_faults"] = {{"nonfinite_obs", f.nonfinite_obs}, {"not_primed", f.not_primed},
+                              {"nonfinite_actions", f.nonfinite_actions}, {"clipped_obs", f.clipped_obs},
+                              {"clipped_actions", f.clipped_actions}};
+  }
+  nlohmann::json p50_per_minute = nlohmann::json::array();  // a trend here is drift, jumps are load
+  for (int m = 0; m < len.n_minutes; ++m) p50_per_minute.push_back(window(s, 60.0 * m, 60.0 * (m + 1)).p50);
+  j["latency"] = {{"window_s", win}, {"first", window_json(first)}, {"last", window_json(last)},
+                  {"p50_ms_per_minute", p50_per_minute}};
+  nlohmann::json per_minute = nlohmann::json::array();
+  for (size_t m = 0; m < s.err_sum.size(); ++m)
+    per_minute.push_back(s.err_frames[m] ? nlohmann::json(1000.0 * s.err_sum[m] / static_cast<double>(s.err_frames[m])) : nlohmann::json(nullptr));
+  j["tracking_mm_per_minute"] = per_minute;
+  j["rss_mb"] = {{"start", rss_start / 1e6}, {"setup", t.rss_setup / 1e6}, {"warmup", t.rss_warm / 1e6},
+                 {"end", t.rss_end / 1e6}, {"max", t.rss_max / 1e6}, {"growth_after_warmup_kb", (t.rss_end - t.rss_warm) / 1e3}};
+  j["trajectory_hash"] = hash;
+  return j;
+}
+
+void print_summary(const nlohmann::json& j, const SoakRun& r, const Probe& probe, const SoakStats& s,
+                   const SoakLength& len, const SoakTally& t, double rss_start, const std::string& hash) {
+  const auto& lat = j["latency"];
+  const double win = lat["window_s"].get<double>();
+  const auto& first = lat["first"];
+  const auto& last = lat["last"];
+  std::printf("%s, %s, seed %" PRIu64 ": %.1f simulated s (%ld ticks, %.1f s wall), %ld episodes, %ld motions completed, "
+              "%ld falls, %ld lost\n", j["policy"].get<std::string>().c_str(), env_name(r.env), r.seed, len.duration, t.ticks,
+              t.wall, t.episodes, t.completed, t.falls, t.lost);
+  std::printf("non-finite: state %ld, obs %s, actions %ld; policy errors %ld\n", s.nonfinite_state,
+              probe.controller_policy() ? std::to_string(s.nonfinite_obs).c_str() : "-", s.nonfinite_actions, s.policy_errors);
+  std::printf("tick latency first %.0f s: p50 %.3f p99 %.3f max %.3f ms; last %.0f s: p50 %.3f p99 %.3f max %.3f ms\n", win,
+              first["p50_ms"].get<double>(), first["p99_ms"].get<double>(), first["max_ms"].get<double>(), win,
+              last["p50_ms"].get<double>(), last["p99_ms"].get<double>(), last["max_ms"].get<double>());
+  std::printf("tick latency p50 per minute (ms):");
+  for (const auto& v : lat["p50_ms_per_minute"]) std::printf(" %.3f", v.get<double>());
+  std::printf("\ntracking error per minute (mm):");
+  for (const auto& v : j["tracking_mm_per_minute"]) v.is_null() ? std::printf(" -") : std::printf(" %.1f", v.get<double>());
+  std::printf("\nRSS MB: start %.1f, setup %.1f, after %.0f s %.1f, end %.1f (growth %+.0f kB)\ntrajectory hash %s\n",
+              rss_start / 1e6, t.rss_setup / 1e6, t.warmup_s, t.rss_warm / 1e6, t.rss_end / 1e6,
+              (t.rss_end - t.rss_warm) / 1e3, hash.c_str());
+}
+
+// The soak: setup, the stats sized before the first tick, the episodes, the report.
+void run(const SoakRun& r, double rss_start) {
+  ToolSetup setup = make_tool_setup(r.policy_spec, r.files, r.sim_options);
+  const double dt = setup.sim->control_dt();
+  SoakLength len;
+  len.total_ticks = std::max(1L, std::lround(r.minutes * 60.0 / dt));
+  len.duration = static_cast<double>(len.total_ticks) * dt;
+  len.n_minutes = static_cast<int>(std::ceil(len.duration / 60.0 - 1e-9));
+  SoakStats s;
+  s.tick_time.assign(static_cast<size_t>(len.total_ticks), 0.0);
+  s.tick_seconds.assign(static_cast<size_t>(len.total_ticks), 0.0);
+  s.err_sum.assign(static_cast<size_t>(len.n_minutes), 0.0);
+  s.err_frames.assign(static_cast<size_t>(len.n_minutes), 0);
+  Probe probe(*setup.policy, s);
+  const FrameHook hook = [&](Sim& sm, const hdc::MotionSample& ref) {
+    const double t = s.time_offset + sm.time();
+    const size_t minute = std::min(static_cast<size_t>(t / 60.0), s.err_sum.size() - 1);
+    s.err_sum[minute] += (sm.body_positions() - ref.body_pos).colwise().norm().mean();
+    ++s.err_frames[minute];
+    s.last_pelvis_z = sm.body_positions()(2, 0);
+  };
+  const SoakTally t = run_episodes(r, setup, probe, s, hook, len);
+
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016" PRIx64, s.hash);
+  const nlohmann::json j = soak_json(r, setup, probe, s, len, t, rss_start, hash);
+  print_summary(j, r, probe, s, len, t, rss_start, hash);
+  if (r.json_path) write_json(*r.json_path, j);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -137,129 +321,7 @@ int main(int argc, char** argv) {
     }
     const double rss_start = rss_bytes();
     const Args args(argc, argv, {"policy", "motions", "motion", "minutes", "env", "seed", "json", "obs-noise-level", "sampling"}, {"skip-failed"});
-    const bool skip_failed = args.has("skip-failed");
-    const std::string policy_spec = args.get("policy");
-    if (args.has("motions") == args.has("motion")) throw hdc::Error(hdc::Status::InvalidArgument, "give one of --motions DIR or --motion CSV");
-    const double minutes = args.has("minutes") ? args.get_double("minutes") : 10.0;
-    if (!(minutes > 0.0)) throw hdc::Error(hdc::Status::InvalidArgument, "--minutes must be > 0");
-    const Env env = parse_env(args.get_or("env", "clean"));
-    const uint64_t seed = args.get_u64("seed", 0);
-    const std::vector<std::string> files =
-        args.has("motions") ? list_motions(args.get("motions")) : std::vector<std::string>{args.get("motion")};
-
-    ToolSetup setup = make_tool_setup(policy_spec, files, sim_options_from_args(args));
-    const std::vector<hdc::ReferenceMotion>& motions = setup.motions;
-    Sim& sim = *setup.sim;
-    const auto& inner = setup.policy;
-
-    const double dt = sim.control_dt();
-    const long total_ticks = std::max(1L, std::lround(minutes * 60.0 / dt));
-    const double duration = static_cast<double>(total_ticks) * dt;
-    const int n_minutes = static_cast<int>(std::ceil(duration / 60.0 - 1e-9));
-    SoakStats s;
-    s.tick_time.assign(static_cast<size_t>(total_ticks), 0.0);
-    s.tick_seconds.assign(static_cast<size_t>(total_ticks), 0.0);
-    s.err_sum.assign(static_cast<size_t>(n_minutes), 0.0);
-    s.err_frames.assign(static_cast<size_t>(n_minutes), 0);
-    Probe probe(*inner, s);
-    const FrameHook hook = [&](Sim& sm, const hdc::MotionSample& ref) {
-      const double t = s.time_offset + sm.time();
-      const size_t minute = std::min(static_cast<size_t>(t / 60.0), s.err_sum.size() - 1);
-      s.err_sum[minute] += (sm.body_positions() - ref.body_pos).colwise().norm().mean();
-      ++s.err_frames[minute];
-      s.last_pelvis_z = sm.body_positions()(2, 0);
-    };
-
-    const double warmup_s = std::min(10.0, duration / 2);
-    double rss_warm = 0.0, rss_max = 0.0;
-    const double rss_setup = rss_bytes();
-    long ticks = 0, episodes = 0, completed = 0, falls = 0, lost = 0;
-    size_t mi = 0;
-    std::vector<long> runs(motions.size(), 0);  // episodes started per motion
-    const auto wall0 = Clock::now();
-    while (ticks < total_ticks) {
-      const hdc::ReferenceMotion& ref = motions[mi];
-      const long left = total_ticks - ticks;
-      const int max_frames = left + 1 < ref.num_frames() ? static_cast<int>(left + 1) : 0;
-      const TrackResult r = track_motion(sim, probe, ref, motion_name(files[mi]), static_cast<uint64_t>(episodes), hook, max_frames);
-      ++episodes;
-      ++runs[mi];
-      const long n = static_cast<long>(r.tick_seconds.size());
-      if (n == 0) throw hdc::Error(hdc::Status::State, "policy '" + inner->name() + "' failed at the first frame of '" + files[mi] + "'");
-      ticks += n;
-      s.time_offset += static_cast<double>(n) * dt;
-      if (r.metrics.success && max_frames == 0) ++completed;
-      if (!r.metrics.success) {
-        if (s.last_pelvis_z < MetricThresholds{}.min_pelvis_height)
-          ++falls;
-        else
-          ++lost;
-      }
-      // chained; a failed motion restarts from its start unless --skip-failed
-      if (r.metrics.success || skip_failed) mi = (mi + 1) % motions.size();
-      if (rss_warm == 0.0 && s.time_offset >= warmup_s) rss_warm = rss_bytes();
-      rss_max = std::max(rss_max, rss_bytes());
-    }
-    const double wall = std::chrono::duration<double>(Clock::now() - wall0).count();
-    const double rss_end = rss_bytes();
-    const double win = std::min(60.0, duration / 2);
-    const Window first = window(s, 0.0, win), last = window(s, duration - win, duration + 1.0);
-
-    char hash[17];
-    std::snprintf(hash, sizeof hash, "%016" PRIx64, s.hash);
-    nlohmann::json j;
-    j["policy"] = inner->name();
-    j["env"] = env_name(env);
-    j["obs_noise_level"] = setup.options.obs_noise_level;
-    j["sampling"] = args.get_or("sampling", "model");
-    j["seed"] = seed;
-    j["motions"] = files.size();
-    j["skip_failed"] = skip_failed;
-    nlohmann::json per = nlohmann::json::object();
-    for (size_t i = 0; i < files.size(); ++i) per[motion_name(files[i])] = runs[i];
-    j["episodes_per_motion"] = per;
-    j["sim_seconds"] = duration;
-    j["wall_seconds"] = wall;
-    j["ticks"] = ticks;
-    j["episodes"] = episodes;
-    j["motions_completed"] = completed;
-    j["falls"] = falls;
-    j["lost"] = lost;
-    j["nonfinite"] = {{"state", s.nonfinite_state}, {"obs", probe.controller_policy() ? nlohmann::json(s.nonfinite_obs) : nlohmann::json(nullptr)},
-                      {"actions", s.nonfinite_actions}};
-    j["policy_errors"] = s.policy_errors;
-    if (const ControllerPolicy* cp = probe.controller_policy()) {
-      const hdc::ControllerFaults& f = cp->controller().faults();
-      j["controller_faults"] = {{"nonfinite_obs", f.nonfinite_obs}, {"not_primed", f.not_primed},
-                                {"nonfinite_actions", f.nonfinite_actions}, {"clipped_obs", f.clipped_obs},
-                                {"clipped_actions", f.clipped_actions}};
-    }
-    nlohmann::json p50_per_minute = nlohmann::json::array();  // a trend here is drift, jumps are load
-    for (int m = 0; m < n_minutes; ++m) p50_per_minute.push_back(window(s, 60.0 * m, 60.0 * (m + 1)).p50);
-    j["latency"] = {{"window_s", win}, {"first", window_json(first)}, {"last", window_json(last)},
-                    {"p50_ms_per_minute", p50_per_minute}};
-    nlohmann::json per_minute = nlohmann::json::array();
-    for (size_t m = 0; m < s.err_sum.size(); ++m)
-      per_minute.push_back(s.err_frames[m] ? nlohmann::json(1000.0 * s.err_sum[m] / static_cast<double>(s.err_frames[m])) : nlohmann::json(nullptr));
-    j["tracking_mm_per_minute"] = per_minute;
-    j["rss_mb"] = {{"start", rss_start / 1e6}, {"setup", rss_setup / 1e6}, {"warmup", rss_warm / 1e6},
-                   {"end", rss_end / 1e6}, {"max", rss_max / 1e6}, {"growth_after_warmup_kb", (rss_end - rss_warm) / 1e3}};
-    j["trajectory_hash"] = hash;
-
-    std::printf("%s, %s, seed %" PRIu64 ": %.1f simulated s (%ld ticks, %.1f s wall), %ld episodes, %ld motions completed, "
-                "%ld falls, %ld lost\n", inner->name().c_str(), env_name(env), seed, duration, ticks, wall, episodes,
-                completed, falls, lost);
-    std::printf("non-finite: state %ld, obs %s, actions %ld; policy errors %ld\n", s.nonfinite_state,
-                probe.controller_policy() ? std::to_string(s.nonfinite_obs).c_str() : "-", s.nonfinite_actions, s.policy_errors);
-    std::printf("tick latency first %.0f s: p50 %.3f p99 %.3f max %.3f ms; last %.0f s: p50 %.3f p99 %.3f max %.3f ms\n", win,
-                first.p50, first.p99, first.max, win, last.p50, last.p99, last.max);
-    std::printf("tick latency p50 per minute (ms):");
-    for (const auto& v : p50_per_minute) std::printf(" %.3f", v.get<double>());
-    std::printf("\ntracking error per minute (mm):");
-    for (const auto& v : per_minute) v.is_null() ? std::printf(" -") : std::printf(" %.1f", v.get<double>());
-    std::printf("\nRSS MB: start %.1f, setup %.1f, after %.0f s %.1f, end %.1f (growth %+.0f kB)\ntrajectory hash %s\n",
-                rss_start / 1e6, rss_setup / 1e6, warmup_s, rss_warm / 1e6, rss_end / 1e6, (rss_end - rss_warm) / 1e3, hash);
-    if (args.has("json")) write_json(args.get("json"), j);
+    run(parse_run(args), rss_start);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hdc-soak: %s\n", e.what());

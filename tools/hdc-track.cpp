@@ -9,6 +9,7 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "hdc/error.h"
 #include "tool_support.h"
@@ -21,6 +22,95 @@ static const char* kUsage =
     "usage: hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV "
     "[--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]";
 
+namespace {
+
+// What the command line asks for.
+struct TrackRun {
+  std::string policy_spec, motion_path;
+  Env env = Env::Clean;
+  uint64_t seed = 0;
+  SimOptions sim_options;
+  std::optional<double> max_seconds;
+  std::optional<std::string> json_path, trajectory_path, video_path;
+  std::string sampling;
+};
+
+TrackRun parse_run(const Args& args) {
+  TrackRun r;
+  r.policy_spec = args.get("policy");
+  r.motion_path = args.get("motion");
+  r.env = parse_env(args.get_or("env", "clean"));
+  r.seed = args.get_u64("seed", 0);
+  r.sim_options = sim_options_from_args(args);
+  r.max_seconds = max_seconds_arg(args);
+  if (args.has("json")) r.json_path = args.get("json");
+  if (args.has("trajectory")) r.trajectory_path = args.get("trajectory");
+  if (args.has("video")) r.video_path = args.get("video");
+  r.sampling = args.get_or("sampling", "model");
+  return r;
+}
+
+// The trajectory CSV with its header: t, the robot's q, the reference q (spec joint order).
+void open_trajectory(std::ofstream& traj, const std::string& path, const hdc::RobotSpec& spec) {
+  traj.open(path);
+  if (!traj) throw hdc::Error(hdc::Status::IO, "cannot write trajectory file '" + path + "'");
+  traj << "t";
+  for (const auto& j : spec.joints) traj << ",q_" << j.name;
+  for (const auto& j : spec.joints) traj << ",ref_" << j.name;
+  traj << "\n";
+}
+
+// Per scored frame: a video frame with the reference as ghosts, a trajectory row.
+FrameHook frame_hook(std::optional<VideoRecorder>& video, std::ofstream& traj, const std::string& name) {
+  if (!video && !traj.is_open()) return {};
+  return [&video, &traj, name](Sim& s, const hdc::MotionSample& r) {
+    if (video) {
+      char text[128];
+      std::snprintf(text, sizeof text, "%s  t = %.2f s", name.c_str(), s.time());
+      video->add_frame(s.model(), s.data(), r.body_pos, text);
+    }
+    if (traj.is_open()) {
+      char cell[32];
+      std::snprintf(cell, sizeof cell, "%.4f", r.time);
+      traj << cell;
+      for (int i = 0; i < s.state().q.size(); ++i) traj << ',' << s.state().q[i];
+      for (int i = 0; i < r.q.size(); ++i) traj << ',' << r.q[i];
+      traj << '\n';
+    }
+  };
+}
+
+// The motion tracked, the video and trajectory written, the metrics printed (and as JSON).
+void run(const TrackRun& r) {
+  ToolSetup setup = make_tool_setup(r.policy_spec, {r.motion_path}, r.sim_options);
+  const hdc::ReferenceMotion& ref = setup.motions.front();
+  Sim& sim = *setup.sim;
+  const auto& policy = setup.policy;
+  const int max_frames = max_frames_for(r.max_seconds, sim.control_dt());
+
+  std::optional<VideoRecorder> video;
+  if (r.video_path) video.emplace(setup.sim_model->model(), *r.video_path);
+  std::ofstream traj;
+  if (r.trajectory_path) open_trajectory(traj, *r.trajectory_path, setup.robot->spec());
+  const FrameHook hook = frame_hook(video, traj, motion_name(r.motion_path));
+  const TrackResult result = track_motion(sim, *policy, ref, motion_name(r.motion_path), 0, hook, max_frames);
+  if (video) video->close();
+  if (traj.is_open() && !traj.flush())
+    throw hdc::Error(hdc::Status::IO, "write error on trajectory file '" + *r.trajectory_path + "'");
+
+  EvalReport report{policy->name(), env_name(r.env), r.seed, {result.metrics}, result.tick_seconds,
+                    setup.options.obs_noise_level};
+  report.sampling = r.sampling;
+  const MotionResult& m = result.metrics;
+  std::printf("%s: %s after %d of %d frames (%.2f s)\n", m.name.c_str(), m.success ? "tracked" : "FAILED", m.frames,
+              m.total_frames, (m.frames - 1) * sim.control_dt());
+  std::fputs(report_table(report).c_str(), stdout);
+  if (video) std::printf("video: %s (%d frames)\n", r.video_path->c_str(), video->frames());
+  if (r.json_path) write_json(*r.json_path, report_json(report));
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);  // a dying ffmpeg must give a write error, not kill us
   try {
@@ -29,62 +119,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     const Args args(argc, argv, {"policy", "motion", "env", "seed", "max-seconds", "json", "obs-noise-level", "trajectory", "video", "sampling"});
-    const std::string policy_spec = args.get("policy");
-    const std::string motion_path = args.get("motion");
-    const Env env = parse_env(args.get_or("env", "clean"));
-    const uint64_t seed = args.get_u64("seed", 0);
-
-    ToolSetup setup = make_tool_setup(policy_spec, {motion_path}, sim_options_from_args(args));
-    const auto& robot = setup.robot;
-    const hdc::ReferenceMotion& ref = setup.motions.front();
-    Sim& sim = *setup.sim;
-    const auto& policy = setup.policy;
-    const int max_frames = max_frames_arg(args, sim.control_dt());
-
-    std::optional<VideoRecorder> video;
-    if (args.has("video")) video.emplace(setup.sim_model->model(), args.get("video"));
-    // One row per scored frame: time, the robot's q, the reference q (spec joint order).
-    std::ofstream traj;
-    if (args.has("trajectory")) {
-      traj.open(args.get("trajectory"));
-      if (!traj) throw hdc::Error(hdc::Status::IO, "cannot write trajectory file '" + args.get("trajectory") + "'");
-      traj << "t";
-      for (const auto& j : robot->spec().joints) traj << ",q_" << j.name;
-      for (const auto& j : robot->spec().joints) traj << ",ref_" << j.name;
-      traj << "\n";
-    }
-    FrameHook hook;
-    if (video || traj.is_open()) {
-      hook = [&](Sim& s, const hdc::MotionSample& r) {
-        if (video) {
-          char text[128];
-          std::snprintf(text, sizeof text, "%s  t = %.2f s", motion_name(motion_path).c_str(), s.time());
-          video->add_frame(s.model(), s.data(), r.body_pos, text);
-        }
-        if (traj.is_open()) {
-          char cell[32];
-          std::snprintf(cell, sizeof cell, "%.4f", r.time);
-          traj << cell;
-          for (int i = 0; i < s.state().q.size(); ++i) traj << ',' << s.state().q[i];
-          for (int i = 0; i < r.q.size(); ++i) traj << ',' << r.q[i];
-          traj << '\n';
-        }
-      };
-    }
-    const TrackResult result = track_motion(sim, *policy, ref, motion_name(motion_path), 0, hook, max_frames);
-    if (video) video->close();
-    if (traj.is_open() && !traj.flush())
-      throw hdc::Error(hdc::Status::IO, "write error on trajectory file '" + args.get("trajectory") + "'");
-
-    EvalReport report{policy->name(), env_name(env), seed, {result.metrics}, result.tick_seconds,
-                      setup.options.obs_noise_level};
-    report.sampling = args.get_or("sampling", "model");
-    const MotionResult& m = result.metrics;
-    std::printf("%s: %s after %d of %d frames (%.2f s)\n", m.name.c_str(), m.success ? "tracked" : "FAILED", m.frames,
-                m.total_frames, (m.frames - 1) * sim.control_dt());
-    std::fputs(report_table(report).c_str(), stdout);
-    if (video) std::printf("video: %s (%d frames)\n", args.get("video").c_str(), video->frames());
-    if (args.has("json")) write_json(args.get("json"), report_json(report));
+    run(parse_run(args));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hdc-track: %s\n", e.what());
