@@ -54,8 +54,8 @@ struct DrRanges {
   DrRanges with_terms(const std::string& which) const;
   // hdc-collect's --dr-range: "NAME=LO:HI[,NAME=LO:HI...]" narrows or moves ranges, NAME one of
   // friction, mass, gain (kp and kd), latency_ms, com_offset (LO must be 0: the range is
-  // U(−HI, HI) per axis) — e.g. to put more data where a model falls (docs/results.md,
-  // "Where HDC falls under dr"). Throws hdc::Error(InvalidArgument) naming the bad item.
+  // U(−HI, HI) per axis) — e.g. to put more data where a model falls (docs/experiments/
+  // dr-failures.md). Throws hdc::Error(InvalidArgument) naming the bad item.
   DrRanges with_ranges(const std::string& spec) const;
 };
 

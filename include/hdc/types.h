@@ -12,7 +12,7 @@ enum class Primer { Zero = 0, Noise = 1 };
 // "stochastic": the DDPM posterior's σ z in every jump, primed and appended actions drawn as
 // the primer says (design.md). "deterministic": every draw replaced by its mean, 0 (σ = 0,
 // primed and appended actions at the normalized mean action): the same network, a
-// noise-free closed loop (docs/results.md, "Deterministic streaming").
+// noise-free closed loop (docs/experiments/deterministic-sampling.md).
 enum class Sampling { Stochastic = 0, Deterministic = 1 };
 
 inline const char* prediction_name(Prediction p) noexcept { return p == Prediction::X0 ? "x0" : "epsilon"; }

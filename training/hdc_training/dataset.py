@@ -16,7 +16,7 @@ its source in _TERM_VALUES:
                  noise, as the robot got it), and at an episode's first frame that frame's joint
                  positions (what the PD holds at reset). Not the previous label: with the clean
                  labels in the history the network learns to continue them and ignores the state
-                 (measured in docs/results.md, "Telling the network the latency").
+                 (measured in docs/experiments/latency-term.md).
 The recorded .npy files are the same either way, so one collected dataset serves every layout.
 """
 from __future__ import annotations
