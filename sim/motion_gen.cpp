@@ -729,7 +729,6 @@ void MotionGenOptions::validate() const {
   if (!(com_margin >= 0 && zmp_margin >= -0.05 && clearance >= 0 && clearance <= 0.2)) bad("bad margins");
   if (!(velocity_fraction > 0 && velocity_fraction <= 1)) bad("velocity_fraction must be in (0, 1]");
   if (!(max_attempts >= 1)) bad("max_attempts must be >= 1");
-  if (foot_bodies.empty()) bad("foot_bodies is empty");
 }
 
 double SupportPolygon::inside_distance(const Eigen::Vector2d& p, Eigen::Vector2d* outward_normal) const {
@@ -986,6 +985,9 @@ struct MotionGenerator::Impl {
 MotionGenerator::MotionGenerator(const RobotSpec& spec, const std::string& scene_xml, MotionGenOptions options)
     : spec_(spec), opt_(std::move(options)), impl_(std::make_unique<Impl>()) {
   opt_.validate();
+  if (!spec_.has_feet)
+    throw Error(Status::InvalidArgument, "motion generator: robot spec '" + spec_.source +
+                                             "' has no \"feet\" section (feet.left, feet.right): it plants the feet");
   Impl& I = *impl_;
   char err[1000] = "";
   I.m = mj_loadXML(scene_xml.c_str(), nullptr, err, sizeof err);
@@ -1016,7 +1018,7 @@ MotionGenerator::MotionGenerator(const RobotSpec& spec, const std::string& scene
   I.root_qadr = I.m->jnt_qposadr[I.m->body_jntadr[I.root_body]];
   I.root_dadr = I.m->jnt_dofadr[I.m->body_jntadr[I.root_body]];
   for (int k = 0; k < 6; ++k) I.cols.push_back(I.root_dadr + k);
-  for (const auto& name : opt_.foot_bodies) {
+  for (const std::string& name : {spec_.feet.left, spec_.feet.right}) {
     const int b = mj_name2id(I.m, mjOBJ_BODY, name.c_str());
     if (b < 0) throw Error(Status::Format, "scene '" + scene_xml + "' has no foot body '" + name + "'");
     I.foot_body.push_back(b);

@@ -56,7 +56,6 @@ struct MotionGenOptions {
   double forward_shift = 0.03;
   double max_foot_error = 0.001;   // foot position error the IK must reach [m]
   int max_attempts = 6;            // regenerate smaller/slower this many times before giving up
-  std::vector<std::string> foot_bodies = {"left_ankle_link", "right_ankle_link"};
   void validate() const;           // throws hdc::Error(InvalidArgument)
 };
 
@@ -101,6 +100,8 @@ struct SupportPolygon {
 // One generator per thread: it owns a MuJoCo model copy (with clearance margins) and mjData.
 class MotionGenerator {
  public:
+  // The feet it plants are the spec's "feet" (left, right); throws hdc::Error(InvalidArgument)
+  // naming that section when the spec has none, hdc::Error naming the scene for a missing body.
   MotionGenerator(const RobotSpec& spec, const std::string& scene_xml, MotionGenOptions options = {});
   ~MotionGenerator();
   MotionGenerator(const MotionGenerator&) = delete;

@@ -16,6 +16,9 @@ void OracleConfig::validate() const {
   const auto n = static_cast<Eigen::Index>(joint_names.size());
   if (n == 0) throw Error(Status::InvalidArgument, "OracleConfig: joint_names is empty");
   if (root_body.empty()) throw Error(Status::InvalidArgument, "OracleConfig: root_body is empty");
+  if (left_foot.empty() || right_foot.empty())
+    throw Error(Status::InvalidArgument, "OracleConfig: left_foot/right_foot are empty (the robot spec's \"feet\")");
+  if (!sole_offset.allFinite()) throw Error(Status::InvalidArgument, "OracleConfig: sole_offset is not finite");
   if (kp.size() != n || kd.size() != n || home_q.size() != n)
     throw Error(Status::Shape, "OracleConfig: kp, kd and home_q need one entry per joint (" + std::to_string(n) +
                                    "), got " + std::to_string(kp.size()) + ", " + std::to_string(kd.size()) +

@@ -41,9 +41,9 @@ struct OracleConfig {
   Eigen::VectorXd kp, kd;
   std::string root_body;
   // The two feet: body names and the sole centre in each body's frame (where the contact wrench
-  // of the feed-forward is applied). The robot spec has no feet yet: these are the H1's.
-  std::string left_foot = "left_ankle_link", right_foot = "right_ankle_link";
-  Eigen::Vector3d sole_offset{0.05, 0.0, -0.07};
+  // of the feed-forward is applied); the robot spec's "feet".
+  std::string left_foot, right_foot;
+  Eigen::Vector3d sole_offset = Eigen::Vector3d::Zero();
   // Linearization point: joint angles (URDF order) and pelvis height of the standing pose.
   Eigen::VectorXd home_q;
   double home_height = 0.0;

@@ -1,14 +1,23 @@
 // oracle_policy.cpp — see oracle_policy.h.
 #include "oracle_policy.h"
 
+#include "hdc/error.h"
+
 namespace hdc::sim {
 
 OracleConfig oracle_config_for(const RobotConfig& r) {
+  if (r.left_foot.empty() || r.right_foot.empty())
+    throw Error(Status::InvalidArgument,
+                "the oracle needs the robot's feet: the robot spec has no \"feet\" section (feet.left, feet.right, "
+                "feet.sole_offset)");
   OracleConfig c;
   c.joint_names = r.joint_names;
   c.kp = r.kp;
   c.kd = r.kd;
   c.root_body = r.root_body;
+  c.left_foot = r.left_foot;
+  c.right_foot = r.right_foot;
+  c.sole_offset = r.sole_offset;
   c.home_q = r.home_q;
   c.home_height = r.home_root_pos.z();
   c.decimation = SimOptions{}.decimation;

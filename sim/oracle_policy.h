@@ -15,9 +15,9 @@
 
 namespace hdc::sim {
 
-// The oracle configuration for a robot: the joint names, nominal kp/kd, root body and home pose
-// of its RobotConfig (which come from the robot spec), the default tuning and the sim's
-// decimation.
+// The oracle configuration for a robot: the joint names, nominal kp/kd, root body, feet and home
+// pose of its RobotConfig (which come from the robot spec), the default tuning and the sim's
+// decimation. Throws hdc::Error(InvalidArgument) naming the spec's "feet" when the robot has none.
 OracleConfig oracle_config_for(const RobotConfig& robot);
 inline OracleConfig oracle_config_for(const SimModel& sim_model) { return oracle_config_for(sim_model.robot()); }
 

@@ -24,6 +24,11 @@ RobotConfig RobotConfig::from_spec(const RobotSpec& spec) {
   r.effort = spec.effort_limit();
   r.home_q = spec.home_q();
   r.home_root_pos = spec.home_root_pos;
+  if (spec.has_feet) {
+    r.left_foot = spec.feet.left;
+    r.right_foot = spec.feet.right;
+    r.sole_offset = spec.feet.sole_offset;
+  }
   if (r.kp.size() != nj) throw Error(Status::Shape, "robot spec " + spec.source + ": gains do not match the joints");
   return r;
 }
@@ -102,6 +107,8 @@ SimModel::SimModel(const std::string& scene_path, RobotConfig robot, Terrain ter
     };
     root_body_ = need(mjOBJ_BODY, robot_.root_body, "body");
     imu_body_ = need(mjOBJ_BODY, robot_.imu_body, "body");
+    for (const std::string* foot : {&robot_.left_foot, &robot_.right_foot})
+      if (!foot->empty()) need(mjOBJ_BODY, *foot, "foot body");
     const int rj = model_->body_jntadr[root_body_];
     if (rj < 0 || model_->jnt_type[rj] != mjJNT_FREE)
       throw Error(Status::Format, "MuJoCo scene '" + scene_path + "': root body '" + robot_.root_body +

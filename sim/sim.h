@@ -40,9 +40,13 @@ struct RobotConfig {
   Eigen::VectorXd kp, kd, effort;  // nominal PD gains and effort limits, per joint
   Eigen::VectorXd home_q;          // home pose, per joint (the oracle's linearization point)
   Eigen::Vector3d home_root_pos = Eigen::Vector3d::Zero();  // root position at home
+  // The feet (the spec's "feet"): foot bodies and the sole centre in each foot's frame. Empty
+  // names when the spec has no feet: the oracle refuses such a robot.
+  std::string left_foot, right_foot;
+  Eigen::Vector3d sole_offset = Eigen::Vector3d::Zero();
 
   // From a robot spec: joints, gains, limits and home pose, the full body set and its extended
-  // bodies. The only way the robot's facts reach the simulator and the oracle.
+  // bodies, the feet. The only way the robot's facts reach the simulator and the oracle.
   static RobotConfig from_spec(const RobotSpec& spec);
   void validate() const;  // throws hdc::Error(InvalidArgument/Shape)
 };

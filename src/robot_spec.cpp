@@ -177,6 +177,16 @@ RobotSpec RobotSpec::parse(const std::string& text, const std::string& source, c
     }
   }
 
+  if (doc.contains("feet")) {
+    const json& feet = doc["feet"];
+    if (!feet.is_object()) r.fail(".feet", "expected an object");
+    s.has_feet = true;
+    s.feet.left = r.string(feet, ".feet", "left");
+    s.feet.right = r.string(feet, ".feet", "right");
+    if (s.feet.left == s.feet.right) r.fail(".feet.right", "the same link as feet.left");
+    s.feet.sole_offset = r.vector(feet, ".feet", "sole_offset", 3);
+  }
+
   const json& sets = r.member(doc, "", "body_sets");
   s.three_point = r.names(sets, ".body_sets", "3point");
   s.full = r.names(sets, ".body_sets", "full");

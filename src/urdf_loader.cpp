@@ -116,6 +116,14 @@ RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
   imu_frame_ = frame_index(spec_.imu_body);
   if (imu_frame_ < 0 || imu_frame_ >= num_links_)
     throw Error(Status::Format, who + ": imu_body '" + spec_.imu_body + "' is not a URDF link");
+  auto need_link = [&](const char* field, const std::string& name) {
+    const int idx = frame_index(name);
+    if (idx < 0 || idx >= num_links_) throw Error(Status::Format, who + ": " + field + " '" + name + "' is not a URDF link");
+  };
+  if (spec_.has_feet) {
+    need_link("feet.left", spec_.feet.left);
+    need_link("feet.right", spec_.feet.right);
+  }
   auto resolve = [&](BodySet s, std::vector<int>& out) {
     for (const auto& name : spec_.bodies(s)) {
       const int idx = frame_index(name);

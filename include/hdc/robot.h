@@ -1,6 +1,6 @@
 // hdc/robot.h — the robot spec (robots/<name>/<name>.json): joints in policy order with limits,
 // PD gains, home pose and SDK motor map; the tracked body sets; the extended (virtual) bodies;
-// the IMU body; the URDF that carries the kinematic tree.
+// the IMU body; the feet; the URDF that carries the kinematic tree.
 //
 // The spec is plain data, loaded and validated once (hdc::Error names the file and the field).
 // The kinematic tree itself comes from the URDF: see hdc/kinematics.h.
@@ -36,6 +36,14 @@ struct ExtendedBodySpec {
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
 };
 
+// The two feet (optional section "feet"): the links that stand on the ground and the centre of
+// the sole in each foot link's frame. The oracle (contact wrench of its feed-forward) and the
+// motion generator (planted feet, support polygon) need them; the rest of the library does not.
+struct FeetSpec {
+  std::string left, right;   // URDF links
+  Eigen::Vector3d sole_offset = Eigen::Vector3d::Zero();
+};
+
 struct RobotSpec {
   std::string robot;                      // e.g. "unitree_h1"
   std::string source;                     // the file it was loaded from ("" if parsed from text)
@@ -50,6 +58,8 @@ struct RobotSpec {
   std::vector<ExtendedBodySpec> extended_bodies;
   std::vector<std::string> three_point;   // body set "3point"
   std::vector<std::string> full;          // body set "full"
+  bool has_feet = false;                  // the spec has a "feet" section
+  FeetSpec feet;                          // valid when has_feet
   int sdk_num_motors = 0;                 // length of the SDK motor arrays (0: no SDK map)
   std::vector<int> sdk_unused_motors;     // SDK slots no joint drives (H1: 9)
 

@@ -160,4 +160,11 @@ TEST_CASE("motion generator: clearance and balance probes", "[motion_gen]") {
   bad.max_seconds = 1;
   CHECK_THROWS_AS(MotionGenerator(spec, kScene, bad), Error);
   CHECK_THROWS_AS(MotionGenerator(spec, "/nonexistent/h1.xml"), Error);
+  // The planted feet are the spec's; without a "feet" section the generator refuses.
+  RobotSpec no_feet = spec;
+  no_feet.has_feet = false;
+  CHECK_THROWS_WITH(MotionGenerator(no_feet, kScene), Catch::Contains("\"feet\""));
+  RobotSpec other_feet = spec;
+  other_feet.feet.left = "left_foot";
+  CHECK_THROWS_WITH(MotionGenerator(other_feet, kScene), Catch::Contains("no foot body 'left_foot'"));
 }

@@ -108,6 +108,20 @@ TEST_CASE("oracle rejects bad configuration and input", "[oracle]") {
   bad = oracle_config_for(*sim_model());
   bad.kp.resize(5);
   CHECK_THROWS_AS(Oracle(m, bad), hdc::Error);
+  // The feet come from the robot spec; a spec without them cannot run the oracle.
+  const OracleConfig c = oracle_config_for(*sim_model());
+  CHECK(c.left_foot == robot()->spec().feet.left);
+  CHECK(c.right_foot == robot()->spec().feet.right);
+  CHECK(c.sole_offset == robot()->spec().feet.sole_offset);
+  hdc::RobotSpec no_feet = robot()->spec();
+  no_feet.has_feet = false;
+  no_feet.feet = {};
+  CHECK_THROWS_WITH(oracle_config_for(RobotConfig::from_spec(no_feet)), Catch::Contains("\"feet\""));
+  bad = oracle_config_for(*sim_model());
+  bad.right_foot = "right_foot";
+  CHECK_THROWS_WITH(Oracle(m, bad), Catch::Contains("'right_foot'"));
+  bad.right_foot.clear();
+  CHECK_THROWS_WITH(Oracle(m, bad), Catch::Contains("right_foot"));
 
   Oracle oracle(m, oracle_config_for(*sim_model()));
   mjData* d = mj_makeData(m);

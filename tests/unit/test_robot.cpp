@@ -83,6 +83,50 @@ TEST_CASE("robot spec: bad files and fields are named", "[robot]") {
   CHECK(contains(model_error(doc), ".body_sets.3point[1]: duplicate name 'left_hand'"));
 }
 
+TEST_CASE("robot spec: the feet section", "[robot]") {
+  const hdc::RobotSpec s = hdc::RobotSpec::load(kDir + "/h1.json");
+  REQUIRE(s.has_feet);
+  CHECK(s.feet.left == "left_ankle_link");
+  CHECK(s.feet.right == "right_ankle_link");
+  CHECK(s.feet.sole_offset == Eigen::Vector3d(0.05, 0.0, -0.07));
+  // Optional: a spec without it loads (the oracle and the motion generator refuse it).
+  auto doc = h1_json();
+  doc.erase("feet");
+  CHECK(model_error(doc) == "");
+  CHECK_FALSE(hdc::RobotSpec::parse(doc.dump(), "edited.json", kDir).has_feet);
+  // Refusals name the field.
+  doc = h1_json();
+  doc["feet"] = "left_ankle_link";
+  CHECK(contains(model_error(doc), "edited.json: .feet: expected an object"));
+  doc = h1_json();
+  doc["feet"].erase("right");
+  CHECK(contains(model_error(doc), "edited.json: .feet.right: missing"));
+  doc = h1_json();
+  doc["feet"]["left"] = "";
+  CHECK(contains(model_error(doc), ".feet.left: expected a non-empty string"));
+  doc = h1_json();
+  doc["feet"]["right"] = "left_ankle_link";
+  CHECK(contains(model_error(doc), ".feet.right: the same link as feet.left"));
+  doc = h1_json();
+  doc["feet"].erase("sole_offset");
+  CHECK(contains(model_error(doc), ".feet.sole_offset: missing"));
+  doc = h1_json();
+  doc["feet"]["sole_offset"] = {0.05, -0.07};
+  CHECK(contains(model_error(doc), ".feet.sole_offset: expected an array of 3 numbers"));
+  doc = h1_json();
+  doc["feet"]["sole_offset"][2] = "low";
+  CHECK(contains(model_error(doc), ".feet.sole_offset[2]: expected a finite number"));
+  // Against the URDF: real links only (an extended body is not a foot).
+  doc = h1_json();
+  doc["feet"]["left"] = "left_foot_link";
+  hdc::Status st = hdc::Status::Ok;
+  CHECK(contains(model_error(doc, &st), "edited.json: feet.left 'left_foot_link' is not a URDF link"));
+  CHECK(st == hdc::Status::Format);
+  doc = h1_json();
+  doc["feet"]["right"] = "right_hand";
+  CHECK(contains(model_error(doc), "feet.right 'right_hand' is not a URDF link"));
+}
+
 TEST_CASE("robot model: spec and URDF must agree", "[robot]") {
   auto doc = h1_json();
   hdc::Status st = hdc::Status::Ok;
