@@ -1,160 +1,220 @@
 // hdc-oracle-probe — runs the oracle on the built-in demo references in a bare MuJoCo loop
 // (PD at every sim step, optional latency and crude perturbations) and prints per-motion
 // tracking figures. A development probe for docs/oracle.md; hdc-eval is the real evaluation.
-//   hdc-oracle-probe [--scene XML] [--seconds S] [--latency-ms L] [--oracle-latency-ms L]
-//                    [--mass-scale F] [--kp-scale F] [--push N]
+//   hdc-oracle-probe [--robot SPEC] [--scene XML] [--seconds S] [--latency-ms L] [--oracle-latency-ms L]
+//                    [--mass-scale F] [--kp-scale F] [--push N] [--r-action R] [--w-joint W]
+//                    [--w-tilt W] [--dob T]
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "demo_references.h"
+#include "hdc/error.h"
 #include "oracle.h"
 #include "oracle_policy.h"
+#include "tool_support.h"
 
 using namespace hdc::sim;
 
+static const char* kUsage =
+    "usage: hdc-oracle-probe [--robot SPEC] [--scene XML] [--seconds S] [--latency-ms L] [--oracle-latency-ms L] "
+    "[--mass-scale F] [--kp-scale F] [--push N] [--r-action R] [--w-joint W] [--w-tilt W] [--dob T]";
+
 namespace {
-// The 23-body set: 20 real bodies + hands (0.3 m along the elbow's x) + head (0.75 m over the pelvis).
-void bodies(const mjModel* m, const mjData* d, std::vector<double>& out) {
-  static const char* names[20] = {"pelvis", "left_hip_yaw_link", "left_hip_roll_link", "left_hip_pitch_link",
-                                  "left_knee_link", "left_ankle_link", "right_hip_yaw_link", "right_hip_roll_link",
-                                  "right_hip_pitch_link", "right_knee_link", "right_ankle_link", "torso_link",
-                                  "left_shoulder_pitch_link", "left_shoulder_roll_link", "left_shoulder_yaw_link",
-                                  "left_elbow_link", "right_shoulder_pitch_link", "right_shoulder_roll_link",
-                                  "right_shoulder_yaw_link", "right_elbow_link"};
-  out.resize(69);
-  auto ext = [&](int k, const char* parent, double ox, double oy, double oz) {
-    const int b = mj_name2id(m, mjOBJ_BODY, parent);
-    const double* R = d->xmat + 9 * b;
-    for (int r = 0; r < 3; ++r) out[3 * k + r] = d->xpos[3 * b + r] + R[3 * r] * ox + R[3 * r + 1] * oy + R[3 * r + 2] * oz;
-  };
-  for (int k = 0; k < 20; ++k) ext(k, names[k], 0, 0, 0);
-  ext(20, "left_elbow_link", 0.3, 0, 0);
-  ext(21, "right_elbow_link", 0.3, 0, 0);
-  ext(22, "pelvis", 0, 0, 0.75);
+
+// What the command line asks for. Tuning values <= 0 (--dob: < 0) keep the oracle's defaults;
+// --oracle-latency-ms < 0 = the plant's latency.
+struct ProbeRun {
+  std::string robot = default_spec_path(), scene = default_scene_path();
+  double seconds = 15, latency_ms = 0, oracle_latency_ms = -1, mass_scale = 1, kp_scale = 1, push = 0;
+  double dob = -1, r_action = -1, w_joint = -1, w_tilt = -1;
+};
+
+ProbeRun parse_run(const Args& args) {
+  ProbeRun r;
+  r.robot = args.get_or("robot", r.robot);
+  r.scene = args.get_or("scene", r.scene);
+  r.seconds = args.get_double_or("seconds", r.seconds);
+  r.latency_ms = args.get_double_or("latency-ms", r.latency_ms);
+  r.oracle_latency_ms = args.get_double_or("oracle-latency-ms", r.oracle_latency_ms);
+  r.mass_scale = args.get_double_or("mass-scale", r.mass_scale);
+  r.kp_scale = args.get_double_or("kp-scale", r.kp_scale);
+  r.push = args.get_double_or("push", r.push);
+  r.r_action = args.get_double_or("r-action", r.r_action);
+  r.w_joint = args.get_double_or("w-joint", r.w_joint);
+  r.dob = args.get_double_or("dob", r.dob);
+  r.w_tilt = args.get_double_or("w-tilt", r.w_tilt);
+  return r;
 }
+
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+using ModelPtr = std::unique_ptr<mjModel, ModelDeleter>;
+using DataPtr = std::unique_ptr<mjData, DataDeleter>;
+
+// The spec's full body set on the MuJoCo model: per body the MuJoCo body it rides on and the
+// offset in that body's frame (zero for a real body, the spec's offset for an extended one).
+struct ScoredBodies {
+  std::vector<int> body;
+  std::vector<Eigen::Vector3d> offset;
+  int size() const { return static_cast<int>(body.size()); }
+};
+
+ScoredBodies full_body_set(const mjModel* m, const hdc::RobotSpec& spec, const std::string& scene) {
+  ScoredBodies s;
+  for (const auto& name : spec.full) {
+    std::string on = name;
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    for (const auto& e : spec.extended_bodies)
+      if (e.name == name) on = e.parent, offset = e.offset;
+    const int b = mj_name2id(m, mjOBJ_BODY, on.c_str());
+    if (b < 0) throw hdc::Error(hdc::Status::Format, "MuJoCo scene '" + scene + "' has no body '" + on + "'");
+    s.body.push_back(b);
+    s.offset.push_back(offset);
+  }
+  return s;
+}
+
+// World positions of the set's bodies (3 per body).
+void body_positions(const ScoredBodies& set, const mjData* d, std::vector<double>& out) {
+  out.resize(static_cast<std::size_t>(3 * set.size()));
+  for (int k = 0; k < set.size(); ++k) {
+    const int b = set.body[static_cast<std::size_t>(k)];
+    const Eigen::Vector3d& o = set.offset[static_cast<std::size_t>(k)];
+    const double* R = d->xmat + 9 * b;
+    for (int r = 0; r < 3; ++r) out[3 * k + r] = d->xpos[3 * b + r] + R[3 * r] * o.x() + R[3 * r + 1] * o.y() + R[3 * r + 2] * o.z();
+  }
+}
+
+// One demo motion on the perturbed plant (latency queue of `lat` sim steps, PD at every sim
+// step with the kp scale); prints its line.
+void probe_motion(const ProbeRun& r, const mjModel* m, mjModel* plant, mjData* d, mjData* refd, Oracle& oracle,
+                  DemoReferences& demos, const ScoredBodies& set, DemoMotion mo, int lat) {
+  const OracleConfig& cfg = oracle.config();
+  const int nj = oracle.num_joints(), nb = set.size();
+  const double dt = m->opt.timestep;
+  std::vector<int> qa(nj), da(nj);
+  for (int i = 0; i < nj; ++i) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, cfg.joint_names[i].c_str());
+    qa[i] = m->jnt_qposadr[j];
+    da[i] = m->jnt_dofadr[j];
+  }
+  hdc::MotionSample ref;
+  demos.sample(mo, 0, ref);
+  mj_resetData(plant, d);
+  d->qpos[2] = ref.root_pos.z();
+  for (int i = 0; i < nj; ++i) d->qpos[qa[i]] = ref.q[i];
+  mj_forward(plant, d);
+  oracle.reset(d, cfg.latency_steps);
+  std::vector<std::vector<double>> queue(lat + 1, std::vector<double>(ref.q.data(), ref.q.data() + nj));
+  std::vector<double> a(nj), rb, pb;
+  double sum_g = 0, sum_l = 0, max_mean = 0;
+  long frames = 0;
+  bool ok = true;
+  double fell_at = -1;
+  const int ticks = static_cast<int>(r.seconds / (dt * cfg.decimation));
+  for (int k = 0; k < ticks && ok; ++k) {
+    const double t = d->time;
+    demos.sample(mo, t + oracle.lookahead(), ref);
+    const hdc::Status st = oracle.act(plant, d, ref, a.data());
+    if (st != hdc::Status::Ok) throw hdc::Error(st, std::string("oracle act failed on ") + demo_motion_name(mo));
+    if (r.push > 0 && k % 250 == 125) d->qvel[0] += r.push / 10, d->qvel[1] += r.push / 20;  // crude velocity kick
+    for (int s = 0; s < cfg.decimation; ++s) {
+      queue.erase(queue.begin());
+      queue.push_back(a);
+      const std::vector<double>& ap = queue.front();
+      for (int i = 0; i < nj; ++i) {
+        double tq = r.kp_scale * cfg.kp[i] * (ap[i] - d->qpos[qa[i]]) - cfg.kd[i] * d->qvel[da[i]];
+        const double lim = m->actuator_ctrlrange[2 * i + 1];
+        d->ctrl[i] = std::fmax(-lim, std::fmin(lim, tq));
+      }
+      mj_step(plant, d);
+    }
+    // metrics against the reference at the current time
+    demos.sample(mo, d->time, ref);
+    mj_resetData(plant, refd);
+    refd->qpos[0] = ref.root_pos.x(); refd->qpos[1] = ref.root_pos.y(); refd->qpos[2] = ref.root_pos.z();
+    for (int i = 0; i < nj; ++i) refd->qpos[qa[i]] = ref.q[i];
+    mj_kinematics(plant, refd);
+    body_positions(set, d, pb);
+    body_positions(set, refd, rb);
+    double mg = 0, ml = 0;
+    for (int b = 0; b < nb; ++b) {
+      double eg = 0, el = 0;
+      for (int c = 0; c < 3; ++c) {
+        eg += std::pow(pb[3 * b + c] - rb[3 * b + c], 2);
+        el += std::pow((pb[3 * b + c] - pb[c]) - (rb[3 * b + c] - rb[c]), 2);
+      }
+      mg += std::sqrt(eg) / nb;
+      ml += std::sqrt(el) / nb;
+    }
+    sum_g += mg; sum_l += ml; ++frames;
+    max_mean = std::fmax(max_mean, mg);
+    if (mg > 0.5 || d->qpos[2] < 0.5) { ok = false; fell_at = d->time; }
+  }
+  std::printf("%-14s %s  frames %5ld  E_g-mpjpe %6.1f mm  E_mpjpe %6.1f mm  max mean dist %6.1f mm  pelvis z %.3f%s\n",
+              demo_motion_name(mo), ok ? "OK  " : "FAIL", frames, 1000 * sum_g / frames, 1000 * sum_l / frames,
+              1000 * max_mean, d->qpos[2], ok ? "" : (" fell at " + std::to_string(fell_at)).c_str());
+}
+
+// The oracle built on the nominal scene, then the three demo motions on the perturbed plant.
+void run(const ProbeRun& r) {
+  char err[1000] = "";
+  ModelPtr m(mj_loadXML(r.scene.c_str(), nullptr, err, sizeof err));
+  if (!m) throw hdc::Error(hdc::Status::IO, r.scene + ": " + err);
+  const hdc::RobotSpec spec = hdc::RobotSpec::load(r.robot);
+  OracleConfig cfg = oracle_config_for(RobotConfig::from_spec(spec));
+  DemoReferences demos(spec);
+  const ScoredBodies set = full_body_set(m.get(), spec, r.scene);
+  const double dt = m->opt.timestep;
+  const int lat = static_cast<int>(std::lround(r.latency_ms / 1000 / dt));
+  if (r.r_action > 0) cfg.r_action = r.r_action;
+  if (r.dob >= 0) cfg.dob_time_constant = r.dob;
+  if (r.w_joint > 0) cfg.w_joint = r.w_joint;
+  if (r.w_tilt > 0) cfg.w_root_tilt = cfg.w_root_height = r.w_tilt;
+  cfg.latency_steps =
+      static_cast<int>(std::lround((r.oracle_latency_ms < 0 ? r.latency_ms : r.oracle_latency_ms) / 1000 / dt));
+  Oracle oracle(m.get(), cfg);
+  std::printf("oracle: closed-loop spectral radius %.4f (latency model %d steps)\n", oracle.closed_loop_radius(),
+              cfg.latency_steps);
+  // Perturbed plant: scaled masses/inertias (the oracle keeps the nominal model).
+  ModelPtr plant(mj_copyModel(nullptr, m.get()));
+  for (int b = 1; b < plant->nbody; ++b) {
+    plant->body_mass[b] *= r.mass_scale;
+    for (int k = 0; k < 3; ++k) plant->body_inertia[3 * b + k] *= r.mass_scale;
+  }
+  DataPtr d(mj_makeData(plant.get())), refd(mj_makeData(plant.get()));
+  for (DemoMotion mo : {DemoMotion::ArmWaves, DemoMotion::KneeBends, DemoMotion::BoxingTwist})
+    probe_motion(r, m.get(), plant.get(), d.get(), refd.get(), oracle, demos, set, mo, lat);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scene = std::string(HDC_ROBOTS_DIR) + "/h1/h1.xml";
-  double seconds = 15, latency_ms = 0, oracle_latency_ms = -1, mass_scale = 1, kp_scale = 1, push = 0;
-  double dob = -1, r_action = -1, w_joint = -1, w_tilt = -1;
-  for (int i = 1; i < argc; ++i) {
-    auto val = [&]() -> const char* {
-      if (i + 1 >= argc) { std::fprintf(stderr, "hdc-oracle-probe: %s needs a value\n", argv[i]); std::exit(2); }
-      return argv[++i];
-    };
-    if (!std::strcmp(argv[i], "--scene")) scene = val();
-    else if (!std::strcmp(argv[i], "--seconds")) seconds = std::atof(val());
-    else if (!std::strcmp(argv[i], "--latency-ms")) latency_ms = std::atof(val());
-    else if (!std::strcmp(argv[i], "--oracle-latency-ms")) oracle_latency_ms = std::atof(val());
-    else if (!std::strcmp(argv[i], "--mass-scale")) mass_scale = std::atof(val());
-    else if (!std::strcmp(argv[i], "--kp-scale")) kp_scale = std::atof(val());
-    else if (!std::strcmp(argv[i], "--push")) push = std::atof(val());
-    else if (!std::strcmp(argv[i], "--r-action")) r_action = std::atof(val());
-    else if (!std::strcmp(argv[i], "--w-joint")) w_joint = std::atof(val());
-    else if (!std::strcmp(argv[i], "--dob")) dob = std::atof(val());
-    else if (!std::strcmp(argv[i], "--w-tilt")) w_tilt = std::atof(val());
-    else { std::fprintf(stderr, "hdc-oracle-probe: unknown option %s\n", argv[i]); return 2; }
+  if (argc == 2 && std::string(argv[1]) == "--help") {
+    std::puts(kUsage);
+    return 0;
   }
-  char err[1000] = "";
-  mjModel* m = mj_loadXML(scene.c_str(), nullptr, err, sizeof err);
-  if (!m) { std::fprintf(stderr, "hdc-oracle-probe: %s: %s\n", scene.c_str(), err); return 1; }
-  const hdc::RobotSpec spec = hdc::RobotSpec::load(default_spec_path());
-  OracleConfig cfg = oracle_config_for(RobotConfig::from_spec(spec));
-  DemoReferences demos(spec);
-  const double dt = m->opt.timestep;
-  const int lat = static_cast<int>(std::lround(latency_ms / 1000 / dt));
-  if (r_action > 0) cfg.r_action = r_action;
-  if (dob >= 0) cfg.dob_time_constant = dob;
-  if (w_joint > 0) cfg.w_joint = w_joint;
-  if (w_tilt > 0) cfg.w_root_tilt = cfg.w_root_height = w_tilt;
-  cfg.latency_steps = static_cast<int>(std::lround((oracle_latency_ms < 0 ? latency_ms : oracle_latency_ms) / 1000 / dt));
+  ProbeRun r;
   try {
-    Oracle oracle(m, cfg);
-    std::printf("oracle: closed-loop spectral radius %.4f (latency model %d steps)\n", oracle.closed_loop_radius(), cfg.latency_steps);
-    // Perturbed plant: scaled masses/inertias (the oracle keeps the nominal model).
-    mjModel* plant = mj_copyModel(nullptr, m);
-    for (int b = 1; b < plant->nbody; ++b) {
-      plant->body_mass[b] *= mass_scale;
-      for (int k = 0; k < 3; ++k) plant->body_inertia[3 * b + k] *= mass_scale;
-    }
-    mjData* d = mj_makeData(plant);
-    mjData* refd = mj_makeData(plant);
-    const int nj = static_cast<int>(cfg.joint_names.size());
-    std::vector<int> qa(nj), da(nj);
-    for (int i = 0; i < nj; ++i) {
-      const int j = mj_name2id(m, mjOBJ_JOINT, cfg.joint_names[i].c_str());
-      qa[i] = m->jnt_qposadr[j];
-      da[i] = m->jnt_dofadr[j];
-    }
-    for (DemoMotion mo : {DemoMotion::ArmWaves, DemoMotion::KneeBends, DemoMotion::BoxingTwist}) {
-      hdc::MotionSample ref;
-      demos.sample(mo, 0, ref);
-      mj_resetData(plant, d);
-      d->qpos[2] = ref.root_pos.z();
-      for (int i = 0; i < nj; ++i) d->qpos[qa[i]] = ref.q[i];
-      mj_forward(plant, d);
-      oracle.reset(d, cfg.latency_steps);
-      std::vector<std::vector<double>> queue(lat + 1, std::vector<double>(ref.q.data(), ref.q.data() + nj));
-      std::vector<double> a(nj), rb, pb;
-      double sum_g = 0, sum_l = 0, max_mean = 0;
-      long frames = 0;
-      bool ok = true;
-      double fell_at = -1;
-      const int ticks = static_cast<int>(seconds / (dt * cfg.decimation));
-      for (int k = 0; k < ticks && ok; ++k) {
-        const double t = d->time;
-        demos.sample(mo, t + oracle.lookahead(), ref);
-        if (oracle.act(plant, d, ref, a.data()) != hdc::Status::Ok) { std::fprintf(stderr, "act failed\n"); return 1; }
-        if (push > 0 && k % 250 == 125) d->qvel[0] += push / 10, d->qvel[1] += push / 20;  // crude velocity kick
-        for (int s = 0; s < cfg.decimation; ++s) {
-          queue.erase(queue.begin());
-          queue.push_back(a);
-          const std::vector<double>& ap = queue.front();
-          for (int i = 0; i < nj; ++i) {
-            double tq = kp_scale * cfg.kp[i] * (ap[i] - d->qpos[qa[i]]) - cfg.kd[i] * d->qvel[da[i]];
-            const double lim = m->actuator_ctrlrange[2 * i + 1];
-            d->ctrl[i] = std::fmax(-lim, std::fmin(lim, tq));
-          }
-          mj_step(plant, d);
-        }
-        // metrics against the reference at the current time
-        demos.sample(mo, d->time, ref);
-        mj_resetData(plant, refd);
-        refd->qpos[0] = ref.root_pos.x(); refd->qpos[1] = ref.root_pos.y(); refd->qpos[2] = ref.root_pos.z();
-        for (int i = 0; i < nj; ++i) refd->qpos[qa[i]] = ref.q[i];
-        mj_kinematics(plant, refd);
-        bodies(plant, d, pb);
-        bodies(plant, refd, rb);
-        double mg = 0, ml = 0;
-        for (int b = 0; b < 23; ++b) {
-          double eg = 0, el = 0;
-          for (int r = 0; r < 3; ++r) {
-            eg += std::pow(pb[3 * b + r] - rb[3 * b + r], 2);
-            el += std::pow((pb[3 * b + r] - pb[r]) - (rb[3 * b + r] - rb[r]), 2);
-          }
-          mg += std::sqrt(eg) / 23;
-          ml += std::sqrt(el) / 23;
-        }
-        sum_g += mg; sum_l += ml; ++frames;
-        max_mean = std::fmax(max_mean, mg);
-        if (mg > 0.5 || d->qpos[2] < 0.5) { ok = false; fell_at = d->time; }
-      }
-      std::printf("%-14s %s  frames %5ld  E_g-mpjpe %6.1f mm  E_mpjpe %6.1f mm  max mean dist %6.1f mm  pelvis z %.3f%s\n",
-                  demo_motion_name(mo), ok ? "OK  " : "FAIL", frames, 1000 * sum_g / frames, 1000 * sum_l / frames,
-                  1000 * max_mean, d->qpos[2], ok ? "" : (" fell at " + std::to_string(fell_at)).c_str());
-    }
-    mj_deleteData(refd);
-    mj_deleteData(d);
-    mj_deleteModel(plant);
+    const Args args(argc, argv, {"robot", "scene", "seconds", "latency-ms", "oracle-latency-ms", "mass-scale", "kp-scale", "push",
+                                 "r-action", "w-joint", "dob", "w-tilt"});
+    r = parse_run(args);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hdc-oracle-probe: %s (see --help)\n", e.what());
+    return 2;
+  }
+  try {
+    run(r);
+    return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hdc-oracle-probe: %s\n", e.what());
     return 1;
   }
-  mj_deleteModel(m);
-  return 0;
 }
