@@ -216,7 +216,7 @@ struct CollectPlan {
 // simulator settings and model.
 void plan_collection(CollectPlan& p) {
   const CollectOptions& opt = p.opt;
-  const std::string spec_path = opt.spec_path.empty() ? std::string(HDC_ROBOTS_DIR) + "/h1/h1.json" : opt.spec_path;
+  const std::string spec_path = opt.spec_path.empty() ? default_spec_path() : opt.spec_path;
   p.scene_path = opt.scene_path.empty() ? default_scene_path() : opt.scene_path;
   p.model = RobotModel::load(spec_path);
   p.dt = p.model->spec().control_dt;

@@ -4,7 +4,7 @@
 //   obs  = ObservationBuilder (3point and full) of the state and the reference at t + control_dt
 //          — the one C++ definition the controller uses; post-training adds observation noise
 //          (hdc::ObservationNoise) to the recorded observations only,
-//   label = the oracle's clean action (19 joint targets),
+//   label = the oracle's clean action (one joint target per spec joint),
 //   executed = label + action noise (pre-training: per-episode σ ~ U(0, action_noise_max),
 //          white Gaussian per tick and joint, clipped to the joint limits) — DART-style, so the
 //          data covers states off the oracle's own path together with the action that recovers.
@@ -16,7 +16,7 @@
 // below 0.5 m, the metrics' rule): the last fall_trim_s seconds before the failure are dropped
 // (the oracle can no longer recover there), the rest is kept unless drop_fallen.
 //
-// Output directory:
+// Output directory (the sizes are the H1's: 19 spec joints, 3- and 23-body goal sets):
 //   manifest.json  {"format": "hdc-dataset-v1", "stage", "control_hz": 50, "action_dim": 19,
 //                   "obs_dims": {"3point": 71, "full": 251}, "shards": [{"name", "frames",
 //                   "episodes"}], "collect": {settings, seed, throughput, fall counts}}
@@ -66,8 +66,8 @@ struct CollectOptions {
   double push_max_vel = 0.3;
   double fall_trim_s = 1.0;
   bool drop_fallen = false;
-  std::string spec_path;          // robot spec json ("" = robots/h1/h1.json)
-  std::string scene_path;         // MJCF ("" = robots/h1/h1.xml)
+  std::string spec_path;          // robot spec json ("" = default_spec_path(): robots/h1/h1.json)
+  std::string scene_path;         // MJCF ("" = default_scene_path(): robots/h1/h1.xml)
 
   double effective_action_noise() const noexcept;
   double effective_obs_noise() const noexcept;

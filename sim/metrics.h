@@ -2,7 +2,7 @@
 // docs/robot.md "Tracking metrics": compute_metrics_lite).
 //
 // Per control frame t, robot body positions p_tj and reference positions p̂_tj (world, metres)
-// over the full body set (23 bodies, pelvis first):
+// over the spec's full body set (pelvis first):
 //   E_g-mpjpe = mean_tj ‖p_tj − p̂_tj‖                               [mm]
 //   E_mpjpe   = the same after subtracting each side's pelvis (body 0) [mm]
 //   E_vel     = mean_t mean_j ‖Δp_tj − Δp̂_tj‖,   Δp_t = p_{t+1} − p_t          [mm/frame]
