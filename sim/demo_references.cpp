@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "hdc/error.h"
+#include "hdc/kinematics.h"
 
 namespace hdc::sim {
 
@@ -19,8 +20,13 @@ const char* demo_motion_name(DemoMotion m) noexcept {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-// Thigh and shin lengths of the pelvis-height approximation (the knee-bend drop).
-constexpr double kThigh = 0.4, kShin = 0.4;
+
+// The distance from a joint to its parent joint in the URDF: |origin| of the link it moves.
+double link_length(const RobotModel& model, int joint) {
+  for (int f = 0; f < model.num_links(); ++f)
+    if (model.frame(f).joint == joint) return model.frame(f).origin.norm();
+  throw Error(Status::Internal, "demo references: no URDF link for joint " + std::to_string(joint));
+}
 }  // namespace
 
 DemoReferences::DemoReferences(const RobotSpec& spec) : home_q_(spec.home_q()) {
@@ -41,6 +47,10 @@ DemoReferences::DemoReferences(const RobotSpec& spec) : home_q_(spec.home_q()) {
     knee_[s] = find(p + "_knee_joint");
     ankle_[s] = find(p + "_ankle_joint");
   }
+  // Thigh (hip pitch → knee) and shin (knee → ankle) of the left leg, from the URDF: the
+  // pelvis-height approximation of the knee-bend drop.
+  const RobotModel model(spec);
+  leg_length_ = link_length(model, knee_[0]) + link_length(model, ankle_[0]);
   home_z_ = spec.home_root_pos.z();
   home_bend_ = -home_q_[hip_pitch_[0]];  // home: hip pitch = ankle = −bend, knee = 2·bend
   qp_.resize(home_q_.size());
@@ -88,7 +98,7 @@ void DemoReferences::pose(DemoMotion m, double t, double* q, double& z) const {
     q[knee_[leg]] = 2 * bend;
     q[ankle_[leg]] = -bend;
   }
-  z = home_z_ - (kThigh + kShin) * (std::cos(home_bend_) - std::cos(bend));
+  z = home_z_ - leg_length_ * (std::cos(home_bend_) - std::cos(bend));
 }
 
 void DemoReferences::sample(DemoMotion m, double t, MotionSample& ref) {

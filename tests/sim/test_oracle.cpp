@@ -168,6 +168,7 @@ TEST_CASE("oracle and demo references take the robot's facts from its spec", "[o
 
   DemoReferences demos(spec);
   CHECK(demos.num_joints() == spec.num_joints());
+  CHECK(demos.leg_length() == 0.8);  // h1.urdf: knee 0.4 m below the hip pitch axis, ankle 0.4 m below the knee
   hdc::MotionSample s;
   demos.sample(DemoMotion::ArmWaves, 0.0, s);  // at t = 0 the ramp is 0: the home pose
   CHECK(s.q == spec.home_q());
