@@ -437,7 +437,10 @@ class CollectWorker {
     scorer_.reset(fs::path(p_.motion_files[static_cast<std::size_t>(mi)]).stem().string(), ticks);
     const std::size_t row0 = static_cast<std::size_t>(sd.rows(p_.na));
     int fall_tick = -1;
-    if (executor_ && executor_->reset(sim_, ref) != Status::Ok) fall_tick = 0;
+    if (executor_) {
+      executor_->bind(sim_, ref);
+      if (executor_->reset(sim_.state()) != Status::Ok) fall_tick = 0;
+    }
     for (int k = 0; k < ticks && fall_tick < 0; ++k)
       if (!tick(ref, mi, k, act_rng, sigma, ou_a, ou_b, sd)) fall_tick = k;
 
@@ -472,7 +475,7 @@ class CollectWorker {
     const Status sf = bf_.build(sim_.state(), s_goal_, rf_.data());
     if (s3 != Status::Ok || sf != Status::Ok) return false;  // a blown-up state: end the episode as a fall
     // A non-finite network output: the learned policy failed here.
-    if (executor_ && executor_->act(sim_, ref, k, learned_) != Status::Ok) return false;
+    if (executor_ && executor_->act(sim_.state(), t, learned_) != Status::Ok) return false;
     if (opt_.effective_obs_noise() > 0) {
       n3_.apply(r3_.data(), sim_.obs_noise_rng());
       nf_.apply(rf_.data(), sim_.obs_noise_rng());

@@ -33,29 +33,31 @@ ControllerParams ControllerPolicy::controller_params(const ControllerPolicyOptio
   return p;
 }
 
-Status ControllerPolicy::observe(Sim& sim, const ReferenceMotion& ref, int tick) {
-  ref.sample((tick + 1) * sim.control_dt(), sample_);  // the reference when the action acts
-  const Status st = builder_.build(sim.state(), sample_, obs_.data());
+Status ControllerPolicy::observe(const RobotState& state, double t) {
+  ref().sample(aim_time(t), sample_);  // the reference when the action acts
+  const Status st = builder_.build(state, sample_, obs_.data());
   if (st != Status::Ok) return st;
-  if (noise_.level() > 0) noise_.apply(obs_.data(), sim.obs_noise_rng());
+  if (noise_.level() > 0) noise_.apply(obs_.data(), sim().obs_noise_rng());
   return Status::Ok;
 }
 
-Status ControllerPolicy::reset(Sim& sim, const ReferenceMotion& ref) {
+Status ControllerPolicy::reset(const RobotState& state) {
+  if (!bound()) return Status::State;
   if (builder_.has_latency_term()) {
-    const Status ls = builder_.set_latency(told_latency_s_ >= 0 ? told_latency_s_ : sim.dr().latency_s);
+    const Status ls = builder_.set_latency(told_latency_s_ >= 0 ? told_latency_s_ : sim().dr().latency_s);
     if (ls != Status::Ok) return ls;
   }
   if (builder_.has_prev_action_term()) {
-    const Status ps = builder_.set_prev_action(sim.state().q);  // what the PD holds at reset
+    const Status ps = builder_.set_prev_action(state.q);  // what the PD holds at reset
     if (ps != Status::Ok) return ps;
   }
-  const Status st = observe(sim, ref, 0);
+  const Status st = observe(state, 0.0);
   return st == Status::Ok ? controller_.reset(obs_.data()) : st;
 }
 
-Status ControllerPolicy::act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) {
-  Status st = observe(sim, ref, tick);
+Status ControllerPolicy::act(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> targets) {
+  if (!bound()) return Status::State;
+  Status st = observe(state, t);
   if (st != Status::Ok) return st;
   st = controller_.step(obs_.data(), action_.data());
   if (st != Status::Ok) return st;

@@ -1,6 +1,10 @@
 // controller_policy.h — an HDC weights file as a simulator policy: hdc::Controller (the
 // streaming DiT) fed by hdc::ObservationBuilder, exactly as a deployment runs it, plus the
 // paper's observation noise in the dr_noise setting (hdc::ObservationNoise).
+//
+// From bind(): the reference (its goals, sampled at the next control tick), the episode's true
+// control latency (Sim::dr(), for a latency-term model unless told one) and the sim's
+// observation-noise stream. The observation is built from the RobotState that act() gets.
 #pragma once
 
 #include <memory>
@@ -32,7 +36,7 @@ struct ControllerPolicyOptions {
   std::optional<Sampling> sampling;  // overrides the model's inference.sampling when set
 };
 
-class ControllerPolicy final : public Policy {
+class ControllerPolicy final : public SimPolicy {
  public:
   // Loads the weights (throws hdc::Error naming the file), checks them against the robot and
   // sizes the observation. A model with the previous-action term sees its own last output (q at
@@ -44,8 +48,8 @@ class ControllerPolicy final : public Policy {
   ControllerPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
                    const ReferenceMotion& shape_of, const ControllerPolicyOptions& options = {});
   std::string name() const override { return name_; }
-  Status reset(Sim& sim, const ReferenceMotion& ref) override;
-  Status act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) override;
+  Status reset(const RobotState& state) override;
+  Status act(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> targets) override;
 
   const Controller& controller() const noexcept { return controller_; }
   const ObservationBuilder& observation_builder() const noexcept { return builder_; }
@@ -53,7 +57,7 @@ class ControllerPolicy final : public Policy {
 
  private:
   static ControllerParams controller_params(const ControllerPolicyOptions& options);
-  Status observe(Sim& sim, const ReferenceMotion& ref, int tick);
+  Status observe(const RobotState& state, double t);
 
   std::string name_;
   std::shared_ptr<const Model> model_;

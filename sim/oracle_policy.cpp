@@ -28,17 +28,21 @@ OraclePolicy::OraclePolicy(std::shared_ptr<const SimModel> sim_model, const Refe
                            const OracleConfig& config)
     : sim_model_(std::move(sim_model)), oracle_(sim_model_->model(), config), sample_(shape_of.make_sample()) {}
 
-Status OraclePolicy::reset(Sim& sim, const ReferenceMotion&) {
-  if (sim.options().decimation != oracle_.config().decimation) return Status::InvalidArgument;
-  if (sim.dr().latency_steps > oracle_.config().max_latency_steps) return Status::InvalidArgument;
-  oracle_.reset(sim.data(), sim.dr().latency_steps);
+Status OraclePolicy::reset(const RobotState&) {
+  if (!bound()) return Status::State;
+  Sim& s = sim();
+  if (s.options().decimation != oracle_.config().decimation) return Status::InvalidArgument;
+  if (s.dr().latency_steps > oracle_.config().max_latency_steps) return Status::InvalidArgument;
+  oracle_.reset(s.data(), s.dr().latency_steps);
   return Status::Ok;
 }
 
-Status OraclePolicy::act(Sim& sim, const ReferenceMotion& ref, int, Eigen::Ref<Eigen::VectorXd> targets) {
+Status OraclePolicy::act(const RobotState&, double, Eigen::Ref<Eigen::VectorXd> targets) {
+  if (!bound()) return Status::State;
   if (targets.size() != oracle_.num_joints()) return Status::Shape;
-  ref.sample(sim.time() + oracle_.lookahead(), sample_);
-  return oracle_.act(sim.model(), sim.data(), sample_, targets.data());
+  Sim& s = sim();
+  ref().sample(s.time() + oracle_.lookahead(), sample_);
+  return oracle_.act(s.model(), s.data(), sample_, targets.data());
 }
 
 }  // namespace hdc::sim

@@ -1,8 +1,10 @@
 // oracle_policy.h — the privileged oracle (oracle.h) as a Policy for hdc-track / hdc-eval /
 // hdc-collect ("--policy oracle").
 //
-// Privileged inputs: the full MuJoCo state of the sim and the episode's control latency
-// (Sim::dr().latency_steps), so that the oracle's predictor matches the sim's latency queue.
+// Privileged inputs, through bind(): the full MuJoCo state of the sim, its clock (the reference
+// is sampled at Sim::time() + lookahead; the RobotState and t of act() are not read) and the
+// episode's control latency (Sim::dr().latency_steps), so that the oracle's predictor matches
+// the sim's latency queue.
 // Everything else it is not told (masses, COM offset, kp/kd scales, friction, torque noise):
 // its disturbance observer absorbs those. It still acts only through the joint targets.
 #pragma once
@@ -21,7 +23,7 @@ namespace hdc::sim {
 OracleConfig oracle_config_for(const RobotConfig& robot);
 inline OracleConfig oracle_config_for(const SimModel& sim_model) { return oracle_config_for(sim_model.robot()); }
 
-class OraclePolicy final : public Policy {
+class OraclePolicy final : public SimPolicy {
  public:
   // Builds the oracle on the sim's nominal model (linearization + Riccati, ~0.1–0.5 s).
   OraclePolicy(std::shared_ptr<const SimModel> sim_model, const ReferenceMotion& shape_of,
@@ -30,8 +32,8 @@ class OraclePolicy final : public Policy {
       : OraclePolicy(sim_model, shape_of, oracle_config_for(*sim_model)) {}
 
   std::string name() const override { return "oracle"; }
-  Status reset(Sim& sim, const ReferenceMotion& ref) override;
-  Status act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) override;
+  Status reset(const RobotState& state) override;
+  Status act(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> targets) override;
 
   const Oracle& oracle() const noexcept { return oracle_; }
 

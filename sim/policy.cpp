@@ -2,8 +2,9 @@
 
 namespace hdc::sim {
 
-Status ReferencePdPolicy::act(Sim& sim, const ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) {
-  ref.sample((tick + 1) * sim.control_dt(), sample_);
+Status ReferencePdPolicy::act(const RobotState&, double t, Eigen::Ref<Eigen::VectorXd> targets) {
+  if (!bound()) return Status::State;
+  ref().sample(aim_time(t), sample_);
   if (sample_.q.size() != targets.size()) return Status::Shape;
   targets = sample_.q;
   return Status::Ok;

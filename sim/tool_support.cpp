@@ -159,7 +159,7 @@ ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std:
   return t;
 }
 
-std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of) {
+std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of) {
   const bool is_file = spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0;
   if (!is_file && ctx.options.policy_sampling)
     throw Error(Status::InvalidArgument, "--sampling applies to a FILE.safetensors policy, not '" + spec + "'");

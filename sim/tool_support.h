@@ -55,7 +55,7 @@ struct PolicyContext {
 // ending in .safetensors → hdc::Controller + ObservationBuilder (controller_policy.h). The
 // reference motion gives the sample shapes. Throws hdc::Error naming the spec or the file, and
 // for a policy_sampling set on oracle / reference_pd (they do not sample).
-std::unique_ptr<Policy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of);
+std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of);
 
 // The *.csv files of a directory, sorted by name; throws if it is missing or has none.
 std::vector<std::string> list_motions(const std::string& dir);
@@ -72,7 +72,7 @@ struct ToolSetup {
   std::shared_ptr<const SimModel> sim_model;
   SimOptions options;
   std::unique_ptr<Sim> sim;
-  std::unique_ptr<Policy> policy;
+  std::unique_ptr<SimPolicy> policy;
 };
 // The sim and policy settings of a tool's command line: --env, --seed and, where the tool takes
 // them, --obs-noise-level, --obs-noise-terms, --policy-latency-ms, --dr-terms, --sampling (the

@@ -6,7 +6,7 @@
 
 namespace hdc::sim {
 
-TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, const std::string& name,
+TrackResult track_motion(Sim& sim, SimPolicy& policy, const ReferenceMotion& ref, const std::string& name,
                          uint64_t episode, const FrameHook& hook, int max_frames) {
   const int nb = sim.sim_model().num_bodies();
   if (ref.frame(0).body_pos.cols() != nb)
@@ -20,7 +20,8 @@ TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, c
   MotionScorer scorer(nb);
   const int T = max_frames > 0 ? std::min(max_frames, ref.num_frames()) : ref.num_frames();
   scorer.reset(name, T);
-  if (policy.reset(sim, ref) != Status::Ok) {
+  policy.bind(sim, ref);
+  if (policy.reset(sim.state()) != Status::Ok) {
     scorer.add_frame(sim.body_positions(), f0.body_pos);
     scorer.fail_now();
     out.metrics = scorer.finish();
@@ -35,7 +36,7 @@ TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, c
     if (hook) hook(sim, rk);
     if (!ok || k == T - 1) break;
     const auto t0 = std::chrono::steady_clock::now();
-    const Status st = policy.act(sim, ref, k, targets);
+    const Status st = policy.act(sim.state(), k * sim.control_dt(), targets);
     out.tick_seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     if (st != Status::Ok || !targets.allFinite()) {
       scorer.fail_now();

@@ -22,10 +22,12 @@ struct TrackResult {
 };
 
 // Resets the sim to the motion's first frame (episode `episode` of the sim's seed: its DR
-// sample), then for k = 0 .. num_frames − 1: scores the robot against reference frame k, stops
-// at a failure, and (except after the last frame) runs one policy tick and one control period.
+// sample), binds the policy to the sim and ref and resets it with sim.state(), then for
+// k = 0 .. num_frames − 1: scores the robot against reference frame k, stops at a failure, and
+// (except after the last frame) runs one policy tick (act(sim.state(), k·control_dt, targets))
+// and one control period.
 // max_frames > 0 tracks only the motion's first max_frames frames (scored as the whole motion).
-TrackResult track_motion(Sim& sim, Policy& policy, const ReferenceMotion& ref, const std::string& name,
+TrackResult track_motion(Sim& sim, SimPolicy& policy, const ReferenceMotion& ref, const std::string& name,
                          uint64_t episode = 0, const FrameHook& hook = {}, int max_frames = 0);
 
 // Median of a sample (NaN when empty).

@@ -76,20 +76,23 @@ struct SoakStats {
 };
 
 // The policy under test, wrapped: times each tick and checks and hashes what goes in and out.
-class Probe final : public Policy {
+class Probe final : public SimPolicy {
  public:
-  Probe(Policy& inner, SoakStats& s) : inner_(inner), s_(s), ctl_(dynamic_cast<const ControllerPolicy*>(&inner)) {}
+  Probe(SimPolicy& inner, SoakStats& s) : inner_(inner), s_(s), ctl_(dynamic_cast<const ControllerPolicy*>(&inner)) {}
   std::string name() const override { return inner_.name(); }
-  hdc::Status reset(Sim& sim, const hdc::ReferenceMotion& ref) override { return inner_.reset(sim, ref); }
-  hdc::Status act(Sim& sim, const hdc::ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> targets) override {
-    const hdc::RobotState& st = sim.state();
+  void bind(Sim& sim, const hdc::ReferenceMotion& ref) override {
+    SimPolicy::bind(sim, ref);
+    inner_.bind(sim, ref);
+  }
+  hdc::Status reset(const hdc::RobotState& state) override { return inner_.reset(state); }
+  hdc::Status act(const hdc::RobotState& st, double t, Eigen::Ref<Eigen::VectorXd> targets) override {
     s_.nonfinite_state += count_nonfinite(st.q.data(), st.q.size()) + count_nonfinite(st.qd.data(), st.qd.size()) +
                           count_nonfinite(st.root_pos.data(), 3) + count_nonfinite(st.imu_gyro.data(), 3);
     const auto t0 = Clock::now();
-    const hdc::Status status = inner_.act(sim, ref, tick, targets);
+    const hdc::Status status = inner_.act(st, t, targets);
     if (s_.n < s_.tick_time.size()) {
       s_.tick_seconds[s_.n] = std::chrono::duration<double>(Clock::now() - t0).count();
-      s_.tick_time[s_.n++] = s_.time_offset + sim.time();
+      s_.tick_time[s_.n++] = s_.time_offset + sim().time();
     }
     if (status != hdc::Status::Ok) ++s_.policy_errors;
     if (ctl_)
@@ -101,7 +104,7 @@ class Probe final : public Policy {
   const ControllerPolicy* controller_policy() const noexcept { return ctl_; }
 
  private:
-  Policy& inner_;
+  SimPolicy& inner_;
   SoakStats& s_;
   const ControllerPolicy* ctl_;
 };

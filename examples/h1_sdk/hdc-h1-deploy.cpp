@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
                                                          hdc::ReferenceMotion::load_csv(motion_path, model), params,
                                                          latency_ms < 0 ? -1.0 : latency_ms * 1e-3);
     }
-    hdc::h1::Policy& policy = hdc_policy ? static_cast<hdc::h1::Policy&>(*hdc_policy) : hold;
+    hdc::Policy& policy = hdc_policy ? static_cast<hdc::Policy&>(*hdc_policy) : hold;
     hdc::h1::H1Adapter adapter(model, policy, config);
     std::unique_ptr<hdc::h1::Transport> transport;
     hdc::h1::FakeRobot* fake = nullptr;

@@ -30,7 +30,7 @@ constexpr int kFactsMotor[19] = {7, 3, 4, 5, 10, 8, 0, 1, 2, 11, 6, 16, 17, 18, 
 
 // Ticks the adapter at 50 Hz on a fake clock, the fake robot integrating in between.
 struct Rig {
-  explicit Rig(hdc::h1::Policy& policy, hdc::h1::AdapterConfig cfg = fast_config())
+  explicit Rig(hdc::Policy& policy, hdc::h1::AdapterConfig cfg = fast_config())
       : adapter(h1_model(), policy, cfg), dt(cfg.dt) {
     robot.advance(0.0, now);  // first state
   }
@@ -67,18 +67,19 @@ struct Rig {
 };
 
 // A policy whose output the test controls.
-struct ScriptedPolicy final : hdc::h1::Policy {
+struct ScriptedPolicy final : hdc::Policy {
   VectorXd out = VectorXd::Zero(19);
-  bool ok = true, reset_ok = true;
+  hdc::Status status = hdc::Status::Ok, reset_status = hdc::Status::Ok;
   int resets = 0, steps = 0;
-  bool reset(const hdc::RobotState&) override {
+  std::string name() const override { return "scripted"; }
+  hdc::Status reset(const hdc::RobotState&) override {
     ++resets;
-    return reset_ok;
+    return reset_status;
   }
-  bool step(const hdc::RobotState&, double, Eigen::Ref<VectorXd> target) override {
+  hdc::Status act(const hdc::RobotState&, double, Eigen::Ref<VectorXd> target) override {
     ++steps;
     target = out;
-    return ok;
+    return status;
   }
 };
 
@@ -301,7 +302,7 @@ TEST_CASE("policy output is clamped, NaN is held, a failing policy means damping
   CHECK((r.safety & hdc::kSafetyTargetNonFinite) != 0);
   for (int j = 0; j < 19; ++j) CHECK(std::isfinite(rig.motor_cmd(j).q));
   // The policy reports failure: damping.
-  policy.ok = false;
+  policy.status = hdc::Status::NonFinite;
   r = rig.step();
   CHECK(r.phase == Phase::Damping);
   require_damping_cmd(rig);
@@ -319,11 +320,24 @@ TEST_CASE("operator e-stop from any phase, and a failing policy reset means damp
     require_damping_cmd(rig);
   }
   ScriptedPolicy bad;
-  bad.reset_ok = false;
+  bad.reset_status = hdc::Status::State;
   Rig rig(bad);
   rig.run_until(Phase::Damping, 200);
   CHECK(bad.resets == 1);
   CHECK(bad.steps == 0);
+}
+
+TEST_CASE("the hold-pose policy is an hdc::Policy: Ok, or Shape for the wrong target size", "[h1_sdk][adapter]") {
+  hdc::h1::HoldPosePolicy hold;
+  hdc::Policy& policy = hold;
+  CHECK(policy.name() == "hold_pose");
+  hdc::RobotState state(19);
+  state.q.setConstant(0.25);
+  REQUIRE(policy.reset(state) == hdc::Status::Ok);
+  VectorXd target = VectorXd::Zero(19), wrong = VectorXd::Zero(18);
+  CHECK(policy.act(state, 0.5, target) == hdc::Status::Ok);
+  CHECK(target == state.q);
+  CHECK(policy.act(state, 0.5, wrong) == hdc::Status::Shape);
 }
 
 TEST_CASE("the adapter rejects a spec without the H1 SDK map", "[h1_sdk][adapter]") {

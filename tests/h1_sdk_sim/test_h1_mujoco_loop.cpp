@@ -44,7 +44,7 @@ struct World {
 };
 
 struct Loop {
-  Loop(World& w, hdc::h1::Policy& p, hdc::h1::AdapterConfig c) : world(w), adapter(w.model, p, c), dt(c.dt) {}
+  Loop(World& w, hdc::Policy& p, hdc::h1::AdapterConfig c) : world(w), adapter(w.model, p, c), dt(c.dt) {}
   // Steps while the phase stays p (at most max ticks); returns the report that left it.
   hdc::h1::TickReport step_while(Phase p, int max = 1000) {
     for (int i = 0; i < max; ++i) {

@@ -222,13 +222,14 @@ TEST_CASE("collect: --dr-range narrows the data ranges, the manifest and episode
 namespace {
 
 // Forwards to a ControllerPolicy and keeps every tick's targets.
-class RecordingPolicy final : public Policy {
+class RecordingPolicy final : public SimPolicy {
  public:
   explicit RecordingPolicy(ControllerPolicy& p) : p_(p) {}
   std::string name() const override { return p_.name(); }
-  hdc::Status reset(Sim& sim, const hdc::ReferenceMotion& ref) override { return p_.reset(sim, ref); }
-  hdc::Status act(Sim& sim, const hdc::ReferenceMotion& ref, int tick, Eigen::Ref<Eigen::VectorXd> t) override {
-    const hdc::Status st = p_.act(sim, ref, tick, t);
+  void bind(Sim& sim, const hdc::ReferenceMotion& ref) override { p_.bind(sim, ref); }
+  hdc::Status reset(const hdc::RobotState& state) override { return p_.reset(state); }
+  hdc::Status act(const hdc::RobotState& state, double time, Eigen::Ref<Eigen::VectorXd> t) override {
+    const hdc::Status st = p_.act(state, time, t);
     for (Eigen::Index j = 0; j < t.size(); ++j) targets.push_back(static_cast<float>(t[j]));
     return st;
   }

@@ -41,7 +41,7 @@ SimOptions pinned(double latency_s, double mass_scale, double gain_scale, double
   return o;
 }
 
-MotionResult track(Policy& policy, const SimOptions& options, const hdc::ReferenceMotion& ref, uint64_t episode = 0) {
+MotionResult track(SimPolicy& policy, const SimOptions& options, const hdc::ReferenceMotion& ref, uint64_t episode = 0) {
   Sim sim(sim_model(), options);
   return track_motion(sim, policy, ref, "demo", episode).metrics;
 }

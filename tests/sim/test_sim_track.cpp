@@ -156,6 +156,26 @@ TEST_CASE("track: the robot starts on the reference and is scored at the control
   CHECK(first.result().sums.mpjpe_g_mm() < 0.01);
 }
 
+TEST_CASE("track: a simulator policy is the core's hdc::Policy, bound to its episode", "[sim][track]") {
+  const hdc::ReferenceMotion ref(wave_clip(0.5), robot(), 0.02);
+  Sim sim(sim_model(), SimOptions{});
+  const hdc::MotionSample& f0 = ref.frame(0);
+  sim.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, 0);
+  ReferencePdPolicy pd(ref);
+  hdc::Policy& core = pd;
+  Eigen::VectorXd targets(19);
+  // Not bound yet: refused, not a crash.
+  CHECK(core.reset(sim.state()) == hdc::Status::State);
+  CHECK(core.act(sim.state(), 0.0, targets) == hdc::Status::State);
+  pd.bind(sim, ref);
+  REQUIRE(core.reset(sim.state()) == hdc::Status::Ok);
+  // Tick k at t = k·control_dt aims at the reference at (k + 1)·control_dt.
+  REQUIRE(core.act(sim.state(), 3 * sim.control_dt(), targets) == hdc::Status::Ok);
+  CHECK((targets - ref.frame(4).q).cwiseAbs().maxCoeff() < 1e-12);
+  Eigen::VectorXd short_targets(18);
+  CHECK(core.act(sim.state(), 0.0, short_targets) == hdc::Status::Shape);
+}
+
 TEST_CASE("track: PD alone falls within a few seconds and the failure is recorded", "[sim][track]") {
   const hdc::ReferenceMotion ref(wave_clip(4.0), robot(), 0.02);
   Sim sim(sim_model(), SimOptions{});
@@ -318,7 +338,8 @@ TEST_CASE("tools: --obs-noise-terms keeps the paper's scale for the named terms 
     po.noise_scales = scales;
     po.seed = 3;
     ControllerPolicy p(w, robot(), ref, po);
-    REQUIRE(p.reset(sim, ref) == hdc::Status::Ok);
+    p.bind(sim, ref);
+    REQUIRE(p.reset(sim.state()) == hdc::Status::Ok);
     return p.last_observation();
   };
   const std::vector<float> o0 = first_obs(0.0, {}), o1 = first_obs(1.0, parse({"--obs-noise-terms", "goal"}, Env::DrNoise));

@@ -194,7 +194,7 @@ TickReport H1Adapter::tick(const LowState& in, double stamp, double now, LowCmd&
       target_ = blend_from_ + w * (home_ - blend_from_);
       if (!command_target(cmd, now, r)) break;
       if (s >= 1.0) {
-        if (policy_.reset(state_)) {
+        if (policy_.reset(state_) == Status::Ok) {
           enter(Phase::Control, now);
         } else {
           safety_.request_estop();
@@ -212,7 +212,7 @@ TickReport H1Adapter::tick(const LowState& in, double stamp, double now, LowCmd&
         break;
       }
       r.policy_ran = true;
-      if (!policy_.step(state_, phase_time_, target_)) {
+      if (policy_.act(state_, phase_time_, target_) != Status::Ok) {
         safety_.request_estop();
         r.safety |= kSafetyEstopRequest | kSafetyEstopLatched;
         enter(Phase::Damping, now);

@@ -14,11 +14,13 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include <Eigen/Core>
 
 #include "h1_msgs.h"
 #include "hdc/kinematics.h"
+#include "hdc/policy.h"
 #include "hdc/robot.h"
 #include "hdc/robot_state.h"
 #include "hdc/safety.h"
@@ -41,28 +43,23 @@ struct AdapterConfig {
   double rate_scale = 1.0;      // rate clamp = rate_scale × the spec's velocity limit
 };
 
-// What computes joint targets in the Control phase (the HDC controller, a hold-pose policy, ...).
-class Policy {
- public:
-  virtual ~Policy() = default;
-  // Called when Control starts. false → fault (Damping).
-  virtual bool reset(const RobotState& state) = 0;
-  // Targets (URDF order, num_joints) for this tick; t = seconds since Control started.
-  // false → fault. Non-finite targets are held by the safety layer (not a fault).
-  virtual bool step(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> target) = 0;
-};
+// The Control phase runs an hdc::Policy (hdc/policy.h; the HDC controller, a hold-pose policy,
+// ...): reset(state) when Control starts, act(state, t, target) every tick with t = seconds
+// since Control started. A non-Ok status from either is a fault (e-stop latched → Damping);
+// non-finite targets are held by the safety layer (not a fault).
 
 // Holds the pose measured when Control started (for bring-up and tests).
 class HoldPosePolicy final : public Policy {
  public:
-  bool reset(const RobotState& state) override {
+  std::string name() const override { return "hold_pose"; }
+  Status reset(const RobotState& state) override {
     pose_ = state.q;
-    return true;
+    return Status::Ok;
   }
-  bool step(const RobotState&, double, Eigen::Ref<Eigen::VectorXd> target) override {
-    if (target.size() != pose_.size()) return false;
+  Status act(const RobotState&, double, Eigen::Ref<Eigen::VectorXd> target) override {
+    if (target.size() != pose_.size()) return Status::Shape;
     target = pose_;
-    return true;
+    return Status::Ok;
   }
 
  private:

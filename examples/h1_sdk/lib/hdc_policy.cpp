@@ -1,6 +1,7 @@
-// The HDC controller behind the adapter's Policy interface (hdc_policy.h).
+// The HDC controller behind the core's Policy interface, for the H1 adapter (hdc_policy.h).
 #include "hdc_policy.h"
 
+#include <filesystem>
 #include <string>
 
 #include "hdc/compat.h"
@@ -11,7 +12,8 @@ namespace hdc::h1 {
 HdcPolicy::HdcPolicy(std::shared_ptr<const Model> model, const std::string& source,
                      std::shared_ptr<const RobotModel> robot, ReferenceMotion motion, const ControllerParams& params,
                      double latency_s)
-    : fit_(check_model_observation(*model, source, robot->spec())),
+    : name_(std::filesystem::path(source).filename().string()),
+      fit_(check_model_observation(*model, source, robot->spec())),
       controller_(model, params),
       motion_(std::move(motion)),
       builder_(robot, fit_.goal, fit_.terms),
@@ -30,24 +32,21 @@ bool HdcPolicy::observe(const RobotState& state, double t) noexcept {
   return last_ == Status::Ok;
 }
 
-bool HdcPolicy::reset(const RobotState& state) {
-  if (builder_.has_prev_action_term() && (last_ = builder_.set_prev_action(state.q)) != Status::Ok) return false;
-  if (!observe(state, 0.0)) return false;
+Status HdcPolicy::reset(const RobotState& state) {
+  if (builder_.has_prev_action_term() && (last_ = builder_.set_prev_action(state.q)) != Status::Ok) return last_;
+  if (!observe(state, 0.0)) return last_;
   last_ = controller_.reset(obs_.data());
-  return last_ == Status::Ok;
+  return last_;
 }
 
-bool HdcPolicy::step(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> target) {
-  if (target.size() != controller_.action_dim()) {
-    last_ = Status::Shape;
-    return false;
-  }
-  if (!observe(state, t)) return false;
+Status HdcPolicy::act(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> target) {
+  if (target.size() != controller_.action_dim()) return last_ = Status::Shape;
+  if (!observe(state, t)) return last_;
   last_ = controller_.step(obs_.data(), action_.data());
-  if (last_ != Status::Ok) return false;
+  if (last_ != Status::Ok) return last_;
   if (builder_.has_prev_action_term()) builder_.set_prev_action(action_.data());
   for (int j = 0; j < controller_.action_dim(); ++j) target[j] = action_[static_cast<size_t>(j)];
-  return true;
+  return Status::Ok;
 }
 
 }  // namespace hdc::h1

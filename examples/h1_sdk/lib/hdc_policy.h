@@ -1,6 +1,7 @@
-// hdc_policy.h — the HDC controller as the H1 adapter's Policy: the measured RobotState and the
-// reference motion at t + control_dt go through the ObservationBuilder (the one definition of an
-// observation) into hdc::Controller::step, whose action is the 19 joint targets.
+// hdc_policy.h — the HDC controller as the H1 adapter's hdc::Policy (hdc/policy.h): the measured
+// RobotState and the reference motion at t + control_dt go through the ObservationBuilder (the
+// one definition of an observation) into hdc::Controller::step, whose action is the 19 joint
+// targets. The reference motion and the robot's latency are given at construction.
 #pragma once
 
 #include <memory>
@@ -28,9 +29,12 @@ class HdcPolicy final : public Policy {
   HdcPolicy(std::shared_ptr<const Model> model, const std::string& source, std::shared_ptr<const RobotModel> robot,
             ReferenceMotion motion, const ControllerParams& params = {}, double latency_s = -1.0);
 
-  bool reset(const RobotState& state) override;
-  bool step(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> target) override;
+  // The weights file's name (as the simulator's ControllerPolicy names it).
+  std::string name() const override { return name_; }
+  Status reset(const RobotState& state) override;
+  Status act(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> target) override;
 
+  // The status of the last reset()/act() (what they returned).
   Status last_status() const noexcept { return last_; }
   const Controller& controller() const noexcept { return controller_; }
   const ReferenceMotion& motion() const noexcept { return motion_; }
@@ -38,6 +42,7 @@ class HdcPolicy final : public Policy {
  private:
   bool observe(const RobotState& state, double t) noexcept;
 
+  std::string name_;
   ModelObservation fit_;  // before builder_: it is built from it
   Controller controller_;
   ReferenceMotion motion_;
