@@ -1,5 +1,5 @@
 // policy.h — what hdc-track / hdc-eval / hdc-collect run in the simulator: the core's
-// hdc::Policy (hdc/policy.h: state → 19 joint-position targets per control tick), bound to the
+// hdc::Policy (hdc/policy.h: state → the spec's joint-position targets per control tick), bound to the
 // episode it runs in.
 //
 // SimPolicy adds one call to the core interface: bind(sim, ref), made by track_motion (and the

@@ -83,7 +83,7 @@ nlohmann::json motion_json(const GeneratedMotion& g, int index) {
 
 // What the command line asks for.
 struct MotionsRun {
-  std::string out_dir, robot = std::string(HDC_ROBOTS_DIR) + "/h1/h1.json", scene = std::string(HDC_ROBOTS_DIR) + "/h1/h1.xml";
+  std::string out_dir, robot = hdc::sim::default_spec_path(), scene = hdc::sim::default_scene_path();
   long count = 10, jobs = 1;
   uint64_t seed = 0;
   std::string split_name = "train";
