@@ -8,6 +8,7 @@ endforeach()
 # bench_robot also times the observation-noise injector, which is hdc::sim's (sim/obs_noise.h).
 if(TARGET hdc_sim)
   target_link_libraries(bench_robot PRIVATE hdc::sim)
+  target_compile_definitions(bench_robot PRIVATE HDC_BENCH_OBS_NOISE=1)
 endif()
 # hdc-bench (the latency tool) and other custom benchmark targets live in bench/*.cmake.
 file(GLOB HDC_BENCH_PARTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)

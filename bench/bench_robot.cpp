@@ -5,9 +5,8 @@
 #include <vector>
 
 #include "hdc/observation.h"
-#if __has_include("obs_noise.h")  // the injector is hdc::sim's (sim/obs_noise.h): linked when built
+#ifdef HDC_BENCH_OBS_NOISE  // the injector is hdc::sim's (sim/obs_noise.h): bench/CMakeLists.txt
 #include "obs_noise.h"
-#define HDC_BENCH_OBS_NOISE 1
 #endif
 
 #ifndef HDC_SOURCE_DIR
