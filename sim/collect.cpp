@@ -33,13 +33,6 @@ namespace hdc::sim {
 
 namespace {
 
-uint64_t mix3(uint64_t a, uint64_t b, uint64_t c) {
-  uint64_t z = a + 0x9E3779B97F4A7C15ull * (b + 1) + 0xD1B54A32D192ED03ull * (c + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
 std::string shard_name(long i) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "shard-%05ld", i);
@@ -426,7 +419,7 @@ class CollectWorker {
     const MotionSample& f0 = ref.frame(0);
     sim_.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, static_cast<uint64_t>(e));
     oracle_.reset(sim_.data(), sim_.dr().latency_steps);
-    Rng act_rng(mix3(opt_.seed, static_cast<uint64_t>(e), 3));
+    Rng act_rng(stream_seed(opt_.seed, static_cast<uint64_t>(e), 3));
     const double sigma = act_rng.uniform(0.0, opt_.effective_action_noise());
     // OU step n <- a n + b σ ξ; a = 0, b = 1 is white noise. Starts from its stationary law.
     const double ou_a = opt_.action_noise_tau > 0 ? std::exp(-p_.dt / opt_.action_noise_tau) : 0.0;

@@ -171,15 +171,12 @@ SimOptions SimOptions::for_env(Env env, uint64_t seed) {
   return o;
 }
 
-namespace {
-// Independent streams per (seed, episode, purpose).
 uint64_t stream_seed(uint64_t seed, uint64_t episode, uint64_t purpose) {
   uint64_t z = seed + 0x9E3779B97F4A7C15ull * (episode + 1) + 0xD1B54A32D192ED03ull * (purpose + 1);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
-}  // namespace
 
 Sim::Sim(std::shared_ptr<const SimModel> model, const SimOptions& options)
     : base_(std::move(model)), options_(options), state_(base_ ? base_->num_joints() : 0) {

@@ -55,6 +55,10 @@ struct RobotConfig {
 std::string default_scene_path();
 std::string default_spec_path();
 
+// The seed of an independent random stream per (seed, episode, purpose): the Sim's streams are
+// purposes 0 (DR sample), 1 (per-step noise), 2 (observation noise); collection's action noise is 3.
+uint64_t stream_seed(uint64_t seed, uint64_t episode, uint64_t purpose);
+
 class SimModel {
  public:
   // Loads the MJCF scene; throws hdc::Error(IO/Format) naming the file, or naming the joint
