@@ -45,122 +45,156 @@ double parse_seconds(const char* flag, const char* text) {
   return v;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// What the command line asks for.
+struct DeployOptions {
   std::string spec_path = std::string(HDC_ROBOTS_DIR) + "/h1/h1.json", net, policy_path, motion_path;
   uint64_t seed = 0;
   double dry_run = -1.0, latency_ms = -1.0;
   bool manual = false;
   hdc::h1::AdapterConfig config;
+};
+
+const char* kUsage =
+    "usage: hdc-h1-deploy (--dry-run SECONDS | --net IFACE) [--policy FILE --motion CSV] "
+    "[--seed N] [--latency-ms MS] [--spec FILE] [--period S] [--zero-torque S] [--blend S] [--manual-start]\n";
+
+// Parses argv (exits 2 with a one-line reason on a usage error, 0 after --help).
+DeployOptions parse_options(int argc, char** argv) {
+  DeployOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* {
       if (i + 1 >= argc) die(a + " needs a value");
       return argv[++i];
     };
-    if (a == "--spec") spec_path = value();
-    else if (a == "--policy") policy_path = value();
-    else if (a == "--motion") motion_path = value();
-    else if (a == "--seed") seed = std::strtoull(value(), nullptr, 10);
-    else if (a == "--latency-ms") latency_ms = parse_seconds("--latency-ms", value());
-    else if (a == "--net") net = value();
-    else if (a == "--dry-run") dry_run = parse_seconds("--dry-run", value());
-    else if (a == "--period") config.dt = parse_seconds("--period", value());
-    else if (a == "--zero-torque") config.zero_torque_s = parse_seconds("--zero-torque", value());
-    else if (a == "--blend") config.blend_s = parse_seconds("--blend", value());
-    else if (a == "--manual-start") manual = true;
+    if (a == "--spec") o.spec_path = value();
+    else if (a == "--policy") o.policy_path = value();
+    else if (a == "--motion") o.motion_path = value();
+    else if (a == "--seed") o.seed = std::strtoull(value(), nullptr, 10);
+    else if (a == "--latency-ms") o.latency_ms = parse_seconds("--latency-ms", value());
+    else if (a == "--net") o.net = value();
+    else if (a == "--dry-run") o.dry_run = parse_seconds("--dry-run", value());
+    else if (a == "--period") o.config.dt = parse_seconds("--period", value());
+    else if (a == "--zero-torque") o.config.zero_torque_s = parse_seconds("--zero-torque", value());
+    else if (a == "--blend") o.config.blend_s = parse_seconds("--blend", value());
+    else if (a == "--manual-start") o.manual = true;
     else if (a == "-h" || a == "--help") {
-      std::printf("usage: hdc-h1-deploy (--dry-run SECONDS | --net IFACE) [--policy FILE --motion CSV] "
-                  "[--seed N] [--latency-ms MS] [--spec FILE] [--period S] [--zero-torque S] [--blend S] [--manual-start]\n");
-      return 0;
+      std::printf("%s", kUsage);
+      std::exit(0);
     } else die("unknown argument '" + a + "' (try --help)");
   }
-  if ((dry_run >= 0.0) == !net.empty()) die("give exactly one of --dry-run SECONDS and --net IFACE");
-  if (policy_path.empty() != motion_path.empty()) die("--policy and --motion go together");
-  config.auto_start = !manual;
+  if ((o.dry_run >= 0.0) == !o.net.empty()) die("give exactly one of --dry-run SECONDS and --net IFACE");
+  if (o.policy_path.empty() != o.motion_path.empty()) die("--policy and --motion go together");
+  o.config.auto_start = !o.manual;
+  return o;
+}
 
-  try {
-    const auto model = hdc::RobotModel::load(spec_path);
-    hdc::h1::HoldPosePolicy hold;
-    std::unique_ptr<hdc::h1::HdcPolicy> hdc_policy;
-    if (!policy_path.empty()) {
-      hdc::ControllerParams params;
-      params.seed = seed;
-      hdc_policy = std::make_unique<hdc::h1::HdcPolicy>(hdc::Model::load(policy_path), policy_path, model,
-                                                         hdc::ReferenceMotion::load_csv(motion_path, model), params,
-                                                         latency_ms < 0 ? -1.0 : latency_ms * 1e-3);
-    }
-    hdc::Policy& policy = hdc_policy ? static_cast<hdc::Policy&>(*hdc_policy) : hold;
-    hdc::h1::H1Adapter adapter(model, policy, config);
-    std::unique_ptr<hdc::h1::Transport> transport;
-    hdc::h1::FakeRobot* fake = nullptr;
-    if (dry_run >= 0.0) {
-      auto f = std::make_unique<hdc::h1::FakeRobot>();
-      f->advance(0.0, hdc::h1::monotonic_now());
-      fake = f.get();
-      transport = std::move(f);
-    } else {
+// The HDC controller tracking --motion, or none (the control phase then holds the pose).
+std::unique_ptr<hdc::h1::HdcPolicy> make_hdc_policy(const DeployOptions& o,
+                                                    const std::shared_ptr<const hdc::RobotModel>& model) {
+  if (o.policy_path.empty()) return nullptr;
+  hdc::ControllerParams params;
+  params.seed = o.seed;
+  return std::make_unique<hdc::h1::HdcPolicy>(hdc::Model::load(o.policy_path), o.policy_path, model,
+                                              hdc::ReferenceMotion::load_csv(o.motion_path, model), params,
+                                              o.latency_ms < 0 ? -1.0 : o.latency_ms * 1e-3);
+}
+
+// The robot: the built-in fake one for --dry-run (returned in *fake too), else the SDK2's.
+std::unique_ptr<hdc::h1::Transport> make_transport(const DeployOptions& o, hdc::h1::FakeRobot** fake) {
+  *fake = nullptr;
+  if (o.dry_run >= 0.0) {
+    auto f = std::make_unique<hdc::h1::FakeRobot>();
+    f->advance(0.0, hdc::h1::monotonic_now());
+    *fake = f.get();
+    return f;
+  }
 #ifdef HDC_WITH_UNITREE_SDK2
-      transport = std::make_unique<hdc::h1::UnitreeTransport>(net);
+  return std::make_unique<hdc::h1::UnitreeTransport>(o.net);
 #else
-      die("built without the Unitree SDK2: reconfigure with -DHDC_WITH_UNITREE_SDK2=ON, or use --dry-run");
+  die("built without the Unitree SDK2: reconfigure with -DHDC_WITH_UNITREE_SDK2=ON, or use --dry-run");
 #endif
-    }
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
-    std::thread starter;
-    if (manual) {
-      std::printf("zero torque; press Enter to blend to the home pose\n");
-      starter = std::thread([&adapter] {
-        std::getchar();
-        adapter.request_start();
-      });
-      starter.detach();
-    }
-    std::string why;
-    if (!hdc::h1::make_realtime(80, &why)) std::printf("note: not real-time (%s)\n", why.c_str());
+}
 
-    hdc::h1::RtLoop loop(config.dt);
-    std::atomic<bool> stop{false};
-    hdc::h1::LowState state{};
-    hdc::h1::LowCmd cmd{};
-    hdc::h1::Phase last_phase = adapter.phase();
-    uint32_t last_flags = 0;
-    double start = -1.0, stop_at = -1.0;
-    uint64_t no_state_ticks = 0;
-    loop.run(
-        [&](double now, uint64_t) {
-          if (start < 0.0) start = now;
-          if (g_interrupted && stop_at < 0.0) {
-            adapter.request_estop();
-            stop_at = now + 0.5;  // keep sending damping for a moment
-          }
-          if (dry_run >= 0.0 && stop_at < 0.0 && now - start >= dry_run) stop_at = now;
-          hdc::h1::TickReport r;
-          if (!hdc::h1::step_once(*transport, adapter, now, state, cmd, r)) {
-            ++no_state_ticks;
-          } else if (r.phase != last_phase || (r.safety & ~hdc::kSafetyEstopLatched) != last_flags) {
-            char flags[160];
-            hdc::safety_flags_str(r.safety, flags, sizeof flags);
-            std::printf("t=%8.3f  %-11s  %s\n", now - start, hdc::h1::phase_name(r.phase), flags);
-            last_phase = r.phase;
-            last_flags = r.safety & ~hdc::kSafetyEstopLatched;
-          }
-          if (fake) fake->advance(config.dt, now + config.dt);
-          return stop_at < 0.0 || now < stop_at;
-        },
-        stop);
-    const hdc::h1::RtStats& s = loop.stats();
-    std::printf("ticks %llu  overruns %llu  missed %llu  max tick %.3f ms  max wake-up delay %.3f ms  "
-                "no-state ticks %llu\n",
-                static_cast<unsigned long long>(s.ticks), static_cast<unsigned long long>(s.overruns),
-                static_cast<unsigned long long>(s.missed_periods), s.max_tick_s * 1e3, s.max_wake_late_s * 1e3,
-                static_cast<unsigned long long>(no_state_ticks));
-    const uint64_t* pt = adapter.phase_ticks();
-    std::printf("ticks per phase: zero_torque %llu  blend %llu  control %llu  damping %llu\n",
-                static_cast<unsigned long long>(pt[0]), static_cast<unsigned long long>(pt[1]),
-                static_cast<unsigned long long>(pt[2]), static_cast<unsigned long long>(pt[3]));
+// The real-time loop until the dry run's end or Ctrl-C (then 0.5 s of damping); prints phase
+// changes and safety flags as they happen. Returns the ticks without a new state.
+uint64_t run_loop(const DeployOptions& o, hdc::h1::H1Adapter& adapter, hdc::h1::Transport& transport,
+                  hdc::h1::FakeRobot* fake, hdc::h1::RtLoop& loop) {
+  std::atomic<bool> stop{false};
+  hdc::h1::LowState state{};
+  hdc::h1::LowCmd cmd{};
+  hdc::h1::Phase last_phase = adapter.phase();
+  uint32_t last_flags = 0;
+  double start = -1.0, stop_at = -1.0;
+  uint64_t no_state_ticks = 0;
+  loop.run(
+      [&](double now, uint64_t) {
+        if (start < 0.0) start = now;
+        if (g_interrupted && stop_at < 0.0) {
+          adapter.request_estop();
+          stop_at = now + 0.5;  // keep sending damping for a moment
+        }
+        if (o.dry_run >= 0.0 && stop_at < 0.0 && now - start >= o.dry_run) stop_at = now;
+        hdc::h1::TickReport r;
+        if (!hdc::h1::step_once(transport, adapter, now, state, cmd, r)) {
+          ++no_state_ticks;
+        } else if (r.phase != last_phase || (r.safety & ~hdc::kSafetyEstopLatched) != last_flags) {
+          char flags[160];
+          hdc::safety_flags_str(r.safety, flags, sizeof flags);
+          std::printf("t=%8.3f  %-11s  %s\n", now - start, hdc::h1::phase_name(r.phase), flags);
+          last_phase = r.phase;
+          last_flags = r.safety & ~hdc::kSafetyEstopLatched;
+        }
+        if (fake) fake->advance(o.config.dt, now + o.config.dt);
+        return stop_at < 0.0 || now < stop_at;
+      },
+      stop);
+  return no_state_ticks;
+}
+
+void print_stats(const hdc::h1::RtStats& s, const hdc::h1::H1Adapter& adapter, uint64_t no_state_ticks) {
+  std::printf("ticks %llu  overruns %llu  missed %llu  max tick %.3f ms  max wake-up delay %.3f ms  "
+              "no-state ticks %llu\n",
+              static_cast<unsigned long long>(s.ticks), static_cast<unsigned long long>(s.overruns),
+              static_cast<unsigned long long>(s.missed_periods), s.max_tick_s * 1e3, s.max_wake_late_s * 1e3,
+              static_cast<unsigned long long>(no_state_ticks));
+  const uint64_t* pt = adapter.phase_ticks();
+  std::printf("ticks per phase: zero_torque %llu  blend %llu  control %llu  damping %llu\n",
+              static_cast<unsigned long long>(pt[0]), static_cast<unsigned long long>(pt[1]),
+              static_cast<unsigned long long>(pt[2]), static_cast<unsigned long long>(pt[3]));
+}
+
+// Loads everything, runs the phases in the loop, prints the statistics. Throws hdc::Error.
+void run(const DeployOptions& o) {
+  const auto model = hdc::RobotModel::load(o.spec_path);
+  hdc::h1::HoldPosePolicy hold;
+  std::unique_ptr<hdc::h1::HdcPolicy> hdc_policy = make_hdc_policy(o, model);
+  hdc::Policy& policy = hdc_policy ? static_cast<hdc::Policy&>(*hdc_policy) : hold;
+  hdc::h1::H1Adapter adapter(model, policy, o.config);
+  hdc::h1::FakeRobot* fake = nullptr;
+  std::unique_ptr<hdc::h1::Transport> transport = make_transport(o, &fake);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  if (o.manual) {
+    std::printf("zero torque; press Enter to blend to the home pose\n");
+    std::thread([&adapter] {
+      std::getchar();
+      adapter.request_start();
+    }).detach();
+  }
+  std::string why;
+  if (!hdc::h1::make_realtime(80, &why)) std::printf("note: not real-time (%s)\n", why.c_str());
+  hdc::h1::RtLoop loop(o.config.dt);
+  const uint64_t no_state_ticks = run_loop(o, adapter, *transport, fake, loop);
+  print_stats(loop.stats(), adapter, no_state_ticks);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const DeployOptions options = parse_options(argc, argv);
+  try {
+    run(options);
   } catch (const hdc::Error& e) {
     die(e.what());
   }
