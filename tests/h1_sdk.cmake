@@ -23,3 +23,18 @@ if(TARGET hdc_sim)
   target_link_libraries(hdc_h1_sim_tests PRIVATE hdc_h1_sdk hdc_sim Catch2::Catch2)
   catch_discover_tests(hdc_h1_sim_tests EXTRA_ARGS --warn NoTests TEST_PREFIX "sim: " PROPERTIES LABELS sim)
 endif()
+
+# hdc-h1-deploy against its built-in fake robot: the phases run to control without a fault, and a
+# usage error is one line with exit 2 (label "examples").
+if(TARGET hdc-h1-deploy)
+  set(_deploy "$<TARGET_FILE:hdc-h1-deploy>")
+  add_test(NAME "examples: h1 deploy dry run"
+    COMMAND ${CMAKE_COMMAND}
+      "-DCMD=${_deploy};--dry-run;1;--zero-torque;0.2;--blend;0.3;--policy;${CMAKE_CURRENT_LIST_DIR}/data/h1_tiny_3point.safetensors;--motion;${PROJECT_SOURCE_DIR}/examples/motions/train_00002_wave.csv"
+      "-DEXPECT_OUT=ticks per phase: zero_torque [0-9]+  blend [0-9]+  control [1-9][0-9]*  damping 0\n"
+      -P ${CMAKE_CURRENT_LIST_DIR}/examples/run_example.cmake)
+  add_test(NAME "examples: h1 deploy usage error"
+    COMMAND ${CMAKE_COMMAND} "-DCMD=${_deploy};--bogus" "-DEXPECT_ERR=unknown argument '--bogus'"
+      -P ${CMAKE_CURRENT_LIST_DIR}/examples/run_example.cmake)
+  set_tests_properties("examples: h1 deploy dry run" "examples: h1 deploy usage error" PROPERTIES LABELS examples)
+endif()
