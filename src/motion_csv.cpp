@@ -6,8 +6,10 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <sstream>
 
 #include "hdc/error.h"
+#include "hdc/input_file.h"
 #include "hdc/motion.h"
 
 namespace hdc {
@@ -20,8 +22,7 @@ std::string where(const std::string& path, int line, int column) {
 }  // namespace
 
 MotionClip read_motion_csv(const std::string& path, int num_joints, double fps) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(Status::IO, path + ": cannot open motion file");
+  std::istringstream in(read_input_file(path, "motion file", kMaxMotionFileBytes));
   return parse_motion_csv(in, path, num_joints, fps);
 }
 

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "hdc/error.h"
+#include "hdc/input_file.h"
 #include "hdc/robot.h"
 
 namespace hdc {
@@ -81,13 +82,10 @@ class Reader {
 }  // namespace
 
 RobotSpec RobotSpec::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(Status::IO, path + ": cannot open robot spec");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::string text = read_input_file(path, "robot spec", kMaxJsonFileBytes);
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
-  RobotSpec spec = parse(ss.str(), path, dir);
+  RobotSpec spec = parse(text, path, dir);
   return spec;
 }
 

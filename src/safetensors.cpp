@@ -1,4 +1,5 @@
 // .safetensors reader/writer (see hdc/safetensors.h for the rules enforced).
+#include "hdc/input_file.h"
 #include "hdc/safetensors.h"
 
 #include <nlohmann/json.hpp>
@@ -252,21 +253,8 @@ SafetensorsFile parse_safetensors(const uint8_t* bytes, size_t size, const std::
 }
 
 SafetensorsFile read_safetensors(const std::string& path) {
-  std::error_code ec;
-  const auto st = std::filesystem::status(path, ec);
-  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
-    throw Error(Status::IO, path + ": not a regular file");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(Status::IO, path + ": cannot open: " + std::strerror(errno));
-  f.seekg(0, std::ios::end);
-  const std::streamoff len = f.tellg();
-  if (len < 0) throw Error(Status::IO, path + ": cannot determine the file size");
-  f.seekg(0, std::ios::beg);
-  std::vector<uint8_t> bytes(static_cast<size_t>(len));
-  if (len > 0 && !f.read(reinterpret_cast<char*>(bytes.data()), len))
-    throw Error(Status::IO, path + ": read failed after " + std::to_string(f.gcount()) + " of " +
-                                std::to_string(len) + " bytes");
-  return parse_safetensors(bytes.data(), bytes.size(), path);
+  const std::string bytes = read_input_file(path, "weights file", kMaxWeightsFileBytes);
+  return parse_safetensors(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), path);
 }
 
 std::vector<uint8_t> serialize_safetensors(const std::map<std::string, Tensor>& tensors,

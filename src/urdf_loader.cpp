@@ -7,6 +7,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "hdc/error.h"
+#include "hdc/input_file.h"
 #include "hdc/kinematics.h"
 
 namespace hdc {
@@ -24,14 +25,6 @@ std::string num(double v) {
   return buf;
 }
 
-std::string read_file(const std::string& path, const std::string& what) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(Status::IO, path + ": cannot open " + what);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
 
 std::shared_ptr<const RobotModel> RobotModel::load(const std::string& spec_json_path) {
@@ -41,7 +34,7 @@ std::shared_ptr<const RobotModel> RobotModel::load(const std::string& spec_json_
 RobotModel::RobotModel(RobotSpec spec) : spec_(std::move(spec)) {
   const std::string& path = spec_.urdf_path;
   const std::string who = spec_.source.empty() ? std::string("robot spec") : spec_.source;
-  const std::string xml = read_file(path, "URDF (named by " + who + ")");
+  const std::string xml = read_input_file(path, "URDF (named by " + who + ")", kMaxUrdfFileBytes);
   // urdfdom reports the reason of a parse failure on stderr (console_bridge) and returns null.
   const urdf::ModelInterfaceSharedPtr urdf_model = urdf::parseURDF(xml);
   if (!urdf_model) throw Error(Status::Format, path + ": not a valid URDF (urdfdom's reason is on stderr)");
