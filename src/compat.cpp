@@ -8,6 +8,7 @@
 
 #include "hdc/error.h"
 #include "hdc/observation.h"
+#include "json_dom.h"
 
 namespace hdc {
 
@@ -23,7 +24,7 @@ ModelObservation check_model_observation(const Model& model, const std::string& 
   if (c.observation_json.empty()) fail("has no \"observation\" section");
   nlohmann::json o;
   try {
-    o = nlohmann::json::parse(c.observation_json);
+    o = parse_json(c.observation_json, "hdc.config observation");  // the JSON intake (json_dom.h)
   } catch (const std::exception& e) {
     fail(std::string("\"observation\" is not JSON: ") + e.what());
   }

@@ -3,6 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "json_dom.h"
+
 #include <cmath>
 #include <set>
 
@@ -110,12 +112,9 @@ void HdcConfig::validate() const {
 }
 
 HdcConfig parse_hdc_config(const std::string& text) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::exception& e) {
-    bad(std::string("not valid JSON: ") + e.what());
-  }
+  // The JSON intake: not valid JSON, nesting deeper than kMaxJsonDepth and duplicate keys at any level
+  // ("hdc.config: duplicate key \"sampling\" in \"inference\" at byte 812") are Format errors.
+  const json j = parse_json(text, "hdc.config");
   if (!j.is_object()) bad("must be a JSON object");
   HdcConfig c;
   c.json = text;
@@ -193,7 +192,7 @@ std::string to_json(const HdcConfig& c) {
                     {"sampling", sampling_name(c.inference.sampling)}};
   if (!c.robot.empty()) j["robot"] = c.robot;
   if (c.control_hz > 0.0) j["control_hz"] = c.control_hz;
-  if (!c.observation_json.empty()) j["observation"] = json::parse(c.observation_json);
+  if (!c.observation_json.empty()) j["observation"] = parse_json(c.observation_json, "hdc.config observation");
   return j.dump();
 }
 

@@ -8,6 +8,7 @@
 #include "hdc/error.h"
 #include "hdc/input_file.h"
 #include "hdc/robot.h"
+#include "json_dom.h"
 
 namespace hdc {
 namespace {
@@ -92,12 +93,9 @@ RobotSpec RobotSpec::load(const std::string& path) {
 RobotSpec RobotSpec::parse(const std::string& text, const std::string& source, const std::string& base_dir) {
   const std::string src = source.empty() ? std::string("<robot spec>") : source;
   Reader r(src);
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::exception& e) {
-    throw Error(Status::Format, src + ": not valid JSON (" + e.what() + ")");
-  }
+  // The JSON intake: not valid JSON, nesting deeper than kMaxJsonDepth and duplicate keys at any level
+  // ("h1.json: duplicate key \"kp\" in \"joints[3]\" at byte 812") are Format errors.
+  json doc = parse_json(text, src);
   if (!doc.is_object()) r.fail("(top level)", "expected an object");
 
   RobotSpec s;

@@ -1,6 +1,7 @@
 // .safetensors reader/writer (see hdc/safetensors.h for the rules enforced).
 #include "hdc/input_file.h"
 #include "hdc/safetensors.h"
+#include "json_dom.h"
 
 #include <nlohmann/json.hpp>
 
@@ -10,7 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <set>
 
 namespace hdc {
 namespace {
@@ -124,33 +124,21 @@ SafetensorsFile parse_safetensors(const uint8_t* bytes, size_t size, const std::
          " bytes after the length field");
   if (n == 0 || bytes[8] != '{') fail("header does not start with '{'");
 
-  // nlohmann keeps the last of duplicate keys silently; a parser callback sees every key.
-  std::vector<std::set<std::string>> keys;
-  std::string duplicate;
-  const json::parser_callback_t cb = [&](int, json::parse_event_t ev, json& parsed) {
-    if (ev == json::parse_event_t::object_start) {
-      keys.emplace_back();
-    } else if (ev == json::parse_event_t::object_end) {
-      if (!keys.empty()) keys.pop_back();
-    } else if (ev == json::parse_event_t::key && !keys.empty()) {
-      const std::string k = parsed.get<std::string>();
-      if (!keys.back().insert(k).second && duplicate.empty()) duplicate = k;
-    }
-    return true;
-  };
-  json header;
-  try {
-    header = json::parse(bytes + 8, bytes + 8 + n, cb);
-  } catch (const json::exception& e) {
-    fail(std::string("header is not valid JSON: ") + e.what());
-  }
-  if (!duplicate.empty()) fail("duplicate key \"" + duplicate + "\" in the JSON header");
+  // The intake refuses duplicate keys at every level, nesting deeper than kMaxJsonDepth and invalid
+  // JSON; its byte offsets are offsets in the file (the header starts after the 8-byte length).
+  const char* text = reinterpret_cast<const char*>(bytes + 8);
+  const json header = parse_json(text, text + n, source + ": JSON header", kMaxSafetensorsHeader, 8,
+                                 kMaxSafetensorsTensors + 1, "entries (tensors and __metadata__)");
   if (!header.is_object()) fail("header is not a JSON object");
+  const size_t tensor_count = header.size() - (header.contains("__metadata__") ? 1 : 0);
+  if (tensor_count > kMaxSafetensorsTensors)
+    fail(std::to_string(tensor_count) + " tensors exceed the limit of " + std::to_string(kMaxSafetensorsTensors));
 
   SafetensorsFile out;
   const uint64_t data_size = size - 8 - n;
   const uint8_t* data = bytes + 8 + n;
   std::vector<Entry> entries;
+  entries.reserve(tensor_count);
   for (auto it = header.begin(); it != header.end(); ++it) {
     const std::string& name = it.key();
     const json& v = it.value();
@@ -232,9 +220,9 @@ SafetensorsFile parse_safetensors(const uint8_t* bytes, size_t size, const std::
     fail("data section has " + std::to_string(data_size - pos) + " bytes after the last tensor (" +
          std::to_string(data_size) + " bytes, tensors cover " + std::to_string(pos) + ")");
 
-  for (const Entry& e : entries) {
+  for (Entry& e : entries) {
     Tensor t;
-    t.shape = e.shape;
+    t.shape = std::move(e.shape);
     t.stored = e.dtype;
     t.data.resize(e.numel);
     const uint8_t* src = data + e.begin;
@@ -247,7 +235,7 @@ SafetensorsFile parse_safetensors(const uint8_t* bytes, size_t size, const std::
         t.data[i] = e.dtype == DType::F16 ? f16_to_float(h) : bf16_to_float(h);
       }
     }
-    out.tensors.emplace(e.name, std::move(t));
+    out.tensors.emplace(std::move(e.name), std::move(t));
   }
   return out;
 }

@@ -6,7 +6,9 @@
 // then the data section (offsets are relative to it). The reader checks every rule of the
 // format (header length bounds, JSON object, no duplicate keys, metadata str → str, exactly
 // dtype/shape/data_offsets per entry, byte counts, offsets in bounds and tiling the data
-// section) and converts F16/BF16 to float32. Errors are hdc::Error(Format or IO) whose
+// section) and converts F16/BF16 to float32. The header goes through the JSON intake
+// (hdc/json_intake.h: no duplicate keys at any level, nesting at most kMaxJsonDepth) and holds at
+// most kMaxSafetensorsTensors tensors; its parse is O(n log n) in the number of entries. Errors are hdc::Error(Format or IO) whose
 // message names the file and the tensor or field. The file is read fully, then closed.
 #pragma once
 
@@ -37,6 +39,9 @@ struct SafetensorsFile {
 
 // Header length limit (bytes).
 constexpr uint64_t kMaxSafetensorsHeader = 100ull * 1000 * 1000;
+// Tensor count limit: an hdc model has about a hundred tensors, the largest public checkpoints a
+// few thousand per file. The header parse refuses more while it reads, so its cost is bounded.
+constexpr size_t kMaxSafetensorsTensors = 65536;
 
 // Reads and validates a whole file. `source` names it in messages (normally the path).
 SafetensorsFile read_safetensors(const std::string& path);

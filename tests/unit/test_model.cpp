@@ -150,3 +150,24 @@ TEST_CASE("model: F16 and BF16 files load as float32", "[model]") {
     CHECK(differs);  // the rounding really happened
   }
 }
+
+TEST_CASE("model: hdc.config duplicate keys and deep nesting are refused (the JSON intake)", "[model][json]") {
+  const std::string good = hdc::to_json(small_config());
+  // A second "sampling" used to win silently and flip a deterministic model to stochastic.
+  const std::string twice = replace(good, "\"sampling\":\"stochastic\"",
+                                    "\"sampling\":\"deterministic\",\"sampling\":\"stochastic\"");
+  const std::string at = std::to_string(twice.rfind("\"sampling\""));
+  const std::string want = "hdc.config: duplicate key \"sampling\" in \"inference\" at byte " + at;
+  rejects_model(with_config_text(twice), hdc::Status::Format, {want.c_str()});
+  CHECK_THROWS_WITH(hdc::parse_hdc_config(twice), want);
+  rejects_model(with_config_text(replace(good, "\"model\":{", "\"model\":{\"d_model\":8,")), hdc::Status::Format,
+                {"duplicate key \"d_model\" in \"model\""});
+  rejects_model(with_config_text(replace(good, "\"inference\":{", "\"robot\":\"h1\",\"robot\":\"h1\",\"inference\":{")),
+                hdc::Status::Format, {"duplicate key \"robot\" in the top-level object"});
+  // 200 KB of nesting in the config (a stack overflow before) and in its observation section.
+  rejects_model(with_config_text("{\"model\": " + std::string(200000, '[') + "}"), hdc::Status::Format,
+                {"hdc.config: nesting deeper than 64 levels (the limit) at byte 73 in \"model[0]"});
+  std::string deep_obs = "{\"observation\": ";
+  for (int i = 0; i < 40000; ++i) deep_obs += "{\"a\":";
+  rejects_model(with_config_text(deep_obs), hdc::Status::Format, {"nesting deeper than 64 levels", "\"observation.a.a"});
+}

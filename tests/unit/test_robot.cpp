@@ -1,5 +1,7 @@
 // Robot spec robots/h1/h1.json and its checks against the URDF.
 #include <catch2/catch.hpp>
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -153,4 +155,35 @@ TEST_CASE("robot model: spec and URDF must agree", "[robot]") {
   doc = h1_json();
   doc["urdf"] = "h1.json";  // not XML
   CHECK(contains(model_error(doc), "h1.json: not a valid URDF"));
+}
+
+TEST_CASE("robot spec: duplicate keys and deep nesting are refused by the JSON intake", "[robot][json]") {
+  auto doc = h1_json();
+  doc["joints"][3]["kp"] = 12345.5;  // a unique value to find in the text
+  std::string text = doc.dump();
+  const std::string kp = "\"kp\":12345.5";
+  const std::size_t at = text.find(kp);
+  REQUIRE(at != std::string::npos);
+  text.insert(at + kp.size(), ",\"kp\":1.0");  // the last value used to win silently
+  try {
+    (void)hdc::RobotSpec::parse(text, "edited.json", kDir);
+    FAIL("accepted a duplicate key");
+  } catch (const hdc::Error& e) {
+    CHECK(e.status() == hdc::Status::Format);
+    CHECK(std::string(e.what()) ==
+          "edited.json: duplicate key \"kp\" in \"joints[3]\" at byte " + std::to_string(at + kp.size() + 1));
+  }
+  CHECK_THROWS_WITH(hdc::RobotSpec::parse("{\"robot\": \"h1\", \"robot\": \"h2\"}", "x.json", kDir),
+                    Catch::Contains("x.json: duplicate key \"robot\" in the top-level object at byte 16"));
+  // 200 KB of '[': a stack overflow before the intake; now a Format error, from text and from a file.
+  const std::string deep = "{\"robot\": " + std::string(200000, '[') + std::string(200000, ']') + "}";
+  CHECK_THROWS_WITH(hdc::RobotSpec::parse(deep, "deep.json", kDir),
+                    Catch::Contains("deep.json: nesting deeper than 64 levels (the limit) at byte 73 in \"robot[0]"));
+  const std::string path = "/tmp/hdc_test_robot_deep_" + std::to_string(reinterpret_cast<std::uintptr_t>(&doc)) + ".json";
+  {
+    std::ofstream f(path);
+    f << deep;
+  }
+  CHECK_THROWS_WITH(hdc::RobotSpec::load(path), Catch::Contains(path + ": nesting deeper than 64 levels"));
+  std::remove(path.c_str());
 }

@@ -162,3 +162,52 @@ TEST_CASE("safetensors: read_safetensors reports I/O errors with the path", "[sa
     CHECK(std::string(e.what()).find("not a regular file") != std::string::npos);
   }
 }
+
+namespace {
+
+// A header of `count` zero-size F32 tensors "t0", "t1", ... (all at offset 0, no data section).
+std::string zero_size_entries(size_t count, bool metadata) {
+  std::string h = metadata ? "{\"__metadata__\":{\"k\":\"v\"}" : "{";
+  for (size_t i = 0; i < count; ++i)
+    h += ((i || metadata) ? ",\"t" : "\"t") + std::to_string(i) + "\":{\"dtype\":\"F32\",\"shape\":[0],\"data_offsets\":[0,0]}";
+  return h + "}";
+}
+
+}  // namespace
+
+TEST_CASE("safetensors: nesting deeper than the JSON intake's limit is refused without a crash", "[safetensors][json]") {
+  // 200 KB of '[' where a shape goes: the dump of it in an error message overflowed the stack.
+  const std::string prefix = "{\"a\":{\"dtype\":\"F32\",\"shape\":";
+  // The 65th '[' (the shape is level 3), as an offset in the file (the header starts at byte 8).
+  const std::string want = "JSON header: nesting deeper than 64 levels (the limit) at byte " +
+                           std::to_string(8 + prefix.size() + 62) + " in \"a.shape[0][0]";
+  rejects(file_with(prefix + std::string(200000, '[') + "]}}"), {want.c_str()});
+  rejects(file_with("{\"a\":" + std::string(200000, '[') + std::string(200000, ']') + "}"),
+          {"nesting deeper than 64 levels"});
+  std::string objects = "{";
+  for (int i = 0; i < 40000; ++i) objects += "\"a\":{";
+  rejects(file_with(objects), {"nesting deeper than 64 levels"});
+}
+
+TEST_CASE("safetensors: duplicate keys inside an entry are refused with the tensor and byte", "[safetensors][json]") {
+  const std::string h = R"({"a":{"dtype":"F32","shape":[2],"dtype":"F32","data_offsets":[0,8]}})";
+  const std::string want = "duplicate key \"dtype\" in \"a\" at byte " + std::to_string(8 + h.rfind("\"dtype\""));
+  rejects(file_with(h, 8), {want.c_str()});
+}
+
+TEST_CASE("safetensors: many entries parse in linear time, up to kMaxSafetensorsTensors", "[safetensors]") {
+  REQUIRE(hdc::kMaxSafetensorsTensors == 65536);
+  // 20k zero-size tensors took 2.7 s before (the parser callback rescanned the header per entry).
+  const auto many = file_with(zero_size_entries(20000, true));
+  const auto f = hdc::parse_safetensors(many.data(), many.size(), "many");
+  CHECK(f.tensors.size() == 20000);
+  CHECK(f.tensors.at("t19999").numel() == 0);
+  CHECK(f.metadata.at("k") == "v");
+  const auto at_limit = file_with(zero_size_entries(hdc::kMaxSafetensorsTensors, true));
+  CHECK(hdc::parse_safetensors(at_limit.data(), at_limit.size(), "limit").tensors.size() == hdc::kMaxSafetensorsTensors);
+  rejects(file_with(zero_size_entries(hdc::kMaxSafetensorsTensors + 1, false)),
+          {"65537 tensors exceed the limit of 65536"});
+  // 200k: refused while the header is read, once the limit is passed (not after building all of it).
+  rejects(file_with(zero_size_entries(200000, true)),
+          {"JSON header: more than 65537 entries (tensors and __metadata__) in the top-level object (the limit)"});
+}
