@@ -8,7 +8,7 @@ SECONDS_PER_TARGET=${1:-30}
 BUILD=${2:-build-fuzz}
 CC=clang CXX=clang++ cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHDC_FUZZ=ON \
   -DHDC_BUILD_EXAMPLES=OFF -DHDC_BUILD_BENCH=OFF -DHDC_WITH_MUJOCO=OFF >/dev/null
-targets=(fuzz_safetensors fuzz_hdc_config fuzz_motion_csv fuzz_robot_spec)
+targets=(fuzz_safetensors fuzz_hdc_config fuzz_motion_csv fuzz_robot_spec fuzz_json_intake)
 cmake --build "$BUILD" -j"$(nproc)" --target "${targets[@]}"
 for t in "${targets[@]}"; do
   corpus=tests/fuzz/corpus/${t#fuzz_}

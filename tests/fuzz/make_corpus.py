@@ -219,6 +219,72 @@ def csv_cases() -> None:
         ":5: column 4: quaternion norm")
 
 
+# ---- issue 27, classes 1-3: deep nesting, many entries, duplicate keys (the JSON intake) ---------
+
+def json_intake_cases() -> None:
+    """Inputs for the one JSON intake (hdc/json_intake.h): nesting deeper than kMaxJsonDepth = 64
+    (200 KB of '[' overflowed the stack before), a header with many entries (its parse was
+    quadratic), and duplicate keys inside hdc.config and the robot spec (the last one won)."""
+    deep = "[" * 100000 + "]" * 100000  # 200 KB
+    blob = open(BASE_MODEL, "rb").read()
+    header, data = split(blob)
+    first = tensors_in_order(header)[0]
+    K = "safetensors"
+    h = json.dumps({first: dict(header[first], shape="@")}).replace('"@"', deep)
+    put(K, "deep_nesting_shape.safetensors", join(h, data), "format", "nesting deeper than 64 levels (the limit)")
+    # 4000 extra zero-size tensors (each entry was rescanned per entry before): a valid container,
+    # then the model check names the first unexpected one.
+    hh = dict(header)
+    for i in range(4000):
+        hh["z%04d" % i] = {"dtype": "F32", "shape": [0], "data_offsets": [len(data), len(data)]}
+    put(K, "many_entries.safetensors", join(hh, data), "format", "unexpected tensor \"z0000\"")
+    entry = json.dumps(header[first])
+    h = json.dumps(header).replace(entry, entry[:-1] + ", \"dtype\": " + json.dumps(header[first]["dtype"]) + "}", 1)
+    put(K, "duplicate_key_in_entry.safetensors", join(h, data), "format", "duplicate key \"dtype\" in \"" + first + "\" at byte")
+    cfg_text = header["__metadata__"]["hdc.config"]
+    cfg = json.loads(cfg_text)
+    twice = json.dumps(cfg).replace('"inference": {', '"inference": {"sampling": "deterministic", "sampling": "stochastic", ', 1)
+    hh = dict(header); hh["__metadata__"] = dict(header["__metadata__"], **{"hdc.config": twice})
+    put(K, "config_duplicate_sampling.safetensors", join(hh, data), "format",
+        "hdc.config: duplicate key \"sampling\" in \"inference\" at byte")
+
+    K = "hdc_config"
+    put(K, "deep_nesting.json", ('{"model": ' + deep + "}").encode(), "format",
+        "hdc.config: nesting deeper than 64 levels (the limit) at byte 73 in \"model[0]")
+    put(K, "deep_observation.json", (json.dumps(cfg)[:-1] + ', "observation": ' + '{"a": ' * 1000 + "1" + "}" * 1000 + "}").encode(),
+        "format", "nesting deeper than 64 levels (the limit)")
+    put(K, "duplicate_sampling.json", twice.encode(), "format", "duplicate key \"sampling\" in \"inference\" at byte")
+    put(K, "duplicate_section.json", (json.dumps(cfg)[:-1] + ', "model": ' + json.dumps(cfg["model"]) + "}").encode(),
+        "format", "duplicate key \"model\" in the top-level object")
+
+    spec_text = open(os.path.join(ROOT, "robots", "h1", "h1.json")).read()
+    K = "robot_spec"
+    put(K, "deep_nesting.json", ('{"robot": ' + deep + "}").encode(), "format",
+        "nesting deeper than 64 levels (the limit) at byte 73 in \"robot[0]")
+    spec = json.loads(spec_text)
+    text = json.dumps(spec, indent=1)
+    kp = '"kp": %s' % json.dumps(spec["joints"][3]["kp"])
+    pos = [m.start() for m in re.finditer(re.escape(kp), text)]
+    j3 = text.index('"name": "%s"' % spec["joints"][3]["name"])
+    at = min(p for p in pos if p > j3)
+    put(K, "duplicate_joint_key.json", (text[: at] + '"kp": 1.0, ' + text[at:]).encode(), "format",
+        "duplicate key \"kp\" in \"joints[3]\" at byte")
+    put(K, "duplicate_top_key.json", (text[:-1] + ', "robot": "h2"}').encode(), "format",
+        "duplicate key \"robot\" in the top-level object")
+
+    # The intake itself (tests/fuzz/fuzz_json_intake.cpp): small seeds of each rule.
+    K = "json_intake"
+    put(K, "valid.json", json.dumps({"a": [1, -2, 3.5, "x", True, None, {"b": {}}], "c": {"a": 1}}).encode(), "ok", "")
+    put(K, "valid_depth_64.json", ("[" * 64 + "]" * 64).encode(), "ok", "")
+    put(K, "depth_65.json", ("[" * 65 + "]" * 65).encode(), "format", "nesting deeper than 64 levels (the limit) at byte 64")
+    put(K, "deep_objects.json", ('{"a":' * 2000).encode(), "format", "nesting deeper than 64 levels (the limit) at byte 320")
+    put(K, "duplicate_top.json", b'{"a": 1, "a": 2}', "format", "duplicate key \"a\" in the top-level object at byte 9")
+    put(K, "duplicate_nested.json", b'{"x": [{"k": 1}, {"k": 1, "k": 2}]}', "format", "duplicate key \"k\" in \"x[1]\" at byte 26")
+    put(K, "duplicate_escaped.json", b'{"a": 1, "\\u0061": 2}', "format", "duplicate key \"a\" in the top-level object at byte 9")
+    put(K, "trailing.json", b'{} x', "format", "not valid JSON")
+    put(K, "number_overflow.json", b'[5E555]', "format", "not valid JSON")
+
+
 def main() -> None:
     if os.path.isdir(OUT):
         shutil.rmtree(OUT)
@@ -226,6 +292,7 @@ def main() -> None:
     config_cases()
     robot_cases()
     csv_cases()
+    json_intake_cases()
     with open(os.path.join(OUT, "expected.tsv"), "w") as f:
         f.write("# kind\tfile\tstatus\tmessage fragment (written by tests/fuzz/make_corpus.py)\n")
         for r in rows:

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "hdc/error.h"
+#include "hdc/json_intake.h"
 #include "hdc/kinematics.h"
 #include "hdc/model.h"
 #include "hdc/model_config.h"
@@ -35,6 +36,8 @@ void load(const std::string& kind, const std::string& path) {
     hdc::RobotSpec spec = hdc::RobotSpec::load(HDC_SOURCE_DIR "/robots/h1/h1.json");
     spec.urdf_path = path;
     hdc::RobotModel model(std::move(spec));
+  } else if (kind == "json_intake") {
+    hdc::check_json(slurp(path), path);
   } else if (kind == "motion_csv") {
     (void)hdc::read_motion_csv(path, 19);
   } else {
@@ -60,7 +63,7 @@ TEST_CASE("each malformed input gives its specific error", "[reliability][corpus
   std::ifstream table(kCorpus + "/expected.tsv");
   REQUIRE(table.good());
   std::string line;
-  int rows = 0, rejected = 0;
+  int rows = 0, rejected = 0, valid = 0;
   while (std::getline(table, line)) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream in(line);
@@ -72,6 +75,7 @@ TEST_CASE("each malformed input gives its specific error", "[reliability][corpus
     const std::string path = kCorpus + "/" + kind + "/" + file;
     INFO(kind << "/" << file);
     ++rows;
+    if (status == "ok") ++valid;
     try {
       load(kind, path);
       CHECK(status == "ok");
@@ -84,5 +88,5 @@ TEST_CASE("each malformed input gives its specific error", "[reliability][corpus
     }
   }
   CHECK(rows >= 60);
-  CHECK(rejected >= rows - 5);
+  CHECK(rejected == rows - valid);  // each row's own outcome is checked above; this counts them
 }
