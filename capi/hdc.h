@@ -169,8 +169,9 @@ HDC_API hdc_status hdc_model_info_get(const hdc_model* model, hdc_model_info* ou
  * samplers; a control loop uses hdc_controller. Thread-safe; the first call on a thread (and
  * the first after it used another model) allocates that thread's workspace, later calls do
  * not. Statuses: HDC_E_INVALID_ARGUMENT (NULL pointer, level out of range: the message names
- * the index), HDC_E_NONFINITE (a NaN/Inf in obs or noisy; the message names the index),
- * HDC_E_INTERNAL (T_a > 1024). */
+ * the index), HDC_E_NONFINITE (a NaN/Inf in obs or noisy, or a non-finite value in the output:
+ * finite inputs such as +-FLT_MAX overflow the network; out is written, the message names the
+ * index), HDC_E_INTERNAL (T_a > 1024). */
 HDC_API hdc_status hdc_model_forward(const hdc_model* model, const float* obs, const float* noisy,
                                      const int32_t* levels, float* out);
 
@@ -304,8 +305,9 @@ HDC_API uint32_t hdc_obs_builder_terms(const hdc_obs_builder* builder);
 HDC_API hdc_status hdc_obs_builder_create_for_model(const hdc_robot* robot, const hdc_model* model,
                                                     hdc_obs_builder** out);
 /* The latency term's value: the robot's measured delay from observation to the target acting
- * (it starts at 0). HDC_E_STATE if the builder has no latency term, HDC_E_INVALID_ARGUMENT for
- * NULL or a negative / non-finite value (the builder keeps its value). No allocation. */
+ * (it starts at 0), in [0, 1] s. HDC_E_STATE if the builder has no latency term,
+ * HDC_E_INVALID_ARGUMENT for NULL or a value outside [0, 1] s or NaN (the builder keeps its
+ * value). No allocation. */
 HDC_API hdc_status hdc_obs_builder_set_latency(hdc_obs_builder* builder, double seconds);
 /* The previous-action term's value (num_joints floats, it starts at 0): call it with the
  * measured q before the reset observation and with the controller's output after every step.

@@ -89,6 +89,13 @@ hdc_status hdc_model_forward(const hdc_model* model, const float* obs, const flo
       t_ws.serial = model->serial;
     }
     m.dit().forward(obs, noisy, lv, out, *t_ws.ws);
+    // Finite inputs of absurd size (±FLT_MAX) overflow inside the network: they are not refused
+    // by a range (what is absurd depends on the model's normalization), the non-finite output
+    // is reported instead. out is written either way.
+    for (int i = 0; i < na; ++i)
+      if (!std::isfinite(out[i]))
+        return hdc::capi::fail(HDC_E_NONFINITE, std::string(fn) + ": out[" + std::to_string(i) +
+                                                    "] is not finite (the inputs overflow the network)");
     return HDC_OK;
   });
 }

@@ -131,7 +131,7 @@ hdc_status hdc_obs_builder_set_latency(hdc_obs_builder* builder, double seconds)
   if (st == hdc::Status::State)
     return hdc::capi::fail(HDC_E_STATE, std::string(fn) + ": this builder has no latency term "
                                                           "(create it with hdc_obs_builder_create_for_model)");
-  HDC_CHECK_ARG(st == hdc::Status::Ok, fn, "seconds = " + std::to_string(seconds) + " must be finite and >= 0");
+  HDC_CHECK_ARG(st == hdc::Status::Ok, fn, "seconds = " + std::to_string(seconds) + " is outside [0, 1] s");
   return HDC_OK;
 }
 

@@ -6,7 +6,10 @@
 #include "json_dom.h"
 
 #include <cmath>
+#include <cstdint>
 #include <set>
+
+#include "hdc/checked.h"
 
 namespace hdc {
 namespace {
@@ -47,11 +50,14 @@ int get_int(const json& obj, const char* sec, const char* key) {
   const json& v = obj.at(key);
   const std::string f = std::string(sec) + "." + key;
   if (!v.is_number_integer()) bad(f + " must be an integer, got " + v.dump());
-  // Read unsigned and signed separately: a huge unsigned value must not wrap to a small one.
-  const bool in_range = v.is_number_unsigned() ? v.get<uint64_t>() <= 0x7fffffffu
-                                               : v.get<int64_t>() >= -0x7fffffffLL - 1 && v.get<int64_t>() <= 0x7fffffffLL;
-  if (!in_range) bad(f + " = " + v.dump() + " is out of range");
-  return static_cast<int>(v.get<int64_t>());
+  // Read unsigned and signed separately, narrowed by the one checked conversion (hdc/checked.h):
+  // a huge value must not wrap to a small one. The fields' own ranges are checked by validate().
+  try {
+    return v.is_number_unsigned() ? checked_int<int>(v.get<uint64_t>(), f.c_str(), INT32_MIN, INT32_MAX, Status::Format)
+                                  : checked_int<int>(v.get<int64_t>(), f.c_str(), INT32_MIN, INT32_MAX, Status::Format);
+  } catch (const Error& e) {
+    bad(e.what());
+  }
 }
 
 double get_number(const json& obj, const char* sec, const char* key) {

@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "hdc/checked.h"
 #include "hdc/error.h"
 #include "hdc/input_file.h"
 #include "hdc/motion.h"
@@ -19,6 +20,43 @@ std::string where(const std::string& path, int line, int column) {
   return path + ":" + std::to_string(line) + ": column " + std::to_string(column);
 }
 
+std::string num_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// |v| <= bound for column `col` (1-based) of a 7 + num_joints row: what it is and its bound. The
+// quaternion (columns 4-7) has none here: its norm must be 1 within 1e-3 (checked per row).
+struct ColumnRange {
+  const char* what;
+  double bound;
+};
+ColumnRange column_range(int col) {
+  if (col <= 3) return {"root position [m]", kMaxMotionPosition};
+  if (col <= 7) return {"quaternion component", std::numeric_limits<double>::infinity()};
+  return {"joint angle [rad]", kMaxMotionJoint};
+}
+
+// The range check a clip built in code gets too (ReferenceMotion): names the frame.
+void check_clip_values(const MotionClip& clip) {
+  const auto fail = [](int f, const char* what, double v, double bound) {
+    throw Error(Status::Format, "motion frame " + std::to_string(f) + ": " + what + " " + num_text(v) +
+                                    " is outside [" + num_text(-bound) + ", " + num_text(bound) + "]");
+  };
+  for (int f = 0; f < clip.num_frames(); ++f) {
+    const auto uf = static_cast<std::size_t>(f);
+    for (int i = 0; i < 3; ++i)
+      if (!(std::abs(clip.root_pos[uf][i]) <= kMaxMotionPosition))
+        fail(f, "root position [m]", clip.root_pos[uf][i], kMaxMotionPosition);
+    const Eigen::Vector4d qc = clip.root_quat[uf].coeffs();
+    if (!qc.allFinite() || std::abs(qc.norm() - 1.0) > 1e-3)
+      throw Error(Status::Format, "motion frame " + std::to_string(f) + ": root quaternion is not unit");
+    for (Eigen::Index j = 0; j < clip.q.rows(); ++j)
+      if (!(std::abs(clip.q(j, f)) <= kMaxMotionJoint)) fail(f, "joint angle [rad]", clip.q(j, f), kMaxMotionJoint);
+  }
+}
+
 }  // namespace
 
 MotionClip read_motion_csv(const std::string& path, int num_joints, double fps) {
@@ -27,7 +65,7 @@ MotionClip read_motion_csv(const std::string& path, int num_joints, double fps) 
 }
 
 MotionClip parse_motion_csv(std::istream& in, const std::string& path, int num_joints, double fps) {
-  if (!(fps > 0) || !std::isfinite(fps)) throw Error(Status::InvalidArgument, path + ": fps must be positive");
+  if (!(fps >= 1 && fps <= 10000)) throw Error(Status::InvalidArgument, path + ": fps must be in [1, 10000]");
   if (num_joints < 0) throw Error(Status::InvalidArgument, path + ": num_joints must be >= 0");
   const int cols = 7 + num_joints;
   MotionClip clip;
@@ -57,6 +95,10 @@ MotionClip parse_motion_csv(std::istream& in, const std::string& path, int num_j
           throw Error(Status::Format, where(path, line_no, col) + ": '" + field + "' is not a number");
         if (!std::isfinite(v))
           throw Error(Status::NonFinite, where(path, line_no, col) + ": non-finite value '" + field + "'");
+        const ColumnRange range = column_range(col);
+        if (!(std::abs(v) <= range.bound))
+          throw Error(Status::Format, where(path, line_no, col) + ": " + range.what + " " + field + " is outside [" +
+                                          num_text(-range.bound) + ", " + num_text(range.bound) + "]");
         row[static_cast<std::size_t>(col - 1)] = v;
       }
       if (comma == std::string::npos) break;
@@ -71,7 +113,7 @@ MotionClip parse_motion_csv(std::istream& in, const std::string& path, int num_j
     const double norm = quat.norm();
     if (norm < 1e-9)
       throw Error(Status::Format, where(path, line_no, 4) + ": zero quaternion (columns 4-7, x y z w)");
-    if (std::abs(norm - 1.0) > 1e-3)
+    if (!(std::abs(norm - 1.0) <= 1e-3))  // also an overflowing norm (a component of 1e308)
       throw Error(Status::Format, where(path, line_no, 4) + ": quaternion norm " + std::to_string(norm) +
                                       " is not 1 (columns 4-7, x y z w)");
     quat.coeffs() /= norm;
@@ -133,7 +175,13 @@ ReferenceMotion::ReferenceMotion(const MotionClip& clip, std::shared_ptr<const R
     throw Error(Status::Shape, "ReferenceMotion: clip has " + std::to_string(clip.q.rows()) + " joints x " +
                                    std::to_string(clip.q.cols()) + " frames, robot has " +
                                    std::to_string(model_->num_joints()) + " joints");
-  const int count = static_cast<int>(std::floor(clip.duration() / dt_ + 1e-9)) + 1;
+  if (!(clip.fps > 0) || !std::isfinite(clip.fps)) throw Error(Status::InvalidArgument, "ReferenceMotion: fps must be positive");
+  check_clip_values(clip);
+  if (!(clip.duration() <= kMaxMotionSeconds))
+    throw Error(Status::Format, "ReferenceMotion: duration " + num_text(clip.duration()) + " s is outside [0, " +
+                                    num_text(kMaxMotionSeconds) + "] s");
+  const int count = checked_int<int>(std::floor(clip.duration() / dt_ + 1e-9) + 1, "ReferenceMotion: control frames", 1,
+                                     std::numeric_limits<int>::max(), Status::Format);
   Kinematics kin(model_);
   frames_.assign(static_cast<std::size_t>(count), make_sample());
   for (int k = 0; k < count; ++k) {

@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "hdc/checked.h"
 #include "hdc/error.h"
 #include "hdc/input_file.h"
 #include "hdc/robot.h"
@@ -14,6 +15,17 @@ namespace hdc {
 namespace {
 
 using nlohmann::json;
+
+// Value ranges of the spec's numbers (docs/reliability.md, "Value ranges"): generous for any
+// humanoid, but finite and small enough that no product or reciprocal overflows downstream.
+constexpr double kMaxPosition = 1e3;      // home_root_pos [m]
+constexpr double kMaxOffset = 10.0;       // extended body offsets, sole offset [m]
+constexpr double kMaxJointLimit = 2 * M_PI;  // |lower|, |upper| [rad]
+constexpr double kMaxVelocity = 1e3;      // joint velocity limit [rad/s]
+constexpr double kMaxEffort = 1e4;        // joint effort limit [N m]
+constexpr double kMaxKp = 1e5, kMaxKd = 1e4;
+constexpr double kMinDt = 1e-5, kMaxDt = 1.0;  // sim_dt, control_dt [s]
+constexpr int kMaxMotors = 1024;          // sdk.num_motors
 
 class Reader {
  public:
@@ -28,17 +40,33 @@ class Reader {
     if (it == obj.end()) fail(field + "." + key, "missing");
     return *it;
   }
-  double number(const json& obj, const std::string& field, const char* key) const {
+  // A finite number in [lo, hi] (docs/reliability.md, "Value ranges"); the message gives the range.
+  double number(const json& obj, const std::string& field, const char* key, double lo, double hi) const {
     const json& v = member(obj, field, key);
     if (!v.is_number()) fail(field + "." + key, "expected a number");
     const double d = v.get<double>();
     if (!std::isfinite(d)) fail(field + "." + key, "not finite");
+    if (!(d >= lo && d <= hi)) fail(field + "." + key, num_text(d) + " is outside [" + num_text(lo) + ", " + num_text(hi) + "]");
     return d;
   }
-  int integer(const json& obj, const std::string& field, const char* key) const {
-    const json& v = member(obj, field, key);
-    if (!v.is_number_integer()) fail(field + "." + key, "expected an integer");
-    return v.get<int>();
+  // An integer in [lo, hi], read as the JSON's 64-bit value and narrowed by checked_int: a value
+  // beyond int (4294967305) is an error, not its low 32 bits.
+  int integer(const json& v, const std::string& name, int lo, int hi) const {
+    if (!v.is_number_integer()) fail(name, "expected an integer");
+    try {
+      return v.is_number_unsigned() ? checked_int<int>(v.get<uint64_t>(), name.c_str(), lo, hi, Status::Format)
+                                    : checked_int<int>(v.get<int64_t>(), name.c_str(), lo, hi, Status::Format);
+    } catch (const Error& e) {
+      throw Error(Status::Format, source_ + ": " + e.what());
+    }
+  }
+  int integer(const json& obj, const std::string& field, const char* key, int lo, int hi) const {
+    return integer(member(obj, field, key), field + "." + key, lo, hi);
+  }
+  static std::string num_text(double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
   }
   bool boolean(const json& obj, const std::string& field, const char* key) const {
     const json& v = member(obj, field, key);
@@ -50,15 +78,18 @@ class Reader {
     if (!v.is_string() || v.get<std::string>().empty()) fail(field + "." + key, "expected a non-empty string");
     return v.get<std::string>();
   }
-  Eigen::VectorXd vector(const json& obj, const std::string& field, const char* key, int n) const {
+  // n finite numbers, each with |value| <= bound.
+  Eigen::VectorXd vector(const json& obj, const std::string& field, const char* key, int n, double bound) const {
     const json& v = member(obj, field, key);
     if (!v.is_array() || static_cast<int>(v.size()) != n)
       fail(field + "." + key, "expected an array of " + std::to_string(n) + " numbers");
     Eigen::VectorXd out(n);
     for (int i = 0; i < n; ++i) {
-      if (!v[i].is_number() || !std::isfinite(v[i].get<double>()))
-        fail(field + "." + key + "[" + std::to_string(i) + "]", "expected a finite number");
+      const std::string f = field + "." + key + "[" + std::to_string(i) + "]";
+      if (!v[i].is_number() || !std::isfinite(v[i].get<double>())) fail(f, "expected a finite number");
       out[i] = v[i].get<double>();
+      if (!(std::abs(out[i]) <= bound))
+        fail(f, num_text(out[i]) + " is outside [" + num_text(-bound) + ", " + num_text(bound) + "]");
     }
     return out;
   }
@@ -105,23 +136,22 @@ RobotSpec RobotSpec::parse(const std::string& text, const std::string& source, c
   s.urdf_path = (urdf[0] == '/' || base_dir.empty()) ? urdf : base_dir + "/" + urdf;
   s.root_body = r.string(doc, "", "root_body");
   s.imu_body = r.string(doc, "", "imu_body");
-  s.control_dt = r.number(doc, "", "control_dt");
-  s.sim_dt = r.number(doc, "", "sim_dt");
+  s.control_dt = r.number(doc, "", "control_dt", kMinDt, kMaxDt);
+  s.sim_dt = r.number(doc, "", "sim_dt", kMinDt, kMaxDt);
   if (!(s.sim_dt > 0) || !(s.control_dt >= s.sim_dt)) r.fail("sim_dt/control_dt", "need 0 < sim_dt <= control_dt");
-  s.home_root_pos = r.vector(doc, "", "home_root_pos", 3);
-  const Eigen::VectorXd hq = r.vector(doc, "", "home_root_quat_wxyz", 4);
+  s.home_root_pos = r.vector(doc, "", "home_root_pos", 3, kMaxPosition);
+  const Eigen::VectorXd hq = r.vector(doc, "", "home_root_quat_wxyz", 4, 2.0);
   if (std::abs(hq.norm() - 1.0) > 1e-6) r.fail(".home_root_quat_wxyz", "not a unit quaternion");
   s.home_root_quat = Eigen::Quaterniond(hq[0], hq[1], hq[2], hq[3]);
 
-  if (doc.contains("sdk")) s.sdk_num_motors = r.integer(doc["sdk"], ".sdk", "num_motors");
-  if (s.sdk_num_motors < 0) r.fail(".sdk.num_motors", "negative");
+  if (doc.contains("sdk")) s.sdk_num_motors = r.integer(doc["sdk"], ".sdk", "num_motors", 0, kMaxMotors);
   if (doc.contains("sdk") && doc["sdk"].contains("unused_motors")) {
     const json& u = doc["sdk"]["unused_motors"];
     if (!u.is_array()) r.fail(".sdk.unused_motors", "expected an array of motor indices");
     for (std::size_t i = 0; i < u.size(); ++i) {
-      if (!u[i].is_number_integer() || u[i].get<int>() < 0 || u[i].get<int>() >= s.sdk_num_motors)
-        r.fail(".sdk.unused_motors[" + std::to_string(i) + "]", "expected a motor index in [0, sdk.num_motors)");
-      s.sdk_unused_motors.push_back(u[i].get<int>());
+      const std::string f = ".sdk.unused_motors[" + std::to_string(i) + "]";
+      if (s.sdk_num_motors == 0) r.fail(f, "expected a motor index in [0, sdk.num_motors = 0)");
+      s.sdk_unused_motors.push_back(r.integer(u[i], f, 0, s.sdk_num_motors - 1));
     }
   }
 
@@ -135,21 +165,20 @@ RobotSpec RobotSpec::parse(const std::string& text, const std::string& source, c
     JointSpec js;
     js.name = r.string(j, f, "name");
     if (!joint_names.insert(js.name).second) r.fail(f + ".name", "duplicate joint '" + js.name + "'");
-    js.lower = r.number(j, f, "lower");
-    js.upper = r.number(j, f, "upper");
-    js.velocity = r.number(j, f, "velocity");
-    js.effort = r.number(j, f, "effort");
-    js.kp = r.number(j, f, "kp");
-    js.kd = r.number(j, f, "kd");
-    js.home = r.number(j, f, "home");
+    js.lower = r.number(j, f, "lower", -kMaxJointLimit, kMaxJointLimit);
+    js.upper = r.number(j, f, "upper", -kMaxJointLimit, kMaxJointLimit);
+    js.velocity = r.number(j, f, "velocity", -kMaxVelocity, kMaxVelocity);
+    js.effort = r.number(j, f, "effort", -kMaxEffort, kMaxEffort);
+    js.kp = r.number(j, f, "kp", -kMaxKp, kMaxKp);
+    js.kd = r.number(j, f, "kd", -kMaxKd, kMaxKd);
+    js.home = r.number(j, f, "home", -kMaxJointLimit, kMaxJointLimit);
     if (!(js.lower < js.upper)) r.fail(f, "lower must be below upper");
     if (!(js.velocity > 0) || !(js.effort > 0)) r.fail(f, "velocity and effort limits must be positive");
     if (js.kp < 0 || js.kd < 0) r.fail(f, "kp and kd must be >= 0");
     if (js.home < js.lower || js.home > js.upper) r.fail(f + ".home", "outside [lower, upper]");
     if (j.contains("sdk_motor")) {
-      js.sdk_motor = r.integer(j, f, "sdk_motor");
-      if (js.sdk_motor < 0 || js.sdk_motor >= s.sdk_num_motors)
-        r.fail(f + ".sdk_motor", "outside [0, sdk.num_motors = " + std::to_string(s.sdk_num_motors) + ")");
+      if (s.sdk_num_motors == 0) r.fail(f + ".sdk_motor", "outside [0, sdk.num_motors = 0)");
+      js.sdk_motor = r.integer(j, f, "sdk_motor", 0, s.sdk_num_motors - 1);
       if (!motors.insert(js.sdk_motor).second) r.fail(f + ".sdk_motor", "motor used twice");
       for (int u : s.sdk_unused_motors)
         if (u == js.sdk_motor) r.fail(f + ".sdk_motor", "motor " + std::to_string(u) + " is listed in sdk.unused_motors");
@@ -168,7 +197,7 @@ RobotSpec RobotSpec::parse(const std::string& text, const std::string& source, c
       e.name = r.string(ext[i], f, "name");
       if (!ext_names.insert(e.name).second) r.fail(f + ".name", "duplicate body '" + e.name + "'");
       e.parent = r.string(ext[i], f, "parent");
-      e.offset = r.vector(ext[i], f, "offset", 3);
+      e.offset = r.vector(ext[i], f, "offset", 3, kMaxOffset);
       s.extended_bodies.push_back(e);
     }
   }
@@ -180,7 +209,7 @@ RobotSpec RobotSpec::parse(const std::string& text, const std::string& source, c
     s.feet.left = r.string(feet, ".feet", "left");
     s.feet.right = r.string(feet, ".feet", "right");
     if (s.feet.left == s.feet.right) r.fail(".feet.right", "the same link as feet.left");
-    s.feet.sole_offset = r.vector(feet, ".feet", "sole_offset", 3);
+    s.feet.sole_offset = r.vector(feet, ".feet", "sole_offset", 3, kMaxOffset);
   }
 
   const json& sets = r.member(doc, "", "body_sets");

@@ -191,6 +191,40 @@ def _ptr(a: np.ndarray, ptype):
     return a.ctypes.data_as(ptype)
 
 
+# ctypes narrows a Python int to a C integer silently (2**32 + 9 becomes 9): every integer bound
+# for the C API is range-checked here first, the ValueError names the argument and the range.
+INT32_MIN, INT32_MAX, UINT64_MAX = -2 ** 31, 2 ** 31 - 1, 2 ** 64 - 1
+
+
+def _int_arg(value, name: str, lo: int = INT32_MIN, hi: int = INT32_MAX) -> int:
+    """value as a Python int in [lo, hi]; InvalidArgumentError (a ValueError) otherwise."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise InvalidArgumentError(E_INVALID_ARGUMENT, f"{name} must be an integer in [{lo}, {hi}], got {value!r}")
+    v = int(value)
+    if not lo <= v <= hi:
+        raise InvalidArgumentError(E_INVALID_ARGUMENT, f"{name} = {v} is outside [{lo}, {hi}]")
+    return v
+
+
+def _int32_array(x, n: int, name: str) -> np.ndarray:
+    """x as n int32 values, each checked against the int32 range before the conversion."""
+    a = np.asarray(x)
+    if a.dtype == np.bool_ or not (np.issubdtype(a.dtype, np.integer) or a.dtype == object):
+        raise InvalidArgumentError(E_INVALID_ARGUMENT, f"{name} must hold integers in [{INT32_MIN}, {INT32_MAX}], "
+                                                       f"got dtype {a.dtype}")
+    for i, v in enumerate(a.reshape(-1).tolist()):
+        _int_arg(v, f"{name}[{i}]")
+    return _array(a.astype(np.int64), np.int32, n, name)
+
+
+def _path_arg(path, name: str) -> bytes:
+    """A path as the bytes the C API gets; an embedded NUL would cut it short in C: refused."""
+    b = os.fsencode(path)
+    if b"\0" in b:
+        raise InvalidArgumentError(E_INVALID_ARGUMENT, f"{name} contains a NUL byte: {path!r}")
+    return b
+
+
 def version() -> str:
     """The linked library's "MAJOR.MINOR.PATCH" (hdc_version())."""
     return _lib.hdc_version().decode()
@@ -227,14 +261,15 @@ BETA_LINEAR, BETA_SQUAREDCOS_CAP_V2 = 0, 1
 
 
 def _schedule(num_levels: int, beta_schedule: int, beta_start: float, beta_end: float) -> _ScheduleParams:
-    return _ScheduleParams(num_levels, beta_schedule, beta_start, beta_end)
+    return _ScheduleParams(_int_arg(num_levels, "num_levels"), _int_arg(beta_schedule, "beta_schedule"), beta_start,
+                           beta_end)
 
 
 def alpha_bar(level: int, num_levels: int, beta_schedule: int = BETA_SQUAREDCOS_CAP_V2, beta_start: float = 1e-4,
               beta_end: float = 0.02) -> float:
     out = ctypes.c_double()
-    _check(_lib.hdc_schedule_alpha_bar(ctypes.byref(_schedule(num_levels, beta_schedule, beta_start, beta_end)), level,
-                                       ctypes.byref(out)))
+    _check(_lib.hdc_schedule_alpha_bar(ctypes.byref(_schedule(num_levels, beta_schedule, beta_start, beta_end)),
+                                       _int_arg(level, "level"), ctypes.byref(out)))
     return out.value
 
 
@@ -242,8 +277,9 @@ def posterior(frm: int, to: int, num_levels: int, beta_schedule: int = BETA_SQUA
               beta_start: float = 1e-4, beta_end: float = 0.02) -> Tuple[float, float, float]:
     """(c_x0, c_xt, sigma) of the DDPM jump frm -> to."""
     c0, ct, sg = ctypes.c_double(), ctypes.c_double(), ctypes.c_double()
-    _check(_lib.hdc_schedule_posterior(ctypes.byref(_schedule(num_levels, beta_schedule, beta_start, beta_end)), frm,
-                                       to, ctypes.byref(c0), ctypes.byref(ct), ctypes.byref(sg)))
+    _check(_lib.hdc_schedule_posterior(ctypes.byref(_schedule(num_levels, beta_schedule, beta_start, beta_end)),
+                                       _int_arg(frm, "frm"), _int_arg(to, "to"), ctypes.byref(c0), ctypes.byref(ct),
+                                       ctypes.byref(sg)))
     return c0.value, ct.value, sg.value
 
 
@@ -297,7 +333,7 @@ class Model(_Handle):
 
     def __init__(self, path: Union[str, os.PathLike]) -> None:
         super().__init__()
-        _check(_lib.hdc_model_load(os.fsencode(path), ctypes.byref(self._h)))
+        _check(_lib.hdc_model_load(_path_arg(path, "path"), ctypes.byref(self._h)))
         c = _ModelInfo()
         _check(_lib.hdc_model_info_get(self._h, ctypes.byref(c)))
         self.info = ModelInfo(c)
@@ -308,7 +344,7 @@ class Model(_Handle):
         i = self.info
         o = _array(obs, np.float32, i.obs_horizon * i.obs_dim, "obs")
         x = _array(noisy, np.float32, i.action_horizon * i.action_dim, "noisy")
-        lv = _array(levels, np.int32, i.action_horizon, "levels")
+        lv = _int32_array(levels, i.action_horizon, "levels")
         out = np.empty((i.action_horizon, i.action_dim), np.float32)
         _check(_lib.hdc_model_forward(self._handle, _ptr(o, _f32p), _ptr(x, _f32p), _ptr(lv, _i32p), _ptr(out, _f32p)))
         return out
@@ -332,8 +368,8 @@ class Controller(_Handle):
         buf = (ctypes.c_uint8 * _PARAMS_BYTES)()
         _lib.hdc_controller_default_params(ctypes.cast(buf, _vp))
         params = _ControllerParams.from_buffer(buf)
-        params.seed = seed
-        params.evals_per_tick = evals_per_tick
+        params.seed = _int_arg(seed, "seed", 0, UINT64_MAX)
+        params.evals_per_tick = _int_arg(evals_per_tick, "evals_per_tick", 0, INT32_MAX)
         if obs_clip is not None:
             params.obs_clip = obs_clip
         if action_clip is not None:
@@ -385,7 +421,7 @@ class Robot(_Handle):
 
     def __init__(self, spec_json_path: Union[str, os.PathLike]) -> None:
         super().__init__()
-        _check(_lib.hdc_robot_load(os.fsencode(spec_json_path), ctypes.byref(self._h)))
+        _check(_lib.hdc_robot_load(_path_arg(spec_json_path, "spec_json_path"), ctypes.byref(self._h)))
         self.num_joints = int(_lib.hdc_robot_num_joints(self._h))
 
     def num_bodies(self, body_set: Union[str, int]) -> int:

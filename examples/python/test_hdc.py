@@ -174,7 +174,7 @@ def test_obs_builder_dims_and_layout():
         o = lat.build(*args)
         assert np.array_equal(o[:251], full.build(*args)) and o[251] == np.float32(0.04)
         assert np.array_equal(o[252:], (q + 0.1).astype(np.float32))
-        with pytest.raises(hdc.InvalidArgumentError, match="finite and >= 0"):
+        with pytest.raises(hdc.InvalidArgumentError, match=r"outside \[0, 1\] s"):
             lat.set_latency(-0.01)
         with pytest.raises(hdc.StateError, match="no latency term"):
             full.set_latency(0.04)
@@ -287,3 +287,78 @@ def test_example_script():
     r = subprocess.run([sys.executable, script, "/nonexistent/m.safetensors", "--robot", SPEC], capture_output=True,
                        text=True, timeout=60)
     assert r.returncode == 1 and r.stderr.count("\n") == 1 and "/nonexistent/m.safetensors" in r.stderr
+
+
+# ---- issue 27: integers that would wrap in ctypes, embedded NULs in paths -----------------------
+
+WRAPS = [2 ** 32 + 9, -(2 ** 31) - 1, 2 ** 63, 2 ** 64 + 1]
+
+
+@pytest.mark.parametrize("value", WRAPS)
+def test_schedule_integers_are_range_checked_not_wrapped(value):
+    # 2**32 + 9 would reach the C API as 9 (a valid level / num_levels) without the check.
+    with pytest.raises(ValueError, match=r"level = .* is outside \[-2147483648, 2147483647\]"):
+        hdc.alpha_bar(value, 16)
+    with pytest.raises(ValueError, match=r"num_levels = .* is outside \[-2147483648, 2147483647\]"):
+        hdc.alpha_bar(0, value)
+    with pytest.raises(ValueError, match=r"frm = "):
+        hdc.posterior(value, 0, 16)
+    with pytest.raises(ValueError, match=r"to = "):
+        hdc.posterior(5, value, 16)
+    with pytest.raises(ValueError, match=r"beta_schedule = "):
+        hdc.alpha_bar(0, 16, beta_schedule=value)
+    with pytest.raises(hdc.InvalidArgumentError, match="must be an integer"):
+        hdc.alpha_bar(1.5, 16)
+    assert hdc.alpha_bar(0, 16) == 1.0  # in range: unchanged
+
+
+def test_controller_seed_and_evals_per_tick_are_range_checked():
+    with hdc.Model(TINY) as m:
+        for seed in (-1, 2 ** 64, 2 ** 64 + 1):
+            with pytest.raises(ValueError, match=r"seed = .* is outside \[0, 18446744073709551615\]"):
+                hdc.Controller(m, seed=seed)
+        for e in (2 ** 32 + 1, -1, 2 ** 31):  # 2**32 + 1 would wrap to a valid 1
+            with pytest.raises(ValueError, match=r"evals_per_tick = .* is outside \[0, 2147483647\]"):
+                hdc.Controller(m, evals_per_tick=e)
+        with pytest.raises(ValueError, match="seed must be an integer"):
+            hdc.Controller(m, seed=1.0)
+        hdc.Controller(m, seed=2 ** 64 - 1, evals_per_tick=1).close()  # the bounds themselves are fine
+
+
+def test_forward_levels_are_range_checked_not_wrapped():
+    obs, noisy = np.zeros((2, 7), np.float32), np.zeros((4, 3), np.float32)
+    with hdc.Model(TINY) as m:
+        good = m.forward(obs, noisy, [2, 4, 6, 8])
+        for bad in ([2, 4, 6, 2 ** 32 + 8], np.array([2, 4, 6, 2 ** 32 + 8], np.int64), [2, 4, -(2 ** 31) - 1, 8]):
+            with pytest.raises(ValueError, match=r"levels\[[23]\] = .* is outside \[-2147483648, 2147483647\]"):
+                m.forward(obs, noisy, bad)
+        with pytest.raises(ValueError, match="levels must hold integers"):
+            m.forward(obs, noisy, np.array([2.0, 4.0, 6.0, 8.0]))
+        assert np.array_equal(good, m.forward(obs, noisy, np.array([2, 4, 6, 8], np.int64)))
+        # +-FLT_MAX inputs: the library reports the non-finite output instead of OK.
+        fmax = np.finfo(np.float32).max
+        big_obs = np.where(np.arange(14) % 2, fmax, -fmax).astype(np.float32)
+        big_noisy = np.where(np.arange(12) % 2, -fmax, fmax).astype(np.float32)
+        with pytest.raises(hdc.NonFiniteError, match="overflow the network"):
+            m.forward(big_obs, big_noisy, [2, 4, 6, 8])
+        assert np.array_equal(good, m.forward(obs, noisy, [2, 4, 6, 8]))
+
+
+def test_latency_outside_its_range_is_refused_and_later_builds_work():
+    with hdc.Model(TERMS_MODEL) as m, hdc.Robot(SPEC) as robot, hdc.ObsBuilder(robot, model=m) as b:
+        assert b.has_latency
+        for v in (1e300, 3.5e38, 1.5, -1e-9, float("nan")):
+            with pytest.raises(hdc.InvalidArgumentError, match=r"outside \[0, 1\] s"):
+                b.set_latency(v)
+        b.set_latency(1.0)
+
+
+@pytest.mark.parametrize("path", [SPEC + "\0.txt", "\0", os.fsencode(SPEC) + b"\0x"])
+def test_paths_with_an_embedded_nul_are_refused_not_truncated(path):
+    # SPEC + "\0.txt" truncated at the NUL would load SPEC: it must be an error instead.
+    with pytest.raises(ValueError, match="spec_json_path contains a NUL byte"):
+        hdc.Robot(path)
+    with pytest.raises(ValueError, match="path contains a NUL byte"):
+        hdc.Model(path)
+    with pytest.raises(ValueError, match="path contains a NUL byte"):
+        hdc.Model(MODEL + "\0junk")

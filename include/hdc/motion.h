@@ -19,6 +19,13 @@
 
 namespace hdc {
 
+// Value ranges of a motion (docs/reliability.md, "Value ranges"): a humanoid's root stays
+// within a kilometre of the origin and no revolute joint turns more than one full turn either
+// way (the H1's widest limit is ±4.45 rad). Within them every derived velocity stays finite.
+constexpr double kMaxMotionPosition = 1e3;        // |root x, y, z| [m]
+constexpr double kMaxMotionJoint = 2 * 3.14159265358979323846;  // |q| [rad]
+constexpr double kMaxMotionSeconds = 86400;       // a clip's duration: one day [s]
+
 struct MotionClip {
   double fps = 30.0;
   std::vector<Eigen::Vector3d> root_pos;
@@ -32,6 +39,9 @@ struct MotionClip {
 // (1-based) and the column (1-based) of the first bad value: wrong column count (Shape), a
 // value that does not parse (Format), a non-finite value (NonFinite), a quaternion that is zero
 // or not unit within 1e-3 (Format; it is then normalized exactly). An empty file is an error.
+// Finite but absurd values are refused too (Format, the message gives the range): the root
+// position |x|, |y|, |z| <= kMaxMotionPosition m, joint angles |q| <= kMaxMotionJoint rad (the
+// quaternion is bounded by the unit check); fps must be in [1, 10000].
 MotionClip read_motion_csv(const std::string& path, int num_joints, double fps = 30.0);
 // The same from a stream; `source` names it in messages (used by read_motion_csv and the fuzzer).
 MotionClip parse_motion_csv(std::istream& in, const std::string& source, int num_joints, double fps = 30.0);
@@ -51,7 +61,9 @@ struct MotionSample {
 
 class ReferenceMotion {
  public:
-  // Resamples `clip` to frames k·control_dt, k = 0 .. floor(duration / control_dt).
+  // Resamples `clip` to frames k·control_dt, k = 0 .. floor(duration / control_dt). Throws
+  // hdc::Error(Format) naming the frame for a value outside the ranges above (a clip built in
+  // code is checked like a file) or a duration above kMaxMotionSeconds.
   ReferenceMotion(const MotionClip& clip, std::shared_ptr<const RobotModel> model, double control_dt);
   // Convenience: read_motion_csv + resample at the model's spec control_dt.
   static ReferenceMotion load_csv(const std::string& path, std::shared_ptr<const RobotModel> model,

@@ -155,12 +155,14 @@ class ObservationBuilder {
 
   BodySet goal_set() const noexcept { return goal_; }
   bool has_latency_term() const noexcept { return layout_.latency >= 0; }
-  // The value build() writes into the latency term: the control latency in seconds.
-  // Status::InvalidArgument (nothing changed) if it is negative or not finite, Status::State if
-  // the layout has no latency term.
+  // The value build() writes into the latency term: the control latency in seconds, in
+  // [0, kMaxLatencySeconds] (a larger value is no control loop, and one beyond float range would
+  // make every later build() fail). Status::InvalidArgument (nothing changed) outside that range
+  // or for NaN, Status::State if the layout has no latency term.
+  static constexpr double kMaxLatencySeconds = 1.0;
   Status set_latency(double seconds) noexcept {
     if (!has_latency_term()) return Status::State;
-    if (!(seconds >= 0.0) || !std::isfinite(seconds)) return Status::InvalidArgument;
+    if (!(seconds >= 0.0 && seconds <= kMaxLatencySeconds)) return Status::InvalidArgument;
     latency_s_ = seconds;
     return Status::Ok;
   }

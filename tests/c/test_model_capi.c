@@ -1,4 +1,5 @@
 /* The model / controller C API compiled as C99, on the committed tiny fixture. */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -54,6 +55,16 @@ int main(void) {
   EXPECT(hdc_model_forward(m, obs, noisy, levels, out2) == HDC_E_NONFINITE);
   obs[5] = 0.0f;
   EXPECT(hdc_model_forward(m, obs, NULL, levels, out2) == HDC_E_INVALID_ARGUMENT);
+  /* Finite but absurd inputs (+-FLT_MAX) overflow the network: the non-finite output is a
+   * status, never HDC_OK (issue 27, class 6). */
+  for (i = 0; i < 14; ++i) obs[i] = (i % 2) ? FLT_MAX : -FLT_MAX;
+  for (i = 0; i < 12; ++i) noisy[i] = (i % 2) ? -FLT_MAX : FLT_MAX;
+  EXPECT(hdc_model_forward(m, obs, noisy, levels, out2) == HDC_E_NONFINITE);
+  EXPECT(strstr(hdc_last_error(), "is not finite (the inputs overflow the network)") != NULL);
+  fill(noisy, 12, 0.3f);
+  fill(obs, 14, 0.0f);
+  EXPECT(hdc_model_forward(m, obs, noisy, levels, out2) == HDC_OK); /* and the next good call is fine */
+  EXPECT(memcmp(out1, out2, sizeof out1) == 0);
 
   /* Controllers. */
   hdc_controller_default_params(&p);

@@ -117,6 +117,13 @@ int main(void) {
   EXPECT(hdc_obs_builder_set_prev_action(full, prev) == HDC_E_STATE);
   EXPECT(hdc_obs_builder_set_latency(lat, -1.0) == HDC_E_INVALID_ARGUMENT);
   EXPECT(hdc_obs_builder_set_latency(NULL, 0.05) == HDC_E_INVALID_ARGUMENT);
+  /* Outside [0, 1] s (issue 27: 1e300 once overflowed the float term and every later build failed). */
+  EXPECT(hdc_obs_builder_set_latency(lat, 1e300) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "is outside [0, 1] s"));
+  EXPECT(hdc_obs_builder_set_latency(lat, 3.5e38) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_obs_builder_set_latency(lat, 1.0000001) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_obs_builder_set_latency(lat, NAN) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_obs_builder_set_latency(lat, 1.0) == HDC_OK);
   EXPECT(hdc_obs_builder_set_latency(lat, 0.05) == HDC_OK);
   for (i = 0; i < 19; ++i) prev[i] = 0.1f * (float)i;
   EXPECT(hdc_obs_builder_set_prev_action(lat, prev) == HDC_OK);

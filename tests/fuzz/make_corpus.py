@@ -219,6 +219,75 @@ def csv_cases() -> None:
         ":5: column 4: quaternion norm")
 
 
+# ---- issue 27, classes 4 and 6: integers that would wrap, finite but absurd values ---------------
+
+def value_range_cases() -> None:
+    """Each value a narrowing or an unbounded range would have let through (docs/reliability.md,
+    "Value ranges")."""
+    K = "motion_csv"
+    home = [0, 0, -0.4, 0.8, -0.4] * 2 + [0] * 9
+    good = [0.0, 0.0, 0.98, 0.0, 0.0, 0.0, 1.0] + home
+
+    def line(vals) -> str:
+        return ",".join(repr(float(v)) if not isinstance(v, str) else v for v in vals)
+
+    ok = "\n".join(line(good) for _ in range(4)) + "\n"
+
+    def with_value(col: int, value: str) -> str:  # col 1-based
+        return line(good[: col - 1] + [value] + good[col:]) + "\n"
+
+    put(K, "absurd_root_frame0.csv", (with_value(1, "1e308") + ok).encode(), "format",
+        ":1: column 1: root position [m] 1e308 is outside [-1000, 1000]")
+    put(K, "absurd_root_mid_motion.csv", (ok + with_value(3, "1e308") + ok).encode(), "format",
+        ":5: column 3: root position [m] 1e308 is outside [-1000, 1000]")
+    put(K, "absurd_root_negative.csv", (ok + with_value(2, "-1e3000")).encode(), "nonfinite", ":5: column 2")
+    put(K, "absurd_joint.csv", (ok + with_value(12, "1e300")).encode(), "format",
+        ":5: column 12: joint angle [rad] 1e300 is outside [-6.28319, 6.28319]")
+    put(K, "absurd_joint_just_over.csv", (with_value(26, "-6.3") + ok).encode(), "format",
+        ":1: column 26: joint angle [rad] -6.3 is outside")
+    put(K, "absurd_quaternion.csv", (with_value(5, "1e308") + ok).encode(), "format",
+        ":1: column 4: quaternion norm inf is not 1")
+    put(K, "absurd_denormal_root.csv", (with_value(1, "4.9e-324") + ok).encode(), "ok", "")  # tiny is fine
+
+    spec_text = open(os.path.join(ROOT, "robots", "h1", "h1.json")).read()
+    K = "robot_spec"
+
+    def spec_case(name: str, mutate, fragment: str) -> None:
+        c = json.loads(spec_text)
+        mutate(c)
+        put(K, name + ".json", json.dumps(c, indent=1).encode(), "format", fragment)
+
+    # 64-bit integers: 4294967305 would be 9 after a 32-bit narrowing.
+    spec_case("wrap_sdk_motor", lambda c: c["joints"][0].update(sdk_motor=4294967305),
+              ".joints[0].sdk_motor = 4294967305 is outside [0, 19]")
+    spec_case("wrap_num_motors", lambda c: c["sdk"].update(num_motors=2 ** 32 + 20),
+              ".sdk.num_motors = 4294967316 is outside [0, 1024]")
+    spec_case("wrap_unused_motor", lambda c: c["sdk"].update(unused_motors=[2 ** 64 - 1]),
+              ".sdk.unused_motors[0] = 18446744073709551615 is outside [0, 19]")
+    spec_case("absurd_kp", lambda c: c["joints"][0].update(kp=1e300), ".joints[0].kp: 1e+300 is outside")
+    spec_case("absurd_effort", lambda c: c["joints"][4].update(effort=1e308), ".joints[4].effort: 1e+308 is outside")
+    spec_case("absurd_velocity", lambda c: c["joints"][4].update(velocity=1e12), ".joints[4].velocity: 1e+12 is outside")
+    spec_case("absurd_limit", lambda c: c["joints"][2].update(lower=-1e9), ".joints[2].lower: -1e+09 is outside")
+    spec_case("absurd_sim_dt", lambda c: c.update(sim_dt=1e-300), ".sim_dt: 1e-300 is outside [1e-05, 1]")
+    spec_case("absurd_control_dt", lambda c: c.update(control_dt=1e300), ".control_dt: 1e+300 is outside [1e-05, 1]")
+    spec_case("absurd_home_pos", lambda c: c["home_root_pos"].__setitem__(0, 1e308),
+              ".home_root_pos[0]: 1e+308 is outside [-1000, 1000]")
+    spec_case("absurd_sole_offset", lambda c: c["feet"]["sole_offset"].__setitem__(2, 1e6),
+              ".feet.sole_offset[2]: 1e+06 is outside [-10, 10]")
+
+    header, _ = split(open(BASE_MODEL, "rb").read())
+    cfg = json.loads(header["__metadata__"]["hdc.config"])
+    K = "hdc_config"
+    for name, value in (("wrap_ffn_dim", 4294967305), ("wrap_ffn_dim_u64", 2 ** 64 - 1), ("wrap_ffn_dim_neg", -(2 ** 32) + 7)):
+        c = json.loads(json.dumps(cfg))
+        c["model"]["ffn_dim"] = value
+        put(K, name + ".json", json.dumps(c).encode(), "format",
+            f"model.ffn_dim = {value} is outside [-2147483648, 2147483647]")
+    c = json.loads(json.dumps(cfg))
+    c["inference"]["evals_per_tick"] = 2 ** 32 + 1  # would wrap to a valid 1
+    put(K, "wrap_evals_per_tick.json", json.dumps(c).encode(), "format", "inference.evals_per_tick = 4294967297 is outside")
+
+
 # ---- issue 27, classes 1-3: deep nesting, many entries, duplicate keys (the JSON intake) ---------
 
 def json_intake_cases() -> None:
@@ -292,6 +361,7 @@ def main() -> None:
     config_cases()
     robot_cases()
     csv_cases()
+    value_range_cases()
     json_intake_cases()
     with open(os.path.join(OUT, "expected.tsv"), "w") as f:
         f.write("# kind\tfile\tstatus\tmessage fragment (written by tests/fuzz/make_corpus.py)\n")

@@ -74,7 +74,7 @@ TEST_CASE("model: hdc.config errors name the field", "[model]") {
   rejects_model(with_config_text(replace(good, "\"ffn_dim\":24", "\"ffn_dim\":24.5")), hdc::Status::Format,
                 {"model.ffn_dim must be an integer"});
   rejects_model(with_config_text(replace(good, "\"ffn_dim\":24", "\"ffn_dim\":18446744073709551615")),
-                hdc::Status::Format, {"model.ffn_dim", "out of range"});
+                hdc::Status::Format, {"model.ffn_dim = 18446744073709551615 is outside [-2147483648, 2147483647]"});
   rejects_model(with_config_text(replace(good, "\"ffn_dim\":24", "\"ffn_dim\":0")), hdc::Status::Format,
                 {"model.ffn_dim = 0 is outside"});
   rejects_model(with_config_text(replace(good, "\"n_heads\":2", "\"n_heads\":3")), hdc::Status::Format,
