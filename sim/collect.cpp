@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hdc/error.h"
+#include "hdc/input_file.h"
 #include "hdc/kinematics.h"
 #include "hdc/motion.h"
 #include "obs_noise.h"
@@ -53,15 +54,14 @@ bool shard_complete(const fs::path& dir, ShardInfo& info) {
   const fs::path meta = dir / "episodes.json";
   if (!fs::exists(meta)) return false;
   try {
-    std::ifstream f(meta);
-    const json j = json::parse(f);
+    const json j = json::parse(read_input_file(meta.string(), "shard metadata", kMaxJsonFileBytes));
     info.frames = j.at("frames").get<long>();
     info.episodes = j.at("episodes_kept").get<long>();
     info.fallen = j.at("fallen").get<long>();
     const auto h = read_npy_header((dir / "action.npy").string());
     const auto e = read_npy_header((dir / "episode_ends.npy").string());
     return h.shape.size() == 2 && h.shape[0] == info.frames && e.shape.size() == 1 && e.shape[0] == info.episodes &&
-           fs::exists(dir / "obs_3point.npy") && fs::exists(dir / "obs_full.npy");
+           fs::is_regular_file(dir / "obs_3point.npy") && fs::is_regular_file(dir / "obs_full.npy");
   } catch (const std::exception&) {
     return false;
   }
@@ -136,18 +136,16 @@ void write_npy(const std::string& path, const std::string& descr, const std::vec
 }
 
 NpyHeader read_npy_header(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(Status::IO, "cannot open " + path);
-  char magic[10];
-  f.read(magic, 10);
-  if (!f || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw Error(Status::Format, path + ": not an .npy file");
+  // A regular file (never a FIFO); only the header is read: magic, version, length, <= 65535 bytes.
+  const std::string head = read_input_file_head(path, "npy file", kMaxNpyFileBytes, 10 + 65535);
+  const char* magic = head.data();
+  if (head.size() < 10 || std::memcmp(magic, "\x93NUMPY", 6) != 0) throw Error(Status::Format, path + ": not an .npy file");
   if (magic[6] != 1 || magic[7] != 0)
     throw Error(Status::Format, path + ": npy version " + std::to_string(magic[6]) + "." + std::to_string(magic[7]) +
                                     " (expected 1.0)");
   const std::size_t len = static_cast<unsigned char>(magic[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(magic[9])) << 8);
-  std::string h(len, '\0');
-  f.read(&h[0], static_cast<std::streamsize>(len));
-  if (!f) throw Error(Status::Format, path + ": truncated npy header");
+  if (head.size() < 10 + len) throw Error(Status::Format, path + ": truncated npy header");
+  const std::string h = head.substr(10, len);
   NpyHeader out;
   out.data_offset = 10 + len;
   if ((out.data_offset % 16) != 0) throw Error(Status::Format, path + ": npy header not 16-byte aligned");
@@ -282,24 +280,84 @@ void write_manifest(const fs::path& out_dir, const json& m) {
   fs::rename(tmp, out_dir / "manifest.json");
 }
 
-// Creates the output directory; refuses one whose manifest holds other settings, and records the
-// settings before the first shard in a new one, so that an interrupted run resumes only with the
-// same settings.
-void open_output(const std::string& out_dir, const json& settings, CollectStage stage) {
-  fs::create_directories(out_dir);
-  const fs::path manifest_path = fs::path(out_dir) / "manifest.json";
-  if (fs::exists(manifest_path)) {
-    std::ifstream f(manifest_path);
+// The shard index of "shard-NNNNN" or "shard-NNNNN.tmp" (what write_shard names), else -1.
+long shard_index_of(const std::string& name) {
+  std::string n = name;
+  if (n.size() > 4 && n.compare(n.size() - 4, 4, ".tmp") == 0) n.resize(n.size() - 4);
+  if (n.size() < 11 || n.size() > 18 || n.compare(0, 6, "shard-") != 0) return -1;
+  for (std::size_t i = 6; i < n.size(); ++i)
+    if (n[i] < '0' || n[i] > '9') return -1;
+  return std::stol(n.substr(6));
+}
+
+std::string name_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < 3; ++i) out += (i ? ", '" : "'") + names[i] + "'";
+  if (names.size() > 3) out += " and " + std::to_string(names.size() - 3) + " more";
+  return out;
+}
+
+// Creates the output directory. A folder with anything but a collection's own entries
+// (manifest.json, shard-NNNNN of the plan, their .tmp) is refused, naming them, as is one with
+// shards but no manifest; one whose manifest holds other settings is refused unless overwrite,
+// which removes the collection's own entries first (so does overwrite with equal settings: a
+// fresh run, not a resume). Records the settings before the first shard in a new one, so that an
+// interrupted run resumes only with the same settings.
+void open_output(const std::string& out_dir, const json& settings, CollectStage stage, long num_shards,
+                 bool overwrite) {
+  const fs::path dir(out_dir);
+  const fs::path manifest_path = dir / "manifest.json";
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(dir, ec)) && !fs::is_directory(dir, ec))
+    throw Error(Status::IO, "collect: output '" + out_dir + "' exists and is not a directory");
+  std::vector<std::string> foreign, beyond, own;
+  if (fs::is_directory(dir, ec)) {
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      const long s = shard_index_of(name);
+      if (name == "manifest.json" || name == "manifest.json.tmp" || s >= 0)
+        own.push_back(name);
+      else
+        foreign.push_back(name);
+      if (s >= num_shards) beyond.push_back(name);
+    }
+    if (ec) throw Error(Status::IO, "collect: cannot list output folder '" + out_dir + "': " + ec.message());
+  }
+  std::sort(foreign.begin(), foreign.end());
+  std::sort(beyond.begin(), beyond.end());
+  if (!foreign.empty())
+    throw Error(Status::InvalidArgument, "collect: output folder " + out_dir + " holds " + name_list(foreign) +
+                                             ", not written by a collection; use an empty or new --out");
+  const bool has_manifest = fs::exists(fs::symlink_status(manifest_path, ec));
+  if (!own.empty() && !has_manifest)
+    throw Error(Status::InvalidArgument, "collect: output folder " + out_dir + " holds " + name_list(own) +
+                                             " but no manifest.json; use an empty or new --out");
+  if (has_manifest) {
     json old;
     try {
-      old = json::parse(f);
+      old = json::parse(read_input_file(manifest_path.string(), "dataset manifest", kMaxJsonFileBytes));
+    } catch (const Error&) {
+      throw;
     } catch (const std::exception& e) {
       throw Error(Status::Format, manifest_path.string() + ": " + e.what());
     }
-    if (!old.contains("collect") || !old["collect"].contains("settings") || old["collect"]["settings"] != settings)
+    if (!old.is_object() || old.value("format", json()) != "hdc-dataset-v1")
+      throw Error(Status::InvalidArgument, "collect: " + manifest_path.string() +
+                                               " is not an hdc-dataset-v1 manifest; use an empty or new --out");
+    const bool same = old.contains("collect") && old["collect"].contains("settings") && old["collect"]["settings"] == settings;
+    if (overwrite) {
+      for (const auto& name : own) fs::remove_all(dir / name);
+    } else if (!same) {
       throw Error(Status::InvalidArgument, "collect: " + out_dir +
-                                               " holds a dataset collected with other settings; use another --out");
+                                               " holds a dataset collected with other settings; use another --out "
+                                               "(or --overwrite to replace it)");
+    } else if (!beyond.empty()) {
+      throw Error(Status::InvalidArgument, "collect: " + out_dir + " holds " + name_list(beyond) +
+                                               ", beyond the " + std::to_string(num_shards) +
+                                               " shards its manifest's settings make; use --overwrite or another --out");
+    }
   }
+  fs::create_directories(out_dir);
   if (!fs::exists(manifest_path))
     write_manifest(out_dir, {{"format", "hdc-dataset-v1"}, {"complete", false}, {"stage", collect_stage_name(stage)},
                              {"shards", json::array()}, {"collect", {{"settings", settings}}}});
@@ -629,7 +687,7 @@ CollectResult collect_dataset(const std::vector<std::string>& motion_files, cons
   CollectPlan p(motion_files, opt);
   plan_collection(p);
   const json settings = collect_settings(p);
-  open_output(out_dir, settings, opt.stage);
+  open_output(out_dir, settings, opt.stage, p.S, opt.overwrite);
 
   CollectResult res;
   const ShardPlan plan = find_finished_shards(p, out_dir, res.shards);

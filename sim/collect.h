@@ -68,6 +68,9 @@ struct CollectOptions {
   bool drop_fallen = false;
   std::string spec_path;          // robot spec json ("" = default_spec_path(): robots/h1/h1.json)
   std::string scene_path;         // MJCF ("" = default_scene_path(): robots/h1/h1.xml)
+  // Replace the dataset in the output folder instead of resuming it or refusing other settings:
+  // removes only what a collection writes (manifest.json, shard-*); not part of the settings.
+  bool overwrite = false;
 
   double effective_action_noise() const noexcept;
   double effective_obs_noise() const noexcept;
@@ -94,8 +97,11 @@ struct CollectProgress {
 };
 
 // Runs the collection over the motion CSV files (in the given order). Throws hdc::Error naming
-// the bad file / setting; an output directory that holds a dataset with other settings is an
-// error (not overwritten).
+// the bad file / setting. The output directory must be new, empty or a dataset this function
+// wrote: one that holds a dataset with other settings is an error (not overwritten) unless
+// options.overwrite, and one with entries a collection does not write (anything but
+// manifest.json and shard-NNNNN of its plan), or with shards but no manifest, is an error
+// naming them, with or without overwrite.
 CollectResult collect_dataset(const std::vector<std::string>& motion_files, const std::string& out_dir,
                               const CollectOptions& options,
                               const std::function<void(const CollectProgress&)>& progress = {});

@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include "hdc/error.h"
+#include "hdc/input_file.h"
 #include "hdc/rng.h"
 
 namespace hdc::sim {
@@ -990,6 +991,7 @@ MotionGenerator::MotionGenerator(const RobotSpec& spec, const std::string& scene
                                              "' has no \"feet\" section (feet.left, feet.right): it plants the feet");
   Impl& I = *impl_;
   char err[1000] = "";
+  (void)check_input_file(scene_xml, "MuJoCo scene", kMaxSceneFileBytes);  // never a FIFO or /dev/zero to MuJoCo
   I.m = mj_loadXML(scene_xml.c_str(), nullptr, err, sizeof err);
   if (!I.m) throw Error(Status::IO, "cannot load MuJoCo scene '" + scene_xml + "': " + err);
   I.d = mj_makeData(I.m);

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 
 #include "hdc/error.h"
+#include "hdc/input_file.h"
 
 namespace hdc::sim {
 
@@ -93,7 +93,9 @@ mjModel* load_scene(const std::string& path, Terrain terrain, std::string& error
 SimModel::SimModel(const std::string& scene_path, RobotConfig robot, Terrain terrain)
     : path_(scene_path), robot_(std::move(robot)), terrain_(terrain) {
   robot_.validate();
-  if (!std::ifstream(scene_path).good()) throw Error(Status::IO, "cannot open MuJoCo scene '" + scene_path + "'");
+  // A regular file of bounded size before MuJoCo opens it: a FIFO would block mj_loadXML, /dev/zero
+  // would be read without end, a directory would give a parser error.
+  (void)check_input_file(scene_path, "MuJoCo scene", kMaxSceneFileBytes);
   std::string error;
   model_ = load_scene(scene_path, terrain, error);
   if (!model_) throw Error(Status::Format, "MuJoCo scene '" + scene_path + "': " + error);

@@ -1,13 +1,18 @@
 #include "tool_support.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "hdc/error.h"
+#include "hdc/input_file.h"
 #include "controller_policy.h"
 #include "oracle_policy.h"
 #include "parse_whole.h"
@@ -177,17 +182,129 @@ std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyCont
   throw Error(Status::InvalidArgument, "unknown policy '" + spec + "' (expected oracle, reference_pd or FILE.safetensors)");
 }
 
+namespace {
+
+// What a path that is not a regular file is, for messages (status follows links).
+std::string entry_kind(const std::filesystem::path& p) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  switch (fs::status(p, ec).type()) {
+    case fs::file_type::not_found: return "a broken link";
+    case fs::file_type::directory: return "a directory";
+    case fs::file_type::fifo: return "a FIFO";
+    case fs::file_type::character: return "a character device";
+    case fs::file_type::block: return "a block device";
+    case fs::file_type::socket: return "a socket";
+    default: return "not a regular file";
+  }
+}
+
+std::string quoted_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < 3; ++i) out += (i ? ", '" : "'") + names[i] + "'";
+  if (names.size() > 3) out += " and " + std::to_string(names.size() - 3) + " more";
+  return out;
+}
+
+}  // namespace
+
+MotionsManifest read_motions_manifest(const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_input_file(path, "motions manifest", kMaxJsonFileBytes));
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(Status::Format, path + ": " + e.what());
+  }
+  if (!j.is_object() || !j.contains("format") || j["format"] != "hdc-motions-v1")
+    throw Error(Status::Format, path + ": not an hdc-motions-v1 manifest");
+  MotionsManifest m;
+  if (j.contains("complete")) {
+    if (!j["complete"].is_boolean()) throw Error(Status::Format, path + ": \"complete\" is not true or false");
+    m.complete = j["complete"].get<bool>();
+  }
+  if (!j.contains("motions") || !j["motions"].is_array()) throw Error(Status::Format, path + ": no \"motions\" list");
+  std::set<std::string> seen;
+  for (const auto& e : j["motions"]) {
+    if (!e.is_object() || !e.contains("file") || !e["file"].is_string())
+      throw Error(Status::Format, path + ": a motion without a \"file\" name");
+    const std::string f = e["file"].get<std::string>();
+    if (f.size() < 5 || f.compare(f.size() - 4, 4, ".csv") != 0 || f.find('/') != std::string::npos ||
+        f.find('\0') != std::string::npos || f[0] == '.')
+      throw Error(Status::Format, path + ": motion file '" + f + "' is not a plain NAME.csv");
+    if (!seen.insert(f).second) throw Error(Status::Format, path + ": motion file '" + f + "' listed twice");
+    m.files.push_back(f);
+  }
+  return m;
+}
+
 std::vector<std::string> list_motions(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw Error(Status::IO, "motion folder '" + dir + "' does not exist");
-  std::vector<std::string> out;
-  for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.is_regular_file() && e.path().extension() == ".csv") out.push_back(e.path().string());
+  if (!fs::is_directory(dir, ec)) {
+    if (fs::exists(fs::symlink_status(dir, ec)))
+      throw Error(Status::IO, "motion folder '" + dir + "' is " + entry_kind(dir) + ", not a directory");
+    throw Error(Status::IO, "motion folder '" + dir + "' does not exist");
+  }
+  std::vector<std::string> csv;  // file names
+  bool has_manifest = false;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name == "manifest.json") has_manifest = true;
+    if (e.path().extension() != ".csv") continue;
+    std::error_code ec2;
+    if (!fs::is_regular_file(e.path(), ec2))  // follows links: a FIFO, a directory, a broken link
+      throw Error(Status::IO, "motion folder '" + dir + "': '" + name + "' is " + entry_kind(e.path()) +
+                                  ", not a regular file");
+    csv.push_back(name);
+  }
   if (ec) throw Error(Status::IO, "cannot read motion folder '" + dir + "': " + ec.message());
-  if (out.empty()) throw Error(Status::IO, "motion folder '" + dir + "' has no .csv files");
+  std::vector<std::string> names = csv;
+  if (has_manifest) {
+    // An hdc-motions folder: exactly the motions its manifest lists (a stale CSV is an error).
+    const std::string mpath = (fs::path(dir) / "manifest.json").string();
+    const MotionsManifest m = read_motions_manifest(mpath);
+    if (!m.complete) throw Error(Status::Format, mpath + ": the hdc-motions run that writes it has not finished");
+    const std::set<std::string> listed(m.files.begin(), m.files.end()), present(csv.begin(), csv.end());
+    std::vector<std::string> unlisted, missing;
+    for (const auto& n : csv)
+      if (!listed.count(n)) unlisted.push_back(n);
+    for (const auto& n : m.files)
+      if (!present.count(n)) missing.push_back(n);
+    std::sort(unlisted.begin(), unlisted.end());
+    if (!unlisted.empty())
+      throw Error(Status::Format, "motion folder '" + dir + "': " + quoted_list(unlisted) +
+                                      " not listed in its manifest.json (stale or foreign files)");
+    if (!missing.empty())
+      throw Error(Status::IO, "motion folder '" + dir + "': " + quoted_list(missing) +
+                                  " listed in its manifest.json but missing");
+    names = m.files;
+  }
+  if (names.empty()) throw Error(Status::IO, "motion folder '" + dir + "' has no .csv files");
+  std::vector<std::string> out;
+  for (const auto& n : names) out.push_back((fs::path(dir) / n).string());
   std::sort(out.begin(), out.end());
   return out;
+}
+
+void check_output_file(const std::string& path, const std::string& flag) {
+  namespace fs = std::filesystem;
+  if (path.empty()) throw Error(Status::InvalidArgument, flag + " needs a file name");
+  std::error_code ec;
+  const fs::path p(path);
+  const fs::file_status st = fs::status(p, ec);
+  if (fs::is_directory(st)) throw Error(Status::IO, flag + " '" + path + "' is a directory");
+  const fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  if (!fs::is_directory(parent, ec))
+    throw Error(Status::IO, flag + " '" + path + "': folder '" + parent.string() + "' does not exist");
+  if (fs::exists(st)) {
+    if (::access(path.c_str(), W_OK) != 0)
+      throw Error(Status::IO, flag + " '" + path + "' is not writable: " + std::strerror(errno));
+  } else if (::access(parent.c_str(), W_OK | X_OK) != 0) {
+    throw Error(Status::IO, flag + " '" + path + "' cannot be created in '" + parent.string() + "': " +
+                                std::strerror(errno));
+  }
 }
 
 std::string motion_name(const std::string& path) { return std::filesystem::path(path).stem().string(); }

@@ -57,8 +57,24 @@ struct PolicyContext {
 // for a policy_sampling set on oracle / reference_pd (they do not sample).
 std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of);
 
-// The *.csv files of a directory, sorted by name; throws if it is missing or has none.
+// The motion files of a directory, sorted by name: the files its manifest.json lists when it has
+// one (an hdc-motions folder), else its *.csv files. Throws hdc::Error naming the folder and the
+// file when it is missing or not a directory, has none, a *.csv entry is not a regular file (a
+// FIFO, a directory, a broken link), a *.csv is not listed in the manifest, a listed file is
+// missing, or the manifest is not a finished hdc-motions-v1 manifest.
 std::vector<std::string> list_motions(const std::string& dir);
+// What an hdc-motions manifest (format hdc-motions-v1) lists: its motions' file names (plain
+// names ending in .csv, in manifest order) and whether the run that wrote it finished
+// ("complete": false while hdc-motions runs). Throws hdc::Error naming the file otherwise.
+struct MotionsManifest {
+  bool complete = true;
+  std::vector<std::string> files;
+};
+MotionsManifest read_motions_manifest(const std::string& path);
+// Checks, before any work, that an output file named by `flag` (e.g. "--json") can be written:
+// not a directory, its folder exists, and it (or, when new, its folder) is writable. Throws
+// hdc::Error(IO) with a one-line reason naming the flag and the path.
+void check_output_file(const std::string& path, const std::string& flag);
 std::string motion_name(const std::string& path);  // file name without folder and .csv
 // Loads (and so validates) every motion before the first rollout; throws hdc::Error naming the
 // file for a bad one or one shorter than two control frames.

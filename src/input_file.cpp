@@ -1,5 +1,6 @@
 #include "hdc/input_file.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -30,9 +31,9 @@ struct Fd {
   }
 };
 
-}  // namespace
-
-std::string read_input_file(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
+// Opens and checks `path` (see input_file.h), then reads at most `limit` bytes of it.
+std::string read_checked(const std::string& path, const std::string& what, std::uint64_t max_bytes,
+                         std::uint64_t limit, std::uint64_t* size_out) {
   if (path.find('\0') != std::string::npos) throw Error(Status::IO, what + " path contains a NUL byte");
   Fd f{::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC)};
   if (f.fd < 0) throw Error(Status::IO, path + ": cannot open " + what + ": " + std::strerror(errno));
@@ -44,7 +45,8 @@ std::string read_input_file(const std::string& path, const std::string& what, st
   if (size > max_bytes)
     throw Error(Status::IO, path + ": " + what + " is " + std::to_string(size) + " bytes, more than the limit of " +
                                 std::to_string(max_bytes));
-  std::string out(static_cast<std::size_t>(size), '\0');
+  if (size_out) *size_out = size;
+  std::string out(static_cast<std::size_t>(std::min(size, limit)), '\0');
   std::size_t got = 0;
   while (got < out.size()) {
     const ssize_t n = ::read(f.fd, out.data() + got, out.size() - got);
@@ -55,6 +57,23 @@ std::string read_input_file(const std::string& path, const std::string& what, st
   }
   out.resize(got);
   return out;
+}
+
+}  // namespace
+
+std::string read_input_file(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
+  return read_checked(path, what, max_bytes, max_bytes, nullptr);
+}
+
+std::uint64_t check_input_file(const std::string& path, const std::string& what, std::uint64_t max_bytes) {
+  std::uint64_t size = 0;
+  (void)read_checked(path, what, max_bytes, 0, &size);
+  return size;
+}
+
+std::string read_input_file_head(const std::string& path, const std::string& what, std::uint64_t max_bytes,
+                                 std::uint64_t head_bytes) {
+  return read_checked(path, what, max_bytes, head_bytes, nullptr);
 }
 
 }  // namespace hdc

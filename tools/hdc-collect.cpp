@@ -4,10 +4,13 @@
 //               [--episodes-per-shard K] [--repeats R] [--max-episodes N] [--max-seconds T]
 //               [--action-noise RAD] [--action-noise-tau S] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel V]
 //               [--dr-range NAME=LO:HI,...] [--executor WEIGHTS.safetensors [--executor-mix B]]
-//               [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]
+//               [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml] [--overwrite]
 //
-// DIR holds motion CSVs (all *.csv, sorted by name). Rerunning with the same settings resumes:
-// finished shards are kept, the rest is collected.
+// DIR holds motion CSVs (all *.csv, sorted by name; in a folder with hdc-motions' manifest.json
+// exactly the files it lists). Rerunning with the same settings resumes: finished shards are
+// kept, the rest is collected. An --out folder with other settings, or with files a collection
+// does not write, is refused; --overwrite replaces a dataset (removing only manifest.json and
+// shard-*), it never removes a foreign file.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -28,7 +31,9 @@ const char* kHelp =
     "                   [--action-noise RAD] [--action-noise-tau S] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel 0.3]\n"
     "                   [--dr-range NAME=LO:HI,...]  (friction, mass, gain, latency_ms, com_offset=0:HI)\n"
     "                   [--executor WEIGHTS.safetensors [--executor-mix B]]  (the learned policy acts, the oracle labels)\n"
-    "                   [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]\n";
+    "                   [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]\n"
+    "                   [--overwrite]  (replace the dataset in --out instead of resuming it; removes only\n"
+    "                                   manifest.json and shard-*, a folder with other files is refused)\n";
 
 void bar(const hdc::sim::CollectProgress& p) {
   const double frac = p.episodes_total > 0 ? static_cast<double>(p.episodes_done) / p.episodes_total : 1.0;
@@ -71,24 +76,15 @@ CollectRun parse_run(const hdc::sim::Args& args) {
   if (args.has("no-dr")) opt.domain_randomization = false;
   if (args.has("no-pushes")) opt.pushes = false;
   if (args.has("drop-fallen")) opt.drop_fallen = true;
+  if (args.has("overwrite")) opt.overwrite = true;
   return r;
-}
-
-// The folder's *.csv files, sorted by name; throws if it is missing or has none.
-std::vector<std::string> motion_files(const std::string& dir) {
-  if (!fs::is_directory(dir)) throw hdc::Error(hdc::Status::IO, "no motion directory " + dir);
-  std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.is_regular_file() && e.path().extension() == ".csv") files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
-  if (files.empty()) throw hdc::Error(hdc::Status::IO, "no .csv motions in " + dir);
-  return files;
 }
 
 // The collection with a progress bar, then its one-line summary.
 void run(CollectRun r) {
   r.opt.stage = hdc::sim::parse_collect_stage(r.stage);
-  const std::vector<std::string> files = motion_files(r.motions_dir);
+  // The tools' one listing: by the folder's manifest when it has one, a non-regular *.csv an error.
+  const std::vector<std::string> files = hdc::sim::list_motions(r.motions_dir);
   const auto res = hdc::sim::collect_dataset(files, r.out_dir, r.opt, bar);
   std::fprintf(stderr, "\n");
   long resumed = 0;
@@ -113,7 +109,7 @@ int main(int argc, char** argv) {
                                "max-seconds", "action-noise", "action-noise-tau", "obs-noise-level", "push-max-vel", "fall-trim-s", "robot", "dr-range",
                                "executor", "executor-mix",
                                "scene"},
-                              {"no-dr", "no-pushes", "drop-fallen"});
+                              {"no-dr", "no-pushes", "drop-fallen", "overwrite"});
     r = parse_run(args);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hdc-collect: %s (see --help)\n", e.what());

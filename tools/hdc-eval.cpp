@@ -15,6 +15,8 @@
 // --dr-terms latency|no-latency keeps only the latency / every DR term but the latency (the
 // same per-episode draws), to tell their effects apart.
 // --sampling overrides how models' controllers sample (default: each model's inference.sampling).
+// A folder with a manifest.json (hdc-motions') is evaluated by it: a *.csv it does not list is an
+// error, as is a *.csv that is not a regular file. --json F is checked for writability first.
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -68,6 +70,7 @@ EvalRun parse_run(const Args& args) {
   r.obs_noise_terms = args.get_or("obs-noise-terms", "all");
   r.sampling = args.get_or("sampling", "model");
   if (args.has("json")) r.json_path = args.get("json");
+  if (r.json_path) check_output_file(*r.json_path, "--json");  // before any simulation, not after it
   return r;
 }
 

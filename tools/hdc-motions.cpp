@@ -2,11 +2,15 @@
 //
 //   hdc-motions --out DIR [--count N] [--seed S] [--split train|val|holdout]
 //               [--families a,b,...] [--min-seconds 5] [--max-seconds 60] [--jobs J]
-//               [--robot robots/h1/h1.json] [--scene robots/h1/h1.xml] [--list-families]
+//               [--robot robots/h1/h1.json] [--scene robots/h1/h1.xml] [--list-families] [--overwrite]
 //
 // Writes DIR/<name>.csv per motion and DIR/manifest.json (family, parameters and measured
 // quality of every motion). Motions that fail a validity check after all retries are not
 // written; they are listed under "rejected" and further indices are drawn until N are kept.
+// DIR must be new or empty; --overwrite replaces an earlier hdc-motions output (removes the
+// CSVs its manifest lists and the manifest), and refuses a folder with any other file, so a
+// stale motion never sits next to a manifest that does not list it. While it runs, DIR holds a
+// manifest with "complete": false (the tools refuse to evaluate such a folder).
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -15,6 +19,7 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -37,7 +42,9 @@ namespace {
 const char* kHelp =
     "usage: hdc-motions --out DIR [--count N] [--seed S] [--split train|val|holdout]\n"
     "                   [--families a,b,...] [--min-seconds 5] [--max-seconds 60] [--jobs J]\n"
-    "                   [--robot SPEC.json] [--scene MJCF.xml] [--list-families]\n";
+    "                   [--robot SPEC.json] [--scene MJCF.xml] [--list-families]\n"
+    "                   [--overwrite]  (replace an earlier hdc-motions output in --out: removes the CSVs its\n"
+    "                                   manifest lists and the manifest; any other file is refused)\n";
 
 std::vector<std::string> split_csv(const std::string& s) {
   std::vector<std::string> out;
@@ -87,6 +94,7 @@ struct MotionsRun {
   long count = 10, jobs = 1;
   uint64_t seed = 0;
   std::string split_name = "train";
+  bool overwrite = false;
   std::vector<std::string> families;
   hdc::sim::MotionGenOptions opt;
 };
@@ -103,6 +111,7 @@ MotionsRun parse_run(const hdc::sim::Args& args) {
   r.jobs = args.get_long("jobs", r.jobs, 1, 256);
   r.robot = args.get_or("robot", r.robot);
   r.scene = args.get_or("scene", r.scene);
+  r.overwrite = args.has("overwrite");
   return r;
 }
 
@@ -201,6 +210,70 @@ nlohmann::json manifest_json(const MotionsRun& r, hdc::sim::MotionSplit split, c
           {"rejected", set.rejected}};
 }
 
+// Writes DIR/manifest.json through a temporary file, so that it is never half-written.
+void write_manifest(const std::string& dir, const nlohmann::json& m) {
+  const fs::path tmp = fs::path(dir) / "manifest.json.tmp", path = fs::path(dir) / "manifest.json";
+  {
+    std::ofstream mf(tmp);
+    mf << m.dump(1) << "\n";
+    if (!mf) throw hdc::Error(hdc::Status::IO, "cannot write " + tmp.string());
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw hdc::Error(hdc::Status::IO, "cannot write " + path.string() + ": " + ec.message());
+}
+
+std::string name_list(std::vector<std::string> names) {
+  std::sort(names.begin(), names.end());
+  std::string out;
+  for (std::size_t i = 0; i < names.size() && i < 3; ++i) out += (i ? ", '" : "'") + names[i] + "'";
+  if (names.size() > 3) out += " and " + std::to_string(names.size() - 3) + " more";
+  return out;
+}
+
+// The output folder made ready, before any motion is generated: new or empty, or (with
+// --overwrite) an earlier hdc-motions output whose own files (the CSVs its manifest lists, all
+// CSVs of an unfinished run, the manifest) are removed; any other entry is refused by name.
+// Leaves a manifest with "complete": false until the run's own replaces it.
+void prepare_output(const MotionsRun& r) {
+  const fs::path dir(r.out_dir);
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(dir, ec)) && !fs::is_directory(dir, ec))
+    throw hdc::Error(hdc::Status::IO, "output '" + r.out_dir + "' exists and is not a directory");
+  std::vector<std::string> entries;
+  if (fs::is_directory(dir, ec))
+    for (const auto& e : fs::directory_iterator(dir, ec)) entries.push_back(e.path().filename().string());
+  if (ec && ec != std::errc::no_such_file_or_directory) throw hdc::Error(hdc::Status::IO, "cannot list output folder '" + r.out_dir + "': " + ec.message());
+  if (!entries.empty()) {
+    if (!r.overwrite)
+      throw hdc::Error(hdc::Status::InvalidArgument,
+                       "output folder " + r.out_dir + " is not empty (" + name_list(entries) +
+                           "); use --overwrite to replace an earlier hdc-motions output, or another --out");
+    const fs::path mpath = dir / "manifest.json";
+    if (!fs::exists(fs::symlink_status(mpath, ec)))
+      throw hdc::Error(hdc::Status::InvalidArgument, "output folder " + r.out_dir +
+                                                         " has no manifest.json: not an hdc-motions output, not overwritten");
+    const hdc::sim::MotionsManifest m = hdc::sim::read_motions_manifest(mpath.string());
+    const std::set<std::string> listed(m.files.begin(), m.files.end());
+    std::vector<std::string> foreign;
+    for (const auto& n : entries) {
+      const bool csv = n.size() > 4 && n.compare(n.size() - 4, 4, ".csv") == 0;
+      if (!(n == "manifest.json" || n == "manifest.json.tmp" || listed.count(n) || (!m.complete && csv)))
+        foreign.push_back(n);
+    }
+    if (!foreign.empty())
+      throw hdc::Error(hdc::Status::InvalidArgument, "output folder " + r.out_dir + " holds " + name_list(foreign) +
+                                                         ", not listed in its manifest.json; not overwritten "
+                                                         "(remove them or use another --out)");
+    for (const auto& n : entries) {
+      fs::remove(dir / n, ec);
+      if (ec) throw hdc::Error(hdc::Status::IO, "cannot remove " + (dir / n).string() + ": " + ec.message());
+    }
+  }
+  fs::create_directories(dir);
+  write_manifest(r.out_dir, {{"format", "hdc-motions-v1"}, {"complete", false}, {"motions", nlohmann::json::array()}});
+}
+
 // The whole run: checks, the motions, DIR/manifest.json. 1 when fewer than --count passed.
 int run(const MotionsRun& r) {
   hdc::sim::MotionGenOptions opt = r.opt;
@@ -213,18 +286,16 @@ int run(const MotionsRun& r) {
       if (std::find(all.begin(), all.end(), f) == all.end())
         throw hdc::Error(hdc::Status::InvalidArgument, "unknown family '" + f + "' (see --list-families)");
   }
-  fs::create_directories(r.out_dir);
-
-  // One generator per thread (each owns its MuJoCo data).
+  // One generator per thread (each owns its MuJoCo data); a bad scene fails here, before the
+  // output folder is touched.
   std::vector<std::unique_ptr<MotionGenerator>> gens;
   for (long j = 0; j < r.jobs; ++j) gens.push_back(std::make_unique<MotionGenerator>(spec, r.scene, opt));
+  prepare_output(r);
   const auto t0 = std::chrono::steady_clock::now();
   const MotionSet set = generate_set(r, split, gens);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  std::ofstream mf(fs::path(r.out_dir) / "manifest.json");
-  mf << manifest_json(r, split, set, wall).dump(1) << "\n";
-  if (!mf) throw hdc::Error(hdc::Status::IO, "cannot write " + (fs::path(r.out_dir) / "manifest.json").string());
+  write_manifest(r.out_dir, manifest_json(r, split, set, wall));
   std::printf("hdc-motions: wrote %ld motions (%.0f s of motion, %zu rejected) to %s in %.1f s\n", set.n_kept,
               set.seconds, set.rejected.size(), r.out_dir.c_str(), wall);
   if (set.n_kept < r.count) {
@@ -246,7 +317,7 @@ int main(int argc, char** argv) {
     const hdc::sim::Args args(argc, argv,
                               {"out", "count", "seed", "split", "families", "min-seconds", "max-seconds", "jobs", "robot",
                                "scene"},
-                              {"list-families"});
+                              {"list-families", "overwrite"});
     if (args.has("list-families")) {
       list_families();
       return 0;

@@ -12,6 +12,7 @@
 
 #include "demo_references.h"
 #include "hdc/error.h"
+#include "hdc/input_file.h"
 #include "oracle.h"
 #include "oracle_policy.h"
 #include "tool_support.h"
@@ -166,6 +167,7 @@ void probe_motion(const ProbeRun& r, const mjModel* m, mjModel* plant, mjData* d
 // The oracle built on the nominal scene, then the three demo motions on the perturbed plant.
 void run(const ProbeRun& r) {
   char err[1000] = "";
+  (void)hdc::check_input_file(r.scene, "MuJoCo scene", hdc::kMaxSceneFileBytes);  // never a FIFO to MuJoCo
   ModelPtr m(mj_loadXML(r.scene.c_str(), nullptr, err, sizeof err));
   if (!m) throw hdc::Error(hdc::Status::IO, r.scene + ": " + err);
   const hdc::RobotSpec spec = hdc::RobotSpec::load(r.robot);

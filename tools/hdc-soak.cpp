@@ -157,6 +157,7 @@ SoakRun parse_run(const Args& args) {
   r.sim_options = sim_options_from_args(args);
   r.sampling = args.get_or("sampling", "model");
   if (args.has("json")) r.json_path = args.get("json");
+  if (r.json_path) check_output_file(*r.json_path, "--json");  // before the run, not after it
   return r;
 }
 

@@ -47,6 +47,10 @@ TrackRun parse_run(const Args& args) {
   if (args.has("trajectory")) r.trajectory_path = args.get("trajectory");
   if (args.has("video")) r.video_path = args.get("video");
   r.sampling = args.get_or("sampling", "model");
+  // Every output checked before any simulation, not found unwritable after it.
+  if (r.json_path) check_output_file(*r.json_path, "--json");
+  if (r.trajectory_path) check_output_file(*r.trajectory_path, "--trajectory");
+  if (r.video_path) check_output_file(*r.video_path, "--video");
   return r;
 }
 
