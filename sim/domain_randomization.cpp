@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "hdc/error.h"
 #include "parse_whole.h"
@@ -58,6 +59,26 @@ DrRanges DrRanges::with_terms(const std::string& which) const {
   throw Error(Status::InvalidArgument, "--dr-terms '" + which + "' (expected all, latency or no-latency)");
 }
 
+namespace {
+std::string num_text(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+// The allowed range of each randomized quantity (docs/reliability.md, "Value ranges"), checked by
+// validate() and, with the --dr-range term's own unit, by with_ranges().
+struct DrLimit {
+  const char* name;  // --dr-range NAME
+  const char* what;
+  double min, max;
+};
+constexpr DrLimit kDrRangeLimits[] = {
+    {"friction", "friction scale", 0.0, 10.0},  {"mass", "mass scale", 1e-6, 100.0},
+    {"gain", "kp/kd scale", 0.0, 10.0},         {"latency_ms", "latency [ms]", 0.0, 1000.0},
+    {"com_offset", "COM offset [m]", 0.0, 0.5},
+};
+}  // namespace
+
 DrRanges DrRanges::with_ranges(const std::string& spec) const {
   DrRanges r = *this;
   std::size_t start = 0;
@@ -75,6 +96,11 @@ DrRanges DrRanges::with_ranges(const std::string& spec) const {
     if (!parse_whole(item.substr(eq + 1, colon - eq - 1), stod, lo) || !parse_whole(item.substr(colon + 1), stod, hi))
       bad("LO and HI must be numbers");
     if (!(std::isfinite(lo) && std::isfinite(hi) && lo <= hi)) bad("need finite LO <= HI");
+    const DrLimit* limit = nullptr;
+    for (const DrLimit& l : kDrRangeLimits)
+      if (name == l.name) limit = &l;
+    if (limit && !(lo >= limit->min && hi <= limit->max))
+      bad(std::string(limit->what) + ": LO and HI must lie in [" + num_text(limit->min) + ", " + num_text(limit->max) + "]");
     if (name == "friction") {
       r.friction_lo = lo, r.friction_hi = hi;
     } else if (name == "mass") {
@@ -96,23 +122,24 @@ DrRanges DrRanges::with_ranges(const std::string& spec) const {
 }
 
 namespace {
-void check_range(const char* what, double lo, double hi, double min_lo) {
-  if (!(std::isfinite(lo) && std::isfinite(hi)) || lo > hi || lo < min_lo)
+void check_range(const char* what, double lo, double hi, double min_lo, double max_hi) {
+  if (!(std::isfinite(lo) && std::isfinite(hi)) || lo > hi || lo < min_lo || hi > max_hi)
     throw Error(Status::InvalidArgument, std::string("domain randomization: bad range for ") + what + " [" +
-                                             std::to_string(lo) + ", " + std::to_string(hi) + "]");
+                                             num_text(lo) + ", " + num_text(hi) + "] (allowed: " + num_text(min_lo) +
+                                             " <= lo <= hi <= " + num_text(max_hi) + ")");
 }
 }  // namespace
 
 void DrRanges::validate() const {
-  check_range("friction scale", friction_lo, friction_hi, 0.0);
-  check_range("COM offset", 0.0, com_offset, 0.0);
-  check_range("mass scale", mass_lo, mass_hi, 1e-6);
-  check_range("kp/kd scale", gain_lo, gain_hi, 0.0);
-  check_range("torque noise", 0.0, torque_noise, 0.0);
-  check_range("latency", latency_lo_s, latency_hi_s, 0.0);
-  check_range("push interval", 0.0, push_interval_s, 0.0);
-  check_range("push velocity", 0.0, push_max_vel, 0.0);
-  check_range("rough terrain height", 0.0, rough_height, 0.0);
+  check_range("friction scale", friction_lo, friction_hi, 0.0, 10.0);
+  check_range("COM offset", 0.0, com_offset, 0.0, 0.5);
+  check_range("mass scale", mass_lo, mass_hi, 1e-6, 100.0);
+  check_range("kp/kd scale", gain_lo, gain_hi, 0.0, 10.0);
+  check_range("torque noise", 0.0, torque_noise, 0.0, 1.0);
+  check_range("latency", latency_lo_s, latency_hi_s, 0.0, 1.0);  // s; also the observation term's range
+  check_range("push interval", 0.0, push_interval_s, 0.0, 3600.0);
+  check_range("push velocity", 0.0, push_max_vel, 0.0, 10.0);
+  check_range("rough terrain height", 0.0, rough_height, 0.0, 1.0);
 }
 
 DrSample DrSample::nominal(int num_bodies, int num_joints) {

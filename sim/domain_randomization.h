@@ -46,7 +46,9 @@ struct DrRanges {
   static DrRanges eval();
   // Data collection: latency U(0, 90) ms and pushes every 5 s of up to 1 m/s.
   static DrRanges data();
-  // Throws hdc::Error(InvalidArgument) on an empty/inverted/negative range.
+  // Throws hdc::Error(InvalidArgument) on an inverted, non-finite or out-of-bounds range (the
+  // bounds of with_ranges, and torque noise [0, 1], push interval [0, 3600] s, push velocity
+  // [0, 10] m/s, rough height [0, 1] m; the message gives them).
   void validate() const;
   // The tools' --dr-terms: "all" (these ranges), "latency" (only the latency, the model
   // nominal) or "no-latency" (everything but the latency). The draws per episode stay the same,
@@ -55,7 +57,9 @@ struct DrRanges {
   // hdc-collect's --dr-range: "NAME=LO:HI[,NAME=LO:HI...]" narrows or moves ranges, NAME one of
   // friction, mass, gain (kp and kd), latency_ms, com_offset (LO must be 0: the range is
   // U(−HI, HI) per axis) — e.g. to put more data where a model falls (docs/experiments/
-  // dr-failures.md). Throws hdc::Error(InvalidArgument) naming the bad item.
+  // dr-failures.md). Each term has its allowed range, named in the error: friction [0, 10],
+  // mass [1e-6, 100], gain [0, 10], latency_ms [0, 1000], com_offset [0, 0.5] m. Throws
+  // hdc::Error(InvalidArgument) naming the bad item.
   DrRanges with_ranges(const std::string& spec) const;
 };
 

@@ -7,10 +7,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <unistd.h>
 
+#include "hdc/checked.h"
 #include "hdc/error.h"
 #include "hdc/input_file.h"
 #include "controller_policy.h"
@@ -69,26 +71,48 @@ long Args::get_long(const std::string& key, long fallback, long lo, long hi) con
   return out;
 }
 
+int Args::get_int(const std::string& key, int fallback, int lo, int hi) const {
+  return checked_int<int>(get_long(key, fallback, lo, hi), ("--" + key).c_str(), lo, hi);
+}
+
+namespace {
+std::string num_text(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+}  // namespace
+
+double Args::get_double_in(const std::string& key, double fallback, double lo, double hi) const {
+  if (!has(key)) return fallback;
+  const std::string& v = get(key);
+  double out = 0;
+  if (!parse_whole(v, [](const std::string& s, size_t* n) { return std::stod(s, n); }, out) || !(out >= lo && out <= hi))
+    throw Error(Status::InvalidArgument,
+                "--" + key + " needs a number in [" + num_text(lo) + ", " + num_text(hi) + "], got '" + v + "'");
+  return out;
+}
+
 uint64_t Args::get_u64(const std::string& key, uint64_t fallback) const {
   if (!has(key)) return fallback;
   const std::string& v = get(key);
   uint64_t out = 0;
   // stoull accepts " -1" (and wraps it), so any minus sign is rejected up front
   if (v.find('-') != std::string::npos || !parse_whole(v, [](const std::string& s, size_t* n) { return std::stoull(s, n); }, out))
-    throw Error(Status::InvalidArgument, "--" + key + " needs a non-negative integer, got '" + v + "'");
+    throw Error(Status::InvalidArgument,
+                "--" + key + " needs an integer in [0, 18446744073709551615], got '" + v + "'");
   return out;
 }
 
 std::optional<double> max_seconds_arg(const Args& args) {
   if (!args.has("max-seconds")) return std::nullopt;
-  const double t = args.get_double("max-seconds");
-  if (!(t > 0)) throw Error(Status::InvalidArgument, "--max-seconds must be > 0");
-  return t;
+  return args.get_double_in("max-seconds", 0, kMinMaxSeconds, kMaxMaxSeconds);
 }
 
 int max_frames_for(std::optional<double> max_seconds, double control_dt) {
   if (!max_seconds) return 0;
-  return static_cast<int>(std::floor(*max_seconds / control_dt + 1e-9)) + 1;
+  return checked_int<int>(std::floor(*max_seconds / control_dt + 1e-9) + 1, "--max-seconds frame count", 1,
+                          std::numeric_limits<int>::max());
 }
 
 int max_frames_arg(const Args& args, double control_dt) { return max_frames_for(max_seconds_arg(args), control_dt); }
@@ -96,9 +120,7 @@ int max_frames_arg(const Args& args, double control_dt) { return max_frames_for(
 double obs_noise_level_arg(const Args& args, Env env) {
   if (!args.has("obs-noise-level")) return SimOptions::for_env(env, 0).obs_noise_level;
   if (env != Env::DrNoise) throw Error(Status::InvalidArgument, "--obs-noise-level needs --env dr_noise");
-  const double level = args.get_double("obs-noise-level");
-  if (!(level >= 0 && level <= 10)) throw Error(Status::InvalidArgument, "--obs-noise-level must be in [0, 10]");
-  return level;
+  return args.get_double_in("obs-noise-level", 0, 0, 10);
 }
 
 ObservationNoiseScales obs_noise_scales_arg(const Args& args, Env env) {
@@ -126,9 +148,7 @@ ObservationNoiseScales obs_noise_scales_arg(const Args& args, Env env) {
 
 double policy_latency_arg(const Args& args) {
   if (!args.has("policy-latency-ms")) return -1.0;
-  const double ms = args.get_double("policy-latency-ms");
-  if (!(ms >= 0 && ms <= 1000)) throw Error(Status::InvalidArgument, "--policy-latency-ms must be in [0, 1000]");
-  return ms * 1e-3;
+  return args.get_double_in("policy-latency-ms", 0, 0, 1000) * 1e-3;
 }
 
 std::optional<hdc::Sampling> sampling_arg(const Args& args) {

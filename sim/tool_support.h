@@ -31,16 +31,24 @@ class Args {
   double get_double_or(const std::string& key, double fallback) const;  // throws on a non-number
   // An integer in [lo, hi]; throws naming the option and the range otherwise.
   long get_long(const std::string& key, long fallback, long lo, long hi) const;
+  // The same as an int (the range must lie within int; narrowed by hdc::checked_int).
+  int get_int(const std::string& key, int fallback, int lo, int hi) const;
+  // A finite number in [lo, hi] (fallback when absent); throws "--KEY needs a number in [LO, HI],
+  // got 'V'" otherwise. Every numeric flag of the tools is read through this or get_long/get_int.
+  double get_double_in(const std::string& key, double fallback, double lo, double hi) const;
 
  private:
   std::map<std::string, std::string> values_;
 };
 
+// The range of --max-seconds (hdc-track, hdc-eval; hdc-collect also takes 0): a tenth of a
+// second (a few control ticks) to one day.
+constexpr double kMinMaxSeconds = 0.1, kMaxMaxSeconds = 86400;
 // --max-seconds T as a frame count for track_motion (frames 0 .. T / control_dt); 0 (the whole
-// motion) when absent. Throws on T <= 0 or a non-number.
+// motion) when absent. Throws on T outside [kMinMaxSeconds, kMaxMaxSeconds] or a non-number.
 int max_frames_arg(const Args& args, double control_dt);
 // The same in two steps, for a tool that parses before it knows control_dt: --max-seconds T
-// (nullopt when absent; throws on T <= 0 or a non-number), then the frame count (0 for nullopt).
+// (nullopt when absent; throws as above), then the frame count (0 for nullopt).
 std::optional<double> max_seconds_arg(const Args& args);
 int max_frames_for(std::optional<double> max_seconds, double control_dt);
 

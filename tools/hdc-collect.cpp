@@ -58,21 +58,27 @@ CollectRun parse_run(const hdc::sim::Args& args) {
   r.out_dir = args.get("out");
   r.stage = args.get("stage");
   opt.seed = args.get_u64("seed", opt.seed);
-  opt.jobs = static_cast<int>(args.get_long("jobs", opt.jobs, 1, 256));
-  opt.episodes_per_shard = static_cast<int>(args.get_long("episodes-per-shard", opt.episodes_per_shard, 1, 1000000));
-  opt.repeats = static_cast<int>(args.get_long("repeats", opt.repeats, 1, 10000));
-  opt.max_episodes = static_cast<int>(args.get_long("max-episodes", opt.max_episodes, 0, 100000000));
-  opt.max_seconds = args.get_double_or("max-seconds", opt.max_seconds);
-  opt.action_noise_max = args.get_double_or("action-noise", opt.action_noise_max);
-  opt.action_noise_tau = args.get_double_or("action-noise-tau", opt.action_noise_tau);
-  opt.obs_noise_level = args.get_double_or("obs-noise-level", opt.obs_noise_level);
-  opt.push_max_vel = args.get_double_or("push-max-vel", opt.push_max_vel);
-  opt.fall_trim_s = args.get_double_or("fall-trim-s", opt.fall_trim_s);
+  // Every number with its range, checked here (docs/reliability.md, "Value ranges"); a negative
+  // --action-noise / --obs-noise-level means the stage default, --max-seconds 0 the whole motion.
+  opt.jobs = args.get_int("jobs", opt.jobs, 1, 256);
+  opt.episodes_per_shard = args.get_int("episodes-per-shard", opt.episodes_per_shard, 1, 1000000);
+  opt.repeats = args.get_int("repeats", opt.repeats, 1, 10000);
+  opt.max_episodes = args.get_int("max-episodes", opt.max_episodes, 0, 100000000);
+  opt.max_seconds = args.get_double_in("max-seconds", opt.max_seconds, 0, hdc::sim::kMaxMaxSeconds);
+  if (opt.max_seconds > 0 && opt.max_seconds < hdc::sim::kMinMaxSeconds)
+    throw hdc::Error(hdc::Status::InvalidArgument, "--max-seconds needs 0 (the whole motion) or a number in [0.1, 86400], got '" +
+                                                       args.get("max-seconds") + "'");
+  opt.action_noise_max = args.get_double_in("action-noise", opt.action_noise_max, -1, 0.5);
+  opt.action_noise_tau = args.get_double_in("action-noise-tau", opt.action_noise_tau, 0, 60);
+  opt.obs_noise_level = args.get_double_in("obs-noise-level", opt.obs_noise_level, -1, 10);
+  opt.push_max_vel = args.get_double_in("push-max-vel", opt.push_max_vel, 0, 5);
+  opt.fall_trim_s = args.get_double_in("fall-trim-s", opt.fall_trim_s, 0, 60);
   opt.spec_path = args.get_or("robot", opt.spec_path);
   opt.scene_path = args.get_or("scene", opt.scene_path);
   opt.dr_range = args.get_or("dr-range", opt.dr_range);
+  if (!opt.dr_range.empty()) (void)hdc::sim::DrRanges::data().with_ranges(opt.dr_range);  // each term's range, at parse time
   opt.executor = args.get_or("executor", opt.executor);
-  opt.executor_mix = args.get_double_or("executor-mix", opt.executor_mix);
+  opt.executor_mix = args.get_double_in("executor-mix", opt.executor_mix, 0, 1);  // 0 is refused by validate()
   if (args.has("no-dr")) opt.domain_randomization = false;
   if (args.has("no-pushes")) opt.pushes = false;
   if (args.has("drop-fallen")) opt.drop_fallen = true;

@@ -100,6 +100,7 @@ void run(const EvalRun& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  bool parsing = true;  // a bad command line (an option or its value out of range) exits 2, a failed run 1
   try {
     if (argc == 2 && std::string(argv[1]) == "--help") {
       std::puts(kUsage);
@@ -107,10 +108,12 @@ int main(int argc, char** argv) {
     }
     const Args args(argc, argv, {"policy", "motions", "env", "seed", "max-seconds", "json", "obs-noise-level",
                                      "policy-latency-ms", "dr-terms", "obs-noise-terms", "sampling"});
-    run(parse_run(args));
+    const EvalRun r = parse_run(args);
+    parsing = false;
+    run(r);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nhdc-eval: %s\n", e.what());
-    return 1;
+    return parsing ? 2 : 1;
   }
 }

@@ -106,8 +106,8 @@ MotionsRun parse_run(const hdc::sim::Args& args) {
   r.seed = args.get_u64("seed", r.seed);
   r.split_name = args.get_or("split", r.split_name);
   if (args.has("families")) r.families = split_csv(args.get("families"));
-  r.opt.min_seconds = args.get_double_or("min-seconds", r.opt.min_seconds);
-  r.opt.max_seconds = args.get_double_or("max-seconds", r.opt.max_seconds);
+  r.opt.min_seconds = args.get_double_in("min-seconds", r.opt.min_seconds, 1, 600);  // MotionGenOptions' range
+  r.opt.max_seconds = args.get_double_in("max-seconds", r.opt.max_seconds, 1, 600);
   r.jobs = args.get_long("jobs", r.jobs, 1, 256);
   r.robot = args.get_or("robot", r.robot);
   r.scene = args.get_or("scene", r.scene);

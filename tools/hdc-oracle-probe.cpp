@@ -37,16 +37,17 @@ ProbeRun parse_run(const Args& args) {
   ProbeRun r;
   r.robot = args.get_or("robot", r.robot);
   r.scene = args.get_or("scene", r.scene);
-  r.seconds = args.get_double_or("seconds", r.seconds);
-  r.latency_ms = args.get_double_or("latency-ms", r.latency_ms);
-  r.oracle_latency_ms = args.get_double_or("oracle-latency-ms", r.oracle_latency_ms);
-  r.mass_scale = args.get_double_or("mass-scale", r.mass_scale);
-  r.kp_scale = args.get_double_or("kp-scale", r.kp_scale);
-  r.push = args.get_double_or("push", r.push);
-  r.r_action = args.get_double_or("r-action", r.r_action);
-  r.w_joint = args.get_double_or("w-joint", r.w_joint);
-  r.dob = args.get_double_or("dob", r.dob);
-  r.w_tilt = args.get_double_or("w-tilt", r.w_tilt);
+  // Every number with its range, checked here (docs/reliability.md, "Value ranges").
+  r.seconds = args.get_double_in("seconds", r.seconds, 0.1, 3600);
+  r.latency_ms = args.get_double_in("latency-ms", r.latency_ms, 0, 1000);
+  r.oracle_latency_ms = args.get_double_in("oracle-latency-ms", r.oracle_latency_ms, -1000, 1000);
+  r.mass_scale = args.get_double_in("mass-scale", r.mass_scale, 0.01, 100);
+  r.kp_scale = args.get_double_in("kp-scale", r.kp_scale, 0, 100);
+  r.push = args.get_double_in("push", r.push, 0, 100);
+  r.r_action = args.get_double_in("r-action", r.r_action, -1e6, 1e6);
+  r.w_joint = args.get_double_in("w-joint", r.w_joint, -1e6, 1e6);
+  r.dob = args.get_double_in("dob", r.dob, -1e6, 1e6);
+  r.w_tilt = args.get_double_in("w-tilt", r.w_tilt, -1e6, 1e6);
   return r;
 }
 

@@ -149,8 +149,8 @@ SoakRun parse_run(const Args& args) {
   r.skip_failed = args.has("skip-failed");
   r.policy_spec = args.get("policy");
   if (args.has("motions") == args.has("motion")) throw hdc::Error(hdc::Status::InvalidArgument, "give one of --motions DIR or --motion CSV");
-  r.minutes = args.has("minutes") ? args.get_double("minutes") : 10.0;
-  if (!(r.minutes > 0.0)) throw hdc::Error(hdc::Status::InvalidArgument, "--minutes must be > 0");
+  // A few ticks (0.001 min = 60 ms) to one day of simulated time.
+  r.minutes = args.get_double_in("minutes", 10.0, 0.001, 1440);
   r.env = parse_env(args.get_or("env", "clean"));
   r.seed = args.get_u64("seed", 0);
   r.files = args.has("motions") ? list_motions(args.get("motions")) : std::vector<std::string>{args.get("motion")};
@@ -318,6 +318,7 @@ void run(const SoakRun& r, double rss_start) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  bool parsing = true;  // a bad command line (an option or its value out of range) exits 2, a failed run 1
   try {
     if (argc == 2 && std::string(argv[1]) == "--help") {
       std::puts(kUsage);
@@ -325,10 +326,12 @@ int main(int argc, char** argv) {
     }
     const double rss_start = rss_bytes();
     const Args args(argc, argv, {"policy", "motions", "motion", "minutes", "env", "seed", "json", "obs-noise-level", "sampling"}, {"skip-failed"});
-    run(parse_run(args), rss_start);
+    const SoakRun r = parse_run(args);
+    parsing = false;
+    run(r, rss_start);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hdc-soak: %s\n", e.what());
-    return 1;
+    return parsing ? 2 : 1;
   }
 }

@@ -117,16 +117,19 @@ void run(const TrackRun& r) {
 
 int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);  // a dying ffmpeg must give a write error, not kill us
+  bool parsing = true;  // a bad command line (an option or its value out of range) exits 2, a failed run 1
   try {
     if (argc == 2 && std::string(argv[1]) == "--help") {
       std::puts(kUsage);
       return 0;
     }
     const Args args(argc, argv, {"policy", "motion", "env", "seed", "max-seconds", "json", "obs-noise-level", "trajectory", "video", "sampling"});
-    run(parse_run(args));
+    const TrackRun r = parse_run(args);
+    parsing = false;
+    run(r);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "hdc-track: %s\n", e.what());
-    return 1;
+    return parsing ? 2 : 1;
   }
 }
