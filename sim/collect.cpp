@@ -17,6 +17,7 @@
 
 #include "hdc/error.h"
 #include "hdc/input_file.h"
+#include "hdc/json_intake.h"
 #include "hdc/kinematics.h"
 #include "hdc/motion.h"
 #include "obs_noise.h"
@@ -54,7 +55,7 @@ bool shard_complete(const fs::path& dir, ShardInfo& info) {
   const fs::path meta = dir / "episodes.json";
   if (!fs::exists(meta)) return false;
   try {
-    const json j = json::parse(read_input_file(meta.string(), "shard metadata", kMaxJsonFileBytes));
+    const json j = json::parse(read_json_file(meta.string(), "shard metadata"));
     info.frames = j.at("frames").get<long>();
     info.episodes = j.at("episodes_kept").get<long>();
     info.fallen = j.at("fallen").get<long>();
@@ -335,7 +336,7 @@ void open_output(const std::string& out_dir, const json& settings, CollectStage 
   if (has_manifest) {
     json old;
     try {
-      old = json::parse(read_input_file(manifest_path.string(), "dataset manifest", kMaxJsonFileBytes));
+      old = json::parse(read_json_file(manifest_path.string(), "dataset manifest"));
     } catch (const Error&) {
       throw;
     } catch (const std::exception& e) {

@@ -15,6 +15,7 @@
 #include "hdc/checked.h"
 #include "hdc/error.h"
 #include "hdc/input_file.h"
+#include "hdc/json_intake.h"
 #include "controller_policy.h"
 #include "oracle_policy.h"
 #include "parse_whole.h"
@@ -231,7 +232,7 @@ std::string quoted_list(const std::vector<std::string>& names) {
 MotionsManifest read_motions_manifest(const std::string& path) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(read_input_file(path, "motions manifest", kMaxJsonFileBytes));
+    j = nlohmann::json::parse(read_json_file(path, "motions manifest"));
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {

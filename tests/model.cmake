@@ -8,7 +8,8 @@ hdc_add_c_test(hdc_c_model_api_test c/test_model_capi.c "model capi")
 # into an exception so the test can also show the guard is live.
 file(GLOB HDC_MODEL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/model_*.cpp)
 add_executable(hdc_nomalloc_tests main.cpp alloc_counter.cpp nomalloc/test_nomalloc.cpp
-  ${PROJECT_SOURCE_DIR}/src/safetensors.cpp ${PROJECT_SOURCE_DIR}/src/input_file.cpp ${HDC_MODEL_SOURCES})
+  ${PROJECT_SOURCE_DIR}/src/safetensors.cpp ${PROJECT_SOURCE_DIR}/src/input_file.cpp
+  ${PROJECT_SOURCE_DIR}/src/json_intake.cpp ${HDC_MODEL_SOURCES})
 target_include_directories(hdc_nomalloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(hdc_nomalloc_tests PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json Catch2::Catch2)
 target_compile_definitions(hdc_nomalloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC

@@ -9,6 +9,7 @@
 //          --zero-torque S (1.0), --blend S (3.0), --manual-start (wait for Enter before the blend)
 // Phases: zero torque → blend to the home pose → control → damping on any fault. Ctrl-C: e-stop (damping) for 0.5 s, then exit.
 // Prints phase changes and safety flags as they happen, then the loop statistics.
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -45,6 +46,15 @@ double parse_seconds(const char* flag, const char* text) {
   return v;
 }
 
+uint64_t parse_seed(const char* text) {
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = std::strtoull(text, &end, 10);
+  if (end == text || *end != '\0' || errno == ERANGE || text[0] == '-' || text[0] == '+' || text[0] == ' ')
+    die(std::string("--seed needs an integer in [0, 18446744073709551615], got '") + text + "'");
+  return static_cast<uint64_t>(v);
+}
+
 // What the command line asks for.
 struct DeployOptions {
   std::string spec_path = std::string(HDC_ROBOTS_DIR) + "/h1/h1.json", net, policy_path, motion_path;
@@ -70,7 +80,7 @@ DeployOptions parse_options(int argc, char** argv) {
     if (a == "--spec") o.spec_path = value();
     else if (a == "--policy") o.policy_path = value();
     else if (a == "--motion") o.motion_path = value();
-    else if (a == "--seed") o.seed = std::strtoull(value(), nullptr, 10);
+    else if (a == "--seed") o.seed = parse_seed(value());
     else if (a == "--latency-ms") o.latency_ms = parse_seconds("--latency-ms", value());
     else if (a == "--net") o.net = value();
     else if (a == "--dry-run") o.dry_run = parse_seconds("--dry-run", value());
