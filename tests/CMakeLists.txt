@@ -28,7 +28,11 @@ hdc_add_c_test(hdc_c_api_test c/test_capi.c capi)
 target_compile_definitions(hdc_c_api_test PRIVATE HDC_PROJECT_VERSION="${PROJECT_VERSION}")
 
 # Further test groups (Python parity, simulation, ...) register themselves in tests/*.cmake.
+# python.cmake comes first: it decides HDC_PYTHON_HAS_TORCH, which parity.cmake and
+# train_e2e.cmake read (in glob order parity.cmake would run before it on a fresh configure).
+include(${CMAKE_CURRENT_SOURCE_DIR}/python.cmake)
 file(GLOB HDC_TEST_PARTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
+list(REMOVE_ITEM HDC_TEST_PARTS ${CMAKE_CURRENT_SOURCE_DIR}/python.cmake)
 foreach(part ${HDC_TEST_PARTS})
   include(${part})
 endforeach()

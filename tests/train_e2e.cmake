@@ -1,6 +1,6 @@
 # Offline learning end to end in CI time (tests/e2e/run_e2e.sh): collect -> train (tiny.json)
 # -> export -> track one simulated second with the C++ controller. Needs the MuJoCo tools and
-# Debian's torch (HDC_PYTHON_HAS_TORCH from python.cmake, included before this file).
+# Debian's torch (HDC_PYTHON_HAS_TORCH from python.cmake, which tests/CMakeLists.txt includes first).
 if(HDC_PYTHON_HAS_TORCH AND TARGET hdc-collect AND TARGET hdc-track AND TARGET hdc-motions)
   add_test(NAME "e2e: collect, train, export, track"
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/e2e/run_e2e.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${HDC_PYTHON})
