@@ -366,20 +366,20 @@ void open_output(const std::string& out_dir, const json& settings, CollectStage 
 
 // The shards of a previous run found complete on disk; the others are to do.
 struct ShardPlan {
-  std::vector<char> todo;
+  std::vector<char> pending;
   long frames_resumed = 0, episodes_resumed = 0;
 };
 
 ShardPlan find_finished_shards(const CollectPlan& p, const std::string& out_dir, std::vector<ShardInfo>& shards) {
   ShardPlan plan;
   shards.resize(static_cast<std::size_t>(p.S));
-  plan.todo.assign(static_cast<std::size_t>(p.S), 1);
+  plan.pending.assign(static_cast<std::size_t>(p.S), 1);
   for (long s = 0; s < p.S; ++s) {
     ShardInfo& info = shards[static_cast<std::size_t>(s)];
     info.name = shard_name(s);
     if (shard_complete(fs::path(out_dir) / info.name, info)) {
       info.resumed = true;
-      plan.todo[static_cast<std::size_t>(s)] = 0;
+      plan.pending[static_cast<std::size_t>(s)] = 0;
       plan.frames_resumed += info.frames;
       plan.episodes_resumed += p.shard_end(s) - p.shard_begin(s);
     }
@@ -602,7 +602,7 @@ void run_workers(const CollectPlan& p, const std::string& out_dir, const ShardPl
     try {
       std::unique_ptr<CollectWorker> w;
       for (long s; (s = next_shard++) < p.S;) {
-        if (!plan.todo[static_cast<std::size_t>(s)]) continue;
+        if (!plan.pending[static_cast<std::size_t>(s)]) continue;
         if (!w) w = std::make_unique<CollectWorker>(p, frames_done, episodes_done);
         const ShardData sd = w->collect_shard(s);
         write_shard(out_dir, s, sd, p.d3, p.df, p.na);
