@@ -47,6 +47,7 @@ QUAT_TOLERANCE = 1e-3              # |norm - 1| beyond this is an error; within 
 MIN_FRAMES = 2
 MIN_SECONDS = 0.1
 FROZEN_ROOT_M = 0.01               # a root that never moves this far from frame 1 is "frozen"
+AT_LIMIT_RAD = 1e-6                # a joint this close to (or beyond) a limit is "at" it (clamped)
 PICKLE_SUFFIXES = (".pkl", ".pickle", ".joblib")
 NAME_MAX = 120                     # characters of a file stem
 
@@ -285,6 +286,7 @@ def validate(clip: Clip, robot: Robot, limit_tolerance: float) -> None:
     qd = np.abs(np.diff(clip.q, axis=0)) * clip.fps
     f_qd, j_qd = np.unravel_index(int(np.argmax(qd)), qd.shape)
     dots = np.sum(clip.root_quat[1:] * clip.root_quat[:-1], axis=1)
+    at_limit = np.mean((clip.q >= robot.upper - AT_LIMIT_RAD) | (clip.q <= robot.lower + AT_LIMIT_RAD), axis=0)
     clip.checks = {
         "frames": int(T),
         "fps": float(clip.fps),
@@ -302,6 +304,9 @@ def validate(clip: Clip, robot: Robot, limit_tolerance: float) -> None:
         "max_limit_overshoot_joint": robot.joints[int(j_over)] if max_over > 0 else None,
         "max_limit_overshoot_frame": int(f_over) + 1 if max_over > 0 else None,
         "frames_beyond_limits": int(np.count_nonzero(np.any(over > 0, axis=1))),
+        # Per joint the fraction of frames at (within 1e-6 rad) or beyond a limit: a retargeter
+        # that clamps leaves a joint pinned there.
+        "at_limit_fraction": {robot.joints[j]: float(at_limit[j]) for j in np.flatnonzero(at_limit > 0)},
     }
 
 

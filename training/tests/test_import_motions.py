@@ -82,6 +82,7 @@ def test_pickle_two_rates_round_trip(tmp_path, capsys):
         assert c["root_frozen"] is False and math.isclose(c["root_travel_m"], 0.5 * (want.shape[0] - 1) / want.shape[0],
                                                           rel_tol=1e-2)
         assert c["max_limit_overshoot_rad"] == 0 and c["max_limit_overshoot_joint"] is None
+        assert c["at_limit_fraction"] == {}
     assert m["rejected"] == []
 
 
@@ -126,6 +127,7 @@ def test_quaternion_normalised_within_tolerance_and_small_overshoot_recorded(tmp
     assert math.isclose(c["max_limit_overshoot_rad"], 0.2, abs_tol=1e-12)
     assert c["max_limit_overshoot_joint"] == "left_knee_joint" and c["max_limit_overshoot_frame"] == 8
     assert c["frames_beyond_limits"] == 1 and math.isclose(c["max_quat_norm_error"], 5e-4, rel_tol=1e-6)
+    assert c["at_limit_fraction"] == {"left_knee_joint": 1 / 30}
 
 
 def bad_lib(tmp_path, **change) -> Path:
