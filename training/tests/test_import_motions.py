@@ -264,3 +264,27 @@ def test_runs_as_a_module(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "wrote 1 motions" in r.stdout
 
+
+
+def test_torch_tensors_and_missing_fps(tmp_path, capsys):
+    torch = pytest.importorskip("torch")
+    d = clip_arrays(30, 15)
+    t = {k: torch.from_numpy(v) for k, v in d.items()}
+    lib = write_pickle(tmp_path / "t.pkl", {"a": dict(t, fps=torch.tensor(30.0))})
+    rc, err = run([lib, "--out", tmp_path / "o"], capsys)
+    assert rc == 0, err
+    np.testing.assert_allclose(read_csv(tmp_path / "o" / "a.csv")[:, 7:], d["dof"], rtol=0, atol=1e-12)
+    lib = write_pickle(tmp_path / "n.pkl", {"a": d})  # no "fps": --fps or an error
+    rc, err = run([lib, "--out", tmp_path / "o2"], capsys)
+    assert rc == 1 and "no 'fps' (give --fps" in err
+    assert run([lib, "--out", tmp_path / "o2", "--fps", 50], capsys)[0] == 0
+    assert json.loads((tmp_path / "o2" / "manifest.json").read_text())["motions"][0]["fps"] == 50
+
+
+def test_skip_bad_with_no_good_clip_is_an_error(tmp_path, capsys):
+    d = dict(clip_arrays(30, 16), fps=30, pose_aa=np.zeros((30, 24, 3)))
+    del d["dof"]
+    lib = write_pickle(tmp_path / "aa.pkl", {"smpl": d})
+    rc, err = run([lib, "--out", tmp_path / "o", "--skip-bad"], capsys)
+    assert rc == 1 and "no clip passed the checks (1 rejected" in err and "only 'pose_aa'" in err
+    assert not (tmp_path / "o").exists()
