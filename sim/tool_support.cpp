@@ -173,7 +173,7 @@ SimOptions sim_options_from_args(const Args& args) {
   return o;
 }
 
-ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files,
+ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<MotionFile>& motion_files,
                           const SimOptions& options) {
   ToolSetup t;
   t.robot = RobotModel::load(default_spec_path());
@@ -246,6 +246,13 @@ MotionsManifest read_motions_manifest(const std::string& path) {
     m.complete = j["complete"].get<bool>();
   }
   if (!j.contains("motions") || !j["motions"].is_array()) throw Error(Status::Format, path + ": no \"motions\" list");
+  // A frame rate: a number in [1, 10000] (read_motion_csv's range); `what` names its place.
+  const auto fps_of = [&](const nlohmann::json& v, const std::string& what) {
+    if (!v.is_number() || !(v.get<double>() >= 1 && v.get<double>() <= 10000))
+      throw Error(Status::Format, path + ": " + what + " \"fps\" is not a number in [1, 10000] (got " + v.dump() + ")");
+    return v.get<double>();
+  };
+  const double default_fps = j.contains("fps") ? fps_of(j["fps"], "the top-level") : kDefaultMotionFps;
   std::set<std::string> seen;
   for (const auto& e : j["motions"]) {
     if (!e.is_object() || !e.contains("file") || !e["file"].is_string())
@@ -256,11 +263,21 @@ MotionsManifest read_motions_manifest(const std::string& path) {
       throw Error(Status::Format, path + ": motion file '" + f + "' is not a plain NAME.csv");
     if (!seen.insert(f).second) throw Error(Status::Format, path + ": motion file '" + f + "' listed twice");
     m.files.push_back(f);
+    m.fps.push_back(e.contains("fps") ? fps_of(e["fps"], "motion '" + f + "':") : default_fps);
   }
   return m;
 }
 
-std::vector<std::string> list_motions(const std::string& dir) {
+std::vector<std::string> list_motions(const std::string& dir) { return motion_paths(list_motion_files(dir)); }
+
+std::vector<std::string> motion_paths(const std::vector<MotionFile>& files) {
+  std::vector<std::string> out;
+  out.reserve(files.size());
+  for (const auto& f : files) out.push_back(f.path);
+  return out;
+}
+
+std::vector<MotionFile> list_motion_files(const std::string& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {
@@ -282,6 +299,7 @@ std::vector<std::string> list_motions(const std::string& dir) {
   }
   if (ec) throw Error(Status::IO, "cannot read motion folder '" + dir + "': " + ec.message());
   std::vector<std::string> names = csv;
+  std::map<std::string, double> fps;  // by file name; absent: kDefaultMotionFps
   if (has_manifest) {
     // An hdc-motions folder: exactly the motions its manifest lists (a stale CSV is an error).
     const std::string mpath = (fs::path(dir) / "manifest.json").string();
@@ -301,11 +319,15 @@ std::vector<std::string> list_motions(const std::string& dir) {
       throw Error(Status::IO, "motion folder '" + dir + "': " + quoted_list(missing) +
                                   " listed in its manifest.json but missing");
     names = m.files;
+    for (std::size_t i = 0; i < m.files.size(); ++i) fps[m.files[i]] = m.fps[i];
   }
   if (names.empty()) throw Error(Status::IO, "motion folder '" + dir + "' has no .csv files");
-  std::vector<std::string> out;
-  for (const auto& n : names) out.push_back((fs::path(dir) / n).string());
-  std::sort(out.begin(), out.end());
+  std::sort(names.begin(), names.end());
+  std::vector<MotionFile> out;
+  for (const auto& n : names) {
+    const auto it = fps.find(n);
+    out.push_back({(fs::path(dir) / n).string(), it == fps.end() ? kDefaultMotionFps : it->second});
+  }
   return out;
 }
 
@@ -330,16 +352,18 @@ void check_output_file(const std::string& path, const std::string& flag) {
 
 std::string motion_name(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
-std::vector<ReferenceMotion> load_motions(const std::vector<std::string>& files, const std::shared_ptr<const RobotModel>& robot) {
+std::vector<ReferenceMotion> load_motions(const std::vector<MotionFile>& files, const std::shared_ptr<const RobotModel>& robot) {
   std::vector<ReferenceMotion> motions;
   motions.reserve(files.size());
   for (const auto& f : files) {
-    motions.push_back(ReferenceMotion::load_csv(f, robot));
+    motions.push_back(ReferenceMotion::load_csv(f.path, robot, f.fps));
     if (motions.back().num_frames() < 2)
-      throw Error(Status::Format, "motion '" + f + "' is shorter than two control frames");
+      throw Error(Status::Format, "motion '" + f.path + "' is shorter than two control frames");
   }
   return motions;
 }
+
+double motion_fps_arg(const Args& args) { return args.get_double_in("fps", kDefaultMotionFps, 1, 10000); }
 
 namespace {
 // JSON has no NaN: metrics of an empty set are null.

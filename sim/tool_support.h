@@ -71,12 +71,25 @@ std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyCont
 // FIFO, a directory, a broken link), a *.csv is not listed in the manifest, a listed file is
 // missing, or the manifest is not a finished hdc-motions-v1 manifest.
 std::vector<std::string> list_motions(const std::string& dir);
+// The frame rate of a motion CSV when nothing says otherwise (LAFAN1 H1 files are 30 fps).
+constexpr double kDefaultMotionFps = 30.0;
+// A motion file and the frame rate to read it at.
+struct MotionFile {
+  std::string path;
+  double fps = kDefaultMotionFps;
+};
+// list_motions with each file's frame rate: its manifest entry's "fps", else the manifest's
+// top-level "fps", else kDefaultMotionFps (also for a folder without a manifest).
+std::vector<MotionFile> list_motion_files(const std::string& dir);
 // What an hdc-motions manifest (format hdc-motions-v1) lists: its motions' file names (plain
-// names ending in .csv, in manifest order) and whether the run that wrote it finished
-// ("complete": false while hdc-motions runs). Throws hdc::Error naming the file otherwise.
+// names ending in .csv, in manifest order), the frame rate of each (as list_motion_files) and
+// whether the run that wrote it finished ("complete": false while hdc-motions runs). Throws
+// hdc::Error naming the file otherwise, and naming the file and the motion for an "fps" that is
+// not a number in [1, 10000].
 struct MotionsManifest {
   bool complete = true;
   std::vector<std::string> files;
+  std::vector<double> fps;  // one per file
 };
 MotionsManifest read_motions_manifest(const std::string& path);
 // Checks, before any work, that an output file named by `flag` (e.g. "--json") can be written:
@@ -84,9 +97,14 @@ MotionsManifest read_motions_manifest(const std::string& path);
 // hdc::Error(IO) with a one-line reason naming the flag and the path.
 void check_output_file(const std::string& path, const std::string& flag);
 std::string motion_name(const std::string& path);  // file name without folder and .csv
-// Loads (and so validates) every motion before the first rollout; throws hdc::Error naming the
-// file for a bad one or one shorter than two control frames.
-std::vector<ReferenceMotion> load_motions(const std::vector<std::string>& files, const std::shared_ptr<const RobotModel>& robot);
+// Loads (and so validates) every motion, each at its frame rate, before the first rollout;
+// throws hdc::Error naming the file for a bad one or one shorter than two control frames.
+std::vector<ReferenceMotion> load_motions(const std::vector<MotionFile>& files, const std::shared_ptr<const RobotModel>& robot);
+// The paths of `files`, in order (names for reports).
+std::vector<std::string> motion_paths(const std::vector<MotionFile>& files);
+// --fps F for a tool given one CSV file (hdc-track, hdc-soak --motion): a number in [1, 10000],
+// kDefaultMotionFps without the flag. Throws hdc::Error(InvalidArgument) naming the flag.
+double motion_fps_arg(const Args& args);
 
 // What every simulation tool builds first: the H1 (default spec and scene), the motions (all
 // validated), the simulator for an environment and seed, and the policy.
@@ -103,7 +121,7 @@ struct ToolSetup {
 // *_arg functions below). Throws hdc::Error(InvalidArgument) naming the flag.
 SimOptions sim_options_from_args(const Args& args);
 // Throws hdc::Error naming the bad motion file or policy.
-ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<std::string>& motion_files,
+ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<MotionFile>& motion_files,
                           const SimOptions& options);
 // --obs-noise-level L (dr_noise only, 0 ≤ L ≤ 10; the paper's scales times L) or the
 // environment's level. Throws hdc::Error(InvalidArgument) naming the flag.

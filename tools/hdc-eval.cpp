@@ -16,7 +16,8 @@
 // same per-episode draws), to tell their effects apart.
 // --sampling overrides how models' controllers sample (default: each model's inference.sampling).
 // A folder with a manifest.json (hdc-motions') is evaluated by it: a *.csv it does not list is an
-// error, as is a *.csv that is not a regular file. --json F is checked for writability first.
+// error, as is a *.csv that is not a regular file. Each motion is read at its manifest "fps"
+// (per motion, else the top-level one; 30 without a manifest). --json F is checked for writability first.
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -50,7 +51,7 @@ struct EvalRun {
   std::string policy_spec;
   Env env = Env::Clean;
   uint64_t seed = 0;
-  std::vector<std::string> files;
+  std::vector<MotionFile> files;  // each read at its manifest's fps
   SimOptions sim_options;
   std::optional<double> max_seconds;
   std::string dr_terms, obs_noise_terms, sampling;
@@ -63,7 +64,7 @@ EvalRun parse_run(const Args& args) {
   r.policy_spec = args.get("policy");
   r.env = parse_env(args.get_or("env", "clean"));
   r.seed = args.get_u64("seed", 0);
-  r.files = list_motions(args.get("motions"));
+  r.files = list_motion_files(args.get("motions"));
   r.sim_options = sim_options_from_args(args);
   r.max_seconds = max_seconds_arg(args);
   r.dr_terms = args.get_or("dr-terms", "all");
@@ -86,8 +87,8 @@ void run(const EvalRun& r) {
                     setup.options.policy_latency_s, r.dr_terms, r.obs_noise_terms, r.sampling};
   int failures = 0;
   for (size_t i = 0; i < motions.size(); ++i) {
-    progress(i, motions.size(), motion_name(r.files[i]), failures);
-    TrackResult t = track_motion(sim, *policy, motions[i], motion_name(r.files[i]), i, {}, max_frames);
+    progress(i, motions.size(), motion_name(r.files[i].path), failures);
+    TrackResult t = track_motion(sim, *policy, motions[i], motion_name(r.files[i].path), i, {}, max_frames);
     failures += t.metrics.success ? 0 : 1;
     report.motions.push_back(t.metrics);
     report.tick_seconds.insert(report.tick_seconds.end(), t.tick_seconds.begin(), t.tick_seconds.end());

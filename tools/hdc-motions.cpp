@@ -2,10 +2,15 @@
 //
 //   hdc-motions --out DIR [--count N] [--seed S] [--split train|val|holdout]
 //               [--families a,b,...] [--min-seconds 5] [--max-seconds 60] [--jobs J]
-//               [--robot robots/h1/h1.json] [--scene robots/h1/h1.xml] [--list-families] [--overwrite]
+//               [--artifacts FRACTION] [--robot robots/h1/h1.json] [--scene robots/h1/h1.xml]
+//               [--list-families] [--overwrite]
 //
 // Writes DIR/<name>.csv per motion and DIR/manifest.json (family, parameters and measured
-// quality of every motion). Motions that fail a validity check after all retries are not
+// quality of every motion). --artifacts F (0..1, default 0) writes that fraction of the kept
+// motions (chosen from the seed and the index) as raw references with retargeting artifacts
+// (motion_artifacts.h: frozen root, unsupported leg motion, jitter, limit overshoot, abrupt start,
+// 24/30/60/120 fps); their manifest entries carry "fps" and "artifacts" (what was applied, foot
+// slide and lift by FK). With 0 the output is what it was without the flag. Motions that fail a validity check after all retries are not
 // written; they are listed under "rejected" and further indices are drawn until N are kept.
 // DIR must be new or empty; --overwrite replaces an earlier hdc-motions output (removes the
 // CSVs its manifest lists and the manifest), and refuses a folder with any other file, so a
@@ -19,6 +24,7 @@
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -28,8 +34,11 @@
 #include <nlohmann/json.hpp>
 
 #include "hdc/error.h"
+#include "hdc/kinematics.h"
 #include "hdc/motion.h"
+#include "hdc/rng.h"
 #include "hdc/robot.h"
+#include "motion_artifacts.h"
 #include "motion_gen.h"
 #include "tool_support.h"
 
@@ -42,6 +51,8 @@ namespace {
 const char* kHelp =
     "usage: hdc-motions --out DIR [--count N] [--seed S] [--split train|val|holdout]\n"
     "                   [--families a,b,...] [--min-seconds 5] [--max-seconds 60] [--jobs J]\n"
+    "                   [--artifacts FRACTION]  (0..1, default 0: that fraction of the motions written with\n"
+    "                                           retargeting artifacts, see docs/motions.md)\n"
     "                   [--robot SPEC.json] [--scene MJCF.xml] [--list-families]\n"
     "                   [--overwrite]  (replace an earlier hdc-motions output in --out: removes the CSVs its\n"
     "                                   manifest lists and the manifest; any other file is refused)\n";
@@ -53,6 +64,22 @@ std::vector<std::string> split_csv(const std::string& s) {
   while (std::getline(ss, item, ','))
     if (!item.empty()) out.push_back(item);
   return out;
+}
+
+// What motion_artifacts applied, for the manifest.
+nlohmann::json artifacts_json(const hdc::sim::MotionArtifactReport& a) {
+  return {{"trimmed_s", a.trimmed_s},
+          {"source_fps", a.source_fps},
+          {"fps", a.fps},
+          {"frozen_root", a.frozen_root ? nlohmann::json(a.frozen_root_at) : nlohmann::json(false)},
+          {"leg_motion", a.leg_motion},
+          {"leg_scale", a.leg_scale},
+          {"target_foot_slide_m", a.target_foot_slide_m},
+          {"jitter_rad", a.jitter_rad},
+          {"overshoot_joints", a.overshoot_joints},
+          {"max_overshoot_rad", a.max_overshoot_rad},
+          {"max_foot_slide_m", a.max_foot_slide_m},
+          {"max_foot_lift_m", a.max_foot_lift_m}};
 }
 
 nlohmann::json motion_json(const GeneratedMotion& g, int index) {
@@ -97,6 +124,7 @@ struct MotionsRun {
   bool overwrite = false;
   std::vector<std::string> families;
   hdc::sim::MotionGenOptions opt;
+  double artifacts = 0;  // --artifacts: the fraction of motions written with artifacts
 };
 
 MotionsRun parse_run(const hdc::sim::Args& args) {
@@ -109,6 +137,7 @@ MotionsRun parse_run(const hdc::sim::Args& args) {
   r.opt.min_seconds = args.get_double_in("min-seconds", r.opt.min_seconds, 1, 600);  // MotionGenOptions' range
   r.opt.max_seconds = args.get_double_in("max-seconds", r.opt.max_seconds, 1, 600);
   r.jobs = args.get_long("jobs", r.jobs, 1, 256);
+  r.artifacts = args.get_double_in("artifacts", r.artifacts, 0, 1);
   r.robot = args.get_or("robot", r.robot);
   r.scene = args.get_or("scene", r.scene);
   r.overwrite = args.has("overwrite");
@@ -127,19 +156,37 @@ struct MotionSet {
   nlohmann::json kept = nlohmann::json::array(), rejected = nlohmann::json::array();
   long n_kept = 0;
   double seconds = 0;  // of motion kept
+  long n_artifacts = 0;
 };
 
+// A generated motion and, when it was chosen for them, its version with artifacts.
+struct Generated {
+  GeneratedMotion g;
+  std::optional<hdc::sim::ArtifactMotion> art;
+};
+
+// Whether motion `index` gets artifacts: a draw from (seed, index) below the fraction.
+bool wants_artifacts(const MotionsRun& r, long index) {
+  if (r.artifacts <= 0) return false;
+  hdc::Rng rng(r.seed ^ (0xa27f1c5d3b9e6041ULL + static_cast<uint64_t>(index) * 0x9e3779b97f4a7c15ULL));
+  return rng.uniform() < r.artifacts;
+}
+
 // Motions `first` .. `first + batch - 1`, spread over the generators (one per thread).
-std::vector<GeneratedMotion> generate_batch(const MotionsRun& r, hdc::sim::MotionSplit split,
-                                            std::vector<std::unique_ptr<MotionGenerator>>& gens, long first, long batch) {
-  std::vector<GeneratedMotion> res(static_cast<std::size_t>(batch));
+std::vector<Generated> generate_batch(const MotionsRun& r, hdc::sim::MotionSplit split,
+                                     std::vector<std::unique_ptr<MotionGenerator>>& gens,
+                                     const std::shared_ptr<const hdc::RobotModel>& robot, long first, long batch) {
+  std::vector<Generated> res(static_cast<std::size_t>(batch));
   std::atomic<long> cursor{0};
   std::mutex err_mu;
   std::string err;
   auto work = [&](MotionGenerator* g) {
     for (long b; (b = cursor++) < batch;) {
       try {
-        res[static_cast<std::size_t>(b)] = g->generate(r.seed, split, static_cast<int>(first + b), r.families);
+        Generated& out = res[static_cast<std::size_t>(b)];
+        out.g = g->generate(r.seed, split, static_cast<int>(first + b), r.families);
+        if (out.g.quality.ok && wants_artifacts(r, first + b))
+          out.art = hdc::sim::apply_motion_artifacts(out.g.clip, robot, out.g.seed);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lk(err_mu);
         err = e.what();
@@ -157,20 +204,30 @@ std::vector<GeneratedMotion> generate_batch(const MotionsRun& r, hdc::sim::Motio
 // Generates until `count` motions passed the checks (or 3 count + 10 indices were tried),
 // writing each kept motion's CSV. Batches in index order keep the result independent of --jobs.
 MotionSet generate_set(const MotionsRun& r, hdc::sim::MotionSplit split,
-                       std::vector<std::unique_ptr<MotionGenerator>>& gens) {
+                       std::vector<std::unique_ptr<MotionGenerator>>& gens,
+                       const std::shared_ptr<const hdc::RobotModel>& robot) {
   MotionSet set;
   long next_index = 0;
   const long max_index = 3 * r.count + 10;
   while (set.n_kept < r.count && next_index < max_index) {
     const long batch = std::min(r.count - set.n_kept, max_index - next_index);
-    const std::vector<GeneratedMotion> res = generate_batch(r, split, gens, next_index, batch);
+    const std::vector<Generated> res = generate_batch(r, split, gens, robot, next_index, batch);
     for (long b = 0; b < batch; ++b) {
-      const auto& g = res[static_cast<std::size_t>(b)];
+      const auto& [g, art] = res[static_cast<std::size_t>(b)];
       const int index = static_cast<int>(next_index + b);
       if (g.quality.ok && set.n_kept < r.count) {
-        hdc::write_motion_csv((fs::path(r.out_dir) / (g.name + ".csv")).string(), g.clip);
-        set.kept.push_back(motion_json(g, index));
-        set.seconds += g.duration;
+        const hdc::MotionClip& clip = art ? art->clip : g.clip;
+        hdc::write_motion_csv((fs::path(r.out_dir) / (g.name + ".csv")).string(), clip);
+        nlohmann::json entry = motion_json(g, index);
+        if (art) {  // the file written: its rate, length and what was done to it
+          entry["fps"] = clip.fps;
+          entry["frames"] = clip.num_frames();
+          entry["duration_s"] = clip.duration();
+          entry["artifacts"] = artifacts_json(art->report);
+          ++set.n_artifacts;
+        }
+        set.kept.push_back(entry);
+        set.seconds += art ? clip.duration() : g.duration;
         ++set.n_kept;
       } else if (!g.quality.ok) {
         set.rejected.push_back({{"index", index}, {"name", g.name}, {"failure", g.quality.failure}});
@@ -186,7 +243,7 @@ MotionSet generate_set(const MotionsRun& r, hdc::sim::MotionSplit split,
 
 nlohmann::json manifest_json(const MotionsRun& r, hdc::sim::MotionSplit split, const MotionSet& set, double wall) {
   const auto& opt = r.opt;
-  return {{"format", "hdc-motions-v1"},
+  nlohmann::json m = {{"format", "hdc-motions-v1"},
           {"split", r.split_name},
           {"seed", r.seed},
           {"fps", opt.fps},
@@ -208,6 +265,11 @@ nlohmann::json manifest_json(const MotionsRun& r, hdc::sim::MotionSplit split, c
           {"generation_wall_s", wall},
           {"motions", set.kept},
           {"rejected", set.rejected}};
+  if (r.artifacts > 0) {  // absent without the flag: the manifest stays what it was
+    m["options"]["artifacts_fraction"] = r.artifacts;
+    m["artifact_motions"] = set.n_artifacts;
+  }
+  return m;
 }
 
 // Writes DIR/manifest.json through a temporary file, so that it is never half-written.
@@ -290,9 +352,11 @@ int run(const MotionsRun& r) {
   // output folder is touched.
   std::vector<std::unique_ptr<MotionGenerator>> gens;
   for (long j = 0; j < r.jobs; ++j) gens.push_back(std::make_unique<MotionGenerator>(spec, r.scene, opt));
+  // FK for the artifacts' foot slide (shared by the threads; each builds its own workspace).
+  const std::shared_ptr<const hdc::RobotModel> robot = r.artifacts > 0 ? hdc::RobotModel::load(r.robot) : nullptr;
   prepare_output(r);
   const auto t0 = std::chrono::steady_clock::now();
-  const MotionSet set = generate_set(r, split, gens);
+  const MotionSet set = generate_set(r, split, gens, robot);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   write_manifest(r.out_dir, manifest_json(r, split, set, wall));
@@ -316,7 +380,7 @@ int main(int argc, char** argv) {
   try {
     const hdc::sim::Args args(argc, argv,
                               {"out", "count", "seed", "split", "families", "min-seconds", "max-seconds", "jobs", "robot",
-                               "scene"},
+                               "scene", "artifacts"},
                               {"list-families", "overwrite"});
     if (args.has("list-families")) {
       list_families();

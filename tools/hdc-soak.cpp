@@ -2,7 +2,7 @@
 // to show there is no drift, no NaN/Inf and no memory growth, and that a seed fixes the
 // trajectory.
 //
-//   hdc-soak --policy FILE.safetensors|oracle|reference_pd (--motions DIR | --motion CSV)
+//   hdc-soak --policy FILE.safetensors|oracle|reference_pd (--motions DIR | --motion CSV [--fps F])
 //            [--minutes M (10)] [--env clean|dr|dr_noise] [--seed S] [--json F] [--skip-failed]
 //            [--obs-noise-level L] [--sampling stochastic|deterministic]
 //
@@ -34,7 +34,7 @@
 using namespace hdc::sim;
 
 static const char* kUsage =
-    "usage: hdc-soak --policy FILE.safetensors|oracle|reference_pd (--motions DIR | --motion CSV) "
+    "usage: hdc-soak --policy FILE.safetensors|oracle|reference_pd (--motions DIR | --motion CSV [--fps F]) "
     "[--minutes M] [--env clean|dr|dr_noise] [--seed S] [--json F] [--skip-failed] [--obs-noise-level L] [--sampling stochastic|deterministic]";
 
 namespace {
@@ -138,7 +138,7 @@ struct SoakRun {
   double minutes = 10.0;
   Env env = Env::Clean;
   uint64_t seed = 0;
-  std::vector<std::string> files;
+  std::vector<MotionFile> files;  // each with its frame rate
   SimOptions sim_options;
   std::string sampling;
   std::optional<std::string> json_path;
@@ -153,7 +153,10 @@ SoakRun parse_run(const Args& args) {
   r.minutes = args.get_double_in("minutes", 10.0, 0.001, 1440);
   r.env = parse_env(args.get_or("env", "clean"));
   r.seed = args.get_u64("seed", 0);
-  r.files = args.has("motions") ? list_motions(args.get("motions")) : std::vector<std::string>{args.get("motion")};
+  if (args.has("motions") && args.has("fps"))
+    throw hdc::Error(hdc::Status::InvalidArgument, "--fps applies to --motion CSV (a folder's frame rates come from its manifest)");
+  r.files = args.has("motions") ? list_motion_files(args.get("motions"))
+                                 : std::vector<MotionFile>{{args.get("motion"), motion_fps_arg(args)}};
   r.sim_options = sim_options_from_args(args);
   r.sampling = args.get_or("sampling", "model");
   if (args.has("json")) r.json_path = args.get("json");
@@ -192,11 +195,11 @@ SoakTally run_episodes(const SoakRun& r, const ToolSetup& setup, Probe& probe, S
     const hdc::ReferenceMotion& ref = motions[mi];
     const long left = len.total_ticks - t.ticks;
     const int max_frames = left + 1 < ref.num_frames() ? static_cast<int>(left + 1) : 0;
-    const TrackResult res = track_motion(sim, probe, ref, motion_name(r.files[mi]), static_cast<uint64_t>(t.episodes), hook, max_frames);
+    const TrackResult res = track_motion(sim, probe, ref, motion_name(r.files[mi].path), static_cast<uint64_t>(t.episodes), hook, max_frames);
     ++t.episodes;
     ++t.runs[mi];
     const long n = static_cast<long>(res.tick_seconds.size());
-    if (n == 0) throw hdc::Error(hdc::Status::State, "policy '" + setup.policy->name() + "' failed at the first frame of '" + r.files[mi] + "'");
+    if (n == 0) throw hdc::Error(hdc::Status::State, "policy '" + setup.policy->name() + "' failed at the first frame of '" + r.files[mi].path + "'");
     t.ticks += n;
     s.time_offset += static_cast<double>(n) * dt;
     if (res.metrics.success && max_frames == 0) ++t.completed;
@@ -230,7 +233,7 @@ nlohmann::json soak_json(const SoakRun& r, const ToolSetup& setup, const Probe& 
   j["motions"] = r.files.size();
   j["skip_failed"] = r.skip_failed;
   nlohmann::json per = nlohmann::json::object();
-  for (size_t i = 0; i < r.files.size(); ++i) per[motion_name(r.files[i])] = t.runs[i];
+  for (size_t i = 0; i < r.files.size(); ++i) per[motion_name(r.files[i].path)] = t.runs[i];
   j["episodes_per_motion"] = per;
   j["sim_seconds"] = len.duration;
   j["wall_seconds"] = t.wall;
@@ -325,7 +328,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     const double rss_start = rss_bytes();
-    const Args args(argc, argv, {"policy", "motions", "motion", "minutes", "env", "seed", "json", "obs-noise-level", "sampling"}, {"skip-failed"});
+    const Args args(argc, argv, {"policy", "motions", "motion", "fps", "minutes", "env", "seed", "json", "obs-noise-level", "sampling"}, {"skip-failed"});
     const SoakRun r = parse_run(args);
     parsing = false;
     run(r, rss_start);

@@ -1,8 +1,9 @@
 // hdc-track — one reference motion tracked by a policy in MuJoCo; prints the PHC metrics,
 // optionally writes them as JSON, the joint trajectories as CSV (robot vs reference, for plots)
-// and renders a video with the reference as ghost markers.
+// and renders a video with the reference as ghost markers. --fps F is the CSV's frame rate
+// (1..10000, default 30).
 //
-//   hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV
+//   hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV [--fps F]
 //             [--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]
 #include <csignal>
 #include <cstdio>
@@ -19,7 +20,7 @@
 using namespace hdc::sim;
 
 static const char* kUsage =
-    "usage: hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV "
+    "usage: hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV [--fps F] "
     "[--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]";
 
 namespace {
@@ -27,6 +28,7 @@ namespace {
 // What the command line asks for.
 struct TrackRun {
   std::string policy_spec, motion_path;
+  double fps = kDefaultMotionFps;  // the CSV's frame rate
   Env env = Env::Clean;
   uint64_t seed = 0;
   SimOptions sim_options;
@@ -39,6 +41,7 @@ TrackRun parse_run(const Args& args) {
   TrackRun r;
   r.policy_spec = args.get("policy");
   r.motion_path = args.get("motion");
+  r.fps = motion_fps_arg(args);
   r.env = parse_env(args.get_or("env", "clean"));
   r.seed = args.get_u64("seed", 0);
   r.sim_options = sim_options_from_args(args);
@@ -86,7 +89,7 @@ FrameHook frame_hook(std::optional<VideoRecorder>& video, std::ofstream& traj, c
 
 // The motion tracked, the video and trajectory written, the metrics printed (and as JSON).
 void run(const TrackRun& r) {
-  ToolSetup setup = make_tool_setup(r.policy_spec, {r.motion_path}, r.sim_options);
+  ToolSetup setup = make_tool_setup(r.policy_spec, {{r.motion_path, r.fps}}, r.sim_options);
   const hdc::ReferenceMotion& ref = setup.motions.front();
   Sim& sim = *setup.sim;
   const auto& policy = setup.policy;
@@ -123,7 +126,7 @@ int main(int argc, char** argv) {
       std::puts(kUsage);
       return 0;
     }
-    const Args args(argc, argv, {"policy", "motion", "env", "seed", "max-seconds", "json", "obs-noise-level", "trajectory", "video", "sampling"});
+    const Args args(argc, argv, {"policy", "motion", "fps", "env", "seed", "max-seconds", "json", "obs-noise-level", "trajectory", "video", "sampling"});
     const TrackRun r = parse_run(args);
     parsing = false;
     run(r);
