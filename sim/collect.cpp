@@ -436,6 +436,7 @@ class CollectWorker {
         episodes_done_(episodes_done),
         sim_(plan.sim_model, plan.so),
         oracle_(plan.sim_model->model(), oracle_config_for(*plan.sim_model)),
+        conditioner_(plan.model->spec(), plan.sim_model->model(), oracle_.config().conditioner),
         b3_(plan.model, BodySet::ThreePoint),
         bf_(plan.model, BodySet::Full),
         n3_(b3_.layout(), ObservationNoiseScales{}, std::max(0.0, plan.opt.effective_obs_noise())),
@@ -476,8 +477,11 @@ class CollectWorker {
     const long mi = e % p_.M;
     const ReferenceMotion& ref = *p_.motions[static_cast<std::size_t>(mi)];
     const MotionSample& f0 = ref.frame(0);
-    sim_.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, static_cast<uint64_t>(e));
+    const bool started_at_reference = sim_.reset_to_reference(f0, static_cast<uint64_t>(e));
     oracle_.reset(sim_.data(), sim_.dr().latency_steps);
+    // The oracle tracks the conditioned reference; observations, goals and scores stay the raw one.
+    const ReferenceMotion& tracked = oracle_.config().condition_reference ? conditioner_.condition(ref, sim_.data()) : ref;
+    const ConditionerReport cr = oracle_.config().condition_reference ? conditioner_.report() : ConditionerReport{};
     Rng act_rng(stream_seed(opt_.seed, static_cast<uint64_t>(e), 3));
     const double sigma = act_rng.uniform(0.0, opt_.effective_action_noise());
     // OU step n <- a n + b σ ξ; a = 0, b = 1 is white noise. Starts from its stationary law.
@@ -494,7 +498,7 @@ class CollectWorker {
       if (executor_->reset(sim_.state()) != Status::Ok) fall_tick = 0;
     }
     for (int k = 0; k < ticks && fall_tick < 0; ++k)
-      if (!tick(ref, mi, k, act_rng, sigma, ou_a, ou_b, sd)) fall_tick = k;
+      if (!tick(ref, tracked, mi, k, act_rng, sigma, ou_a, ou_b, sd)) fall_tick = k;
 
     const Kept kept = keep_rows(sd, row0, fall_tick);
     const DrSample& dr = sim_.dr();
@@ -507,6 +511,12 @@ class CollectWorker {
                            {"fall_tick", fall_tick},
                            {"dropped", kept.dropped},
                            {"action_noise_std", sigma},
+                           {"started_at_reference", started_at_reference},
+                           {"conditioner",
+                            {{"pass_through", cr.pass_through},
+                             {"raw_foot_slide_m", cr.raw_foot_slide_m},
+                             {"raw_foot_lift_m", cr.raw_foot_lift_m},
+                             {"raw_limit_overshoot_rad", cr.raw_limit_overshoot_rad}}},
                            {"dr", dr_sample_json(dr)}});
     frames_done_ += kept.rows;
     ++episodes_done_;
@@ -514,10 +524,10 @@ class CollectWorker {
 
   // Control tick k: the oracle's label, the observations of the state and the goal, the executed
   // (noised, optionally learned) targets, one simulator step. False when the robot failed here.
-  bool tick(const ReferenceMotion& ref, long mi, int k, Rng& act_rng, double sigma, double ou_a, double ou_b,
-            ShardData& sd) {
+  bool tick(const ReferenceMotion& ref, const ReferenceMotion& tracked, long mi, int k, Rng& act_rng, double sigma,
+            double ou_a, double ou_b, ShardData& sd) {
     const double t = k * p_.dt;
-    ref.sample(t + oracle_.lookahead(), s_or_);
+    tracked.sample(t + oracle_.lookahead(), s_or_);
     const Status st = oracle_.act(sim_.model(), sim_.data(), s_or_, targets_.data());
     if (st != Status::Ok)
       throw Error(st, "oracle failed on " + p_.motion_files[static_cast<std::size_t>(mi)] + " at tick " +
@@ -580,6 +590,7 @@ class CollectWorker {
   std::atomic<long>& episodes_done_;
   Sim sim_;
   Oracle oracle_;
+  ReferenceConditioner conditioner_;
   ObservationBuilder b3_, bf_;
   ObservationNoise n3_, nf_;
   MotionScorer scorer_;

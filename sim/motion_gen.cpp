@@ -433,59 +433,6 @@ uint64_t mix(uint64_t a, uint64_t b) {
   return z ^ (z >> 31);
 }
 
-// Replaces each value by the signed value of largest magnitude within ±w frames, then smooths
-// with a Gaussian of `sigma` frames: a correction covers its frame and ramps in and out.
-std::vector<double> spread(const std::vector<double>& v, int w, double sigma) {
-  const int n = static_cast<int>(v.size());
-  std::vector<double> dil(v.size(), 0.0), out(v.size(), 0.0);
-  for (int i = 0; i < n; ++i) {
-    double best = 0;
-    for (int j = std::max(0, i - w); j <= std::min(n - 1, i + w); ++j)
-      if (std::abs(v[static_cast<std::size_t>(j)]) > std::abs(best)) best = v[static_cast<std::size_t>(j)];
-    dil[static_cast<std::size_t>(i)] = best;
-  }
-  const int k = static_cast<int>(std::ceil(3 * sigma));
-  for (int i = 0; i < n; ++i) {
-    double acc = 0, wsum = 0;
-    for (int j = -k; j <= k; ++j) {
-      const double g = std::exp(-0.5 * j * j / (sigma * sigma));
-      const int idx = std::min(n - 1, std::max(0, i + j));
-      acc += g * dil[static_cast<std::size_t>(idx)];
-      wsum += g;
-    }
-    out[static_cast<std::size_t>(i)] = acc / wsum;
-  }
-  return out;
-}
-
-Eigen::Vector3d rot_error(const Eigen::Quaterniond& cur, const Eigen::Quaterniond& target) {
-  Eigen::AngleAxisd aa(cur * target.conjugate());
-  double a = aa.angle();
-  if (a > kPi) a -= kTwoPi;
-  return aa.axis() * a;
-}
-
-std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  if (p.size() < 3) return p;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
 
 
 // ---- generation stages
@@ -614,8 +561,7 @@ bool check_zmp(AttemptFrames& f, MotionQuality& Q, const SupportPolygon& polygon
     const auto ks = static_cast<std::size_t>(k);
     Q.min_com_margin_m = std::min(Q.min_com_margin_m, polygon.inside_distance(f.com[ks].head<2>()));
     if (k == 0 || k == N - 1) continue;
-    const Eigen::Vector3d acc = (f.com[ks + 1] - 2.0 * f.com[ks] + f.com[ks - 1]) * opt.fps * opt.fps;
-    const Eigen::Vector2d zmp = f.com[ks].head<2>() - (f.com[ks].z() - ground_z) / 9.81 * acc.head<2>();
+    const Eigen::Vector2d zmp = cart_table_zmp(f.com[ks - 1], f.com[ks], f.com[ks + 1], opt.fps, ground_z);
     Eigen::Vector2d n;
     const double zm = polygon.inside_distance(zmp, &n);
     Q.min_zmp_margin_m = std::min(Q.min_zmp_margin_m, zm);
@@ -732,138 +678,14 @@ void MotionGenOptions::validate() const {
   if (!(max_attempts >= 1)) bad("max_attempts must be >= 1");
 }
 
-double SupportPolygon::inside_distance(const Eigen::Vector2d& p, Eigen::Vector2d* outward_normal) const {
-  double worst = -std::numeric_limits<double>::infinity();
-  Eigen::Vector2d best_n = Eigen::Vector2d::Zero();
-  for (std::size_t i = 0; i < vertices.size(); ++i) {
-    const Eigen::Vector2d& a = vertices[i];
-    const Eigen::Vector2d& b = vertices[(i + 1) % vertices.size()];
-    const Eigen::Vector2d e = b - a;
-    const Eigen::Vector2d n = Eigen::Vector2d(e.y(), -e.x()).normalized();  // outward for CCW
-    const double s = n.dot(p - a);
-    if (s > worst) {
-      worst = s;
-      best_n = n;
-    }
-  }
-  if (outward_normal) *outward_normal = best_n;
-  return -worst;
-}
-
 // ---- the solver
 
-struct MotionGenerator::Impl {
-  mjModel* m = nullptr;
-  mjData* d = nullptr;
-  int nj = 0;
-  std::vector<int> qadr, dadr;   // per spec joint
-  int root_body = -1, root_qadr = -1, root_dadr = -1;
-  std::vector<int> foot_body;
-  std::vector<int> leg_joints;   // spec indices of joints between the root and a foot
-  std::vector<char> is_leg;      // per spec joint
-  std::vector<int> cols;         // solver columns in qvel: root 6 + leg dofs
-  std::vector<Eigen::Vector3d> foot_pos;
-  std::vector<Eigen::Quaterniond> foot_quat;
+// The stance solver (stance.h) plus what the families and the clearance check need: the arm
+// joints and which body belongs to which arm.
+struct MotionGenerator::Impl : StanceSolver {
+  Impl(const RobotSpec& spec, const std::string& scene_xml) : StanceSolver(spec, scene_xml) {}
   std::vector<int> arm_of_body;  // 0 left arm, 1 right arm, -1 neither
   int j_torso = -1, j_lsp = -1, j_lsr = -1, j_lsy = -1, j_le = -1, j_rsp = -1, j_rsr = -1, j_rsy = -1, j_re = -1;
-  Eigen::VectorXd lower, upper, vel_limit, home_q;
-  Eigen::Vector3d home_pos;
-  Eigen::Quaterniond home_quat;
-  double ground_z = 0;
-  std::vector<mjtNum> jacp, jacr;
-  Eigen::MatrixXd J;
-  Eigen::VectorXd r;
-  std::vector<mjtNum> dq;
-
-  ~Impl() {
-    if (d) mj_deleteData(d);
-    if (m) mj_deleteModel(m);
-  }
-
-  void set_pose(const Eigen::Vector3d& pos, const Eigen::Quaterniond& quat, const Eigen::VectorXd& q) {
-    for (int k = 0; k < 3; ++k) d->qpos[root_qadr + k] = pos[k];
-    d->qpos[root_qadr + 3] = quat.w();
-    d->qpos[root_qadr + 4] = quat.x();
-    d->qpos[root_qadr + 5] = quat.y();
-    d->qpos[root_qadr + 6] = quat.z();
-    for (int j = 0; j < nj; ++j) d->qpos[qadr[static_cast<std::size_t>(j)]] = q[j];
-  }
-  void get_pose(Eigen::Vector3d& pos, Eigen::Quaterniond& quat, Eigen::VectorXd& q) const {
-    pos = Eigen::Vector3d(d->qpos[root_qadr], d->qpos[root_qadr + 1], d->qpos[root_qadr + 2]);
-    quat = Eigen::Quaterniond(d->qpos[root_qadr + 3], d->qpos[root_qadr + 4], d->qpos[root_qadr + 5],
-                              d->qpos[root_qadr + 6]).normalized();
-    for (int j = 0; j < nj; ++j) q[j] = d->qpos[qadr[static_cast<std::size_t>(j)]];
-  }
-  void forward() {
-    mj_kinematics(m, d);
-    mj_comPos(m, d);
-  }
-  Eigen::Vector3d body_pos(int b) const { return Eigen::Vector3d(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]); }
-  Eigen::Quaterniond body_quat(int b) const {
-    return Eigen::Quaterniond(d->xquat[4 * b], d->xquat[4 * b + 1], d->xquat[4 * b + 2], d->xquat[4 * b + 3]);
-  }
-  Eigen::Vector3d com() const {
-    return Eigen::Vector3d(d->subtree_com[3 * root_body], d->subtree_com[3 * root_body + 1],
-                           d->subtree_com[3 * root_body + 2]);
-  }
-
-  // Weighted least squares on (root pose, leg joints): feet at home (weight 1e4), pelvis at the
-  // posture (weight 1 for position, 0.5 for orientation); legs projected onto their limits.
-  // Starts from the current qpos (warm start); returns the worst foot position error.
-  double solve_legs(const Eigen::Vector3d& want_pos, const Eigen::Quaterniond& want_quat, double* rot_err) {
-    const int nv = m->nv, nc = static_cast<int>(cols.size());
-    const int nf = static_cast<int>(foot_body.size());
-    const int rows = 6 * nf + 6;
-    J.resize(rows, nc);
-    r.resize(rows);
-    double foot_err = 0, foot_rot = 0;
-    for (int it = 0; it < 40; ++it) {
-      forward();
-      foot_err = foot_rot = 0;
-      auto add_body = [&](int row, int b, const Eigen::Vector3d& tp, const Eigen::Quaterniond& tq, double wp, double wr) {
-        mj_jacBody(m, d, jacp.data(), jacr.data(), b);
-        const Eigen::Vector3d ep = body_pos(b) - tp;
-        const Eigen::Vector3d er = rot_error(body_quat(b), tq);
-        for (int k = 0; k < 3; ++k) {
-          r[row + k] = wp * ep[k];
-          r[row + 3 + k] = wr * er[k];
-          for (int c = 0; c < nc; ++c) {
-            J(row + k, c) = wp * jacp[static_cast<std::size_t>(k * nv + cols[static_cast<std::size_t>(c)])];
-            J(row + 3 + k, c) = wr * jacr[static_cast<std::size_t>(k * nv + cols[static_cast<std::size_t>(c)])];
-          }
-        }
-        return std::make_pair(ep.norm(), er.norm());
-      };
-      for (int f = 0; f < nf; ++f) {
-        const auto e = add_body(6 * f, foot_body[static_cast<std::size_t>(f)], foot_pos[static_cast<std::size_t>(f)],
-                                foot_quat[static_cast<std::size_t>(f)], 1e4, 1e4);
-        foot_err = std::max(foot_err, e.first);
-        foot_rot = std::max(foot_rot, e.second);
-      }
-      add_body(6 * nf, root_body, want_pos, want_quat, 1.0, 0.5);
-      Eigen::MatrixXd H = J.transpose() * J;
-      H.diagonal().array() += 1e-6;
-      Eigen::VectorXd step = H.ldlt().solve(-J.transpose() * r);
-      if (step.norm() > 0.2) step *= 0.2 / step.norm();  // trust region: no wild jumps near singularities
-      std::fill(dq.begin(), dq.end(), 0.0);
-      for (int c = 0; c < nc; ++c) dq[static_cast<std::size_t>(cols[static_cast<std::size_t>(c)])] = step[c];
-      mj_integratePos(m, d->qpos, dq.data(), 1.0);
-      for (int j : leg_joints) {
-        mjtNum& v = d->qpos[qadr[static_cast<std::size_t>(j)]];
-        v = std::min(upper[j], std::max(lower[j], v));
-      }
-      if (step.norm() < 1e-10) break;
-    }
-    forward();
-    foot_err = foot_rot = 0;
-    for (int f = 0; f < nf; ++f) {
-      const int b = foot_body[static_cast<std::size_t>(f)];
-      foot_err = std::max(foot_err, (body_pos(b) - foot_pos[static_cast<std::size_t>(f)]).norm());
-      foot_rot = std::max(foot_rot, rot_error(body_quat(b), foot_quat[static_cast<std::size_t>(f)]).norm());
-    }
-    if (rot_err) *rot_err = foot_rot;
-    return foot_err;
-  }
 
   // Arm clearance after forward(): the most each arm intrudes into `clearance` (≥ 0), and the
   // smallest distance seen (capped at clearance).
@@ -984,59 +806,13 @@ struct MotionGenerator::Impl {
 };
 
 MotionGenerator::MotionGenerator(const RobotSpec& spec, const std::string& scene_xml, MotionGenOptions options)
-    : spec_(spec), opt_(std::move(options)), impl_(std::make_unique<Impl>()) {
+    : spec_(spec), opt_(std::move(options)) {
   opt_.validate();
   if (!spec_.has_feet)
     throw Error(Status::InvalidArgument, "motion generator: robot spec '" + spec_.source +
                                              "' has no \"feet\" section (feet.left, feet.right): it plants the feet");
+  impl_ = std::make_unique<Impl>(spec_, scene_xml);
   Impl& I = *impl_;
-  char err[1000] = "";
-  (void)check_input_file(scene_xml, "MuJoCo scene", kMaxSceneFileBytes);  // never a FIFO or /dev/zero to MuJoCo
-  I.m = mj_loadXML(scene_xml.c_str(), nullptr, err, sizeof err);
-  if (!I.m) throw Error(Status::IO, "cannot load MuJoCo scene '" + scene_xml + "': " + err);
-  I.d = mj_makeData(I.m);
-  I.nj = spec_.num_joints();
-  const auto n = static_cast<std::size_t>(I.nj);
-  I.qadr.resize(n);
-  I.dadr.resize(n);
-  I.lower.resize(I.nj);
-  I.upper.resize(I.nj);
-  I.vel_limit.resize(I.nj);
-  I.home_q = spec_.home_q();
-  for (int j = 0; j < I.nj; ++j) {
-    const auto& js = spec_.joints[static_cast<std::size_t>(j)];
-    const int id = mj_name2id(I.m, mjOBJ_JOINT, js.name.c_str());
-    if (id < 0 || I.m->jnt_type[id] != mjJNT_HINGE)
-      throw Error(Status::Format, "scene '" + scene_xml + "' has no hinge joint '" + js.name + "' of the robot spec");
-    I.qadr[static_cast<std::size_t>(j)] = I.m->jnt_qposadr[id];
-    I.dadr[static_cast<std::size_t>(j)] = I.m->jnt_dofadr[id];
-    I.lower[j] = js.lower;
-    I.upper[j] = js.upper;
-    I.vel_limit[j] = js.velocity;
-  }
-  I.root_body = mj_name2id(I.m, mjOBJ_BODY, spec_.root_body.c_str());
-  if (I.root_body < 0 || I.m->body_jntnum[I.root_body] < 1 || I.m->jnt_type[I.m->body_jntadr[I.root_body]] != mjJNT_FREE)
-    throw Error(Status::Format, "scene '" + scene_xml + "': root body '" + spec_.root_body + "' has no free joint");
-  I.root_qadr = I.m->jnt_qposadr[I.m->body_jntadr[I.root_body]];
-  I.root_dadr = I.m->jnt_dofadr[I.m->body_jntadr[I.root_body]];
-  for (int k = 0; k < 6; ++k) I.cols.push_back(I.root_dadr + k);
-  for (const std::string& name : {spec_.feet.left, spec_.feet.right}) {
-    const int b = mj_name2id(I.m, mjOBJ_BODY, name.c_str());
-    if (b < 0) throw Error(Status::Format, "scene '" + scene_xml + "' has no foot body '" + name + "'");
-    I.foot_body.push_back(b);
-    for (int a = b; a != I.root_body && a > 0; a = I.m->body_parentid[a]) {
-      for (int k = 0; k < I.m->body_jntnum[a]; ++k) {
-        const int jid = I.m->body_jntadr[a] + k;
-        const int sj = spec_.joint_index(mj_id2name(I.m, mjOBJ_JOINT, jid));
-        if (sj >= 0) {
-          I.leg_joints.push_back(sj);
-          I.cols.push_back(I.dadr[static_cast<std::size_t>(sj)]);
-        }
-      }
-    }
-  }
-  I.is_leg.assign(n, 0);
-  for (int j : I.leg_joints) I.is_leg[static_cast<std::size_t>(j)] = 1;
   auto need = [&](const char* name) {
     const int j = spec_.joint_index(name);
     if (j < 0) throw Error(Status::Format, std::string("robot spec has no joint '") + name + "' (motion families drive it)");
@@ -1062,50 +838,7 @@ MotionGenerator::MotionGenerator(const RobotSpec& spec, const std::string& scene
   // Arm geoms report contacts within the clearance.
   for (int g = 0; g < I.m->ngeom; ++g)
     if (I.arm_of_body[static_cast<std::size_t>(I.m->geom_bodyid[g])] >= 0) I.m->geom_margin[g] = opt_.clearance;
-  I.jacp.assign(static_cast<std::size_t>(3 * I.m->nv), 0.0);
-  I.jacr.assign(static_cast<std::size_t>(3 * I.m->nv), 0.0);
-  I.dq.assign(static_cast<std::size_t>(I.m->nv), 0.0);
-
-  // Home: feet targets and the support polygon from the foot geoms' lowest points.
-  I.home_pos = spec_.home_root_pos;
-  I.home_quat = spec_.home_root_quat;
-  I.set_pose(I.home_pos, I.home_quat, I.home_q);
-  I.forward();
-  std::vector<std::pair<Eigen::Vector3d, double>> pts;  // point, radius
-  for (int b : I.foot_body) {
-    I.foot_pos.push_back(I.body_pos(b));
-    I.foot_quat.push_back(I.body_quat(b));
-    for (int g = 0; g < I.m->ngeom; ++g) {
-      if (I.m->geom_bodyid[g] != b) continue;
-      const Eigen::Vector3d c(I.d->geom_xpos[3 * g], I.d->geom_xpos[3 * g + 1], I.d->geom_xpos[3 * g + 2]);
-      Eigen::Matrix3d R;
-      for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = I.d->geom_xmat[9 * g + i];
-      const mjtNum* sz = I.m->geom_size + 3 * g;
-      switch (I.m->geom_type[g]) {
-        case mjGEOM_SPHERE: pts.emplace_back(c, sz[0]); break;
-        case mjGEOM_CAPSULE:
-          pts.emplace_back(c + R.col(2) * sz[1], sz[0]);
-          pts.emplace_back(c - R.col(2) * sz[1], sz[0]);
-          break;
-        case mjGEOM_BOX:
-          for (int sx = -1; sx <= 1; sx += 2)
-            for (int sy = -1; sy <= 1; sy += 2)
-              for (int sz2 = -1; sz2 <= 1; sz2 += 2)
-                pts.emplace_back(c + R * Eigen::Vector3d(sx * sz[0], sy * sz[1], sz2 * sz[2]), 0.0);
-          break;
-        default: break;
-      }
-    }
-  }
-  if (pts.empty()) throw Error(Status::Format, "scene '" + scene_xml + "': foot bodies have no sphere/capsule/box geoms");
-  double zlow = std::numeric_limits<double>::infinity();
-  for (const auto& p : pts) zlow = std::min(zlow, p.first.z() - p.second);
-  std::vector<Eigen::Vector2d> sole;
-  for (const auto& p : pts)
-    if (p.first.z() - p.second < zlow + 0.01) sole.emplace_back(p.first.x(), p.first.y());
-  polygon_.vertices = convex_hull(sole);
-  if (polygon_.vertices.size() < 3) throw Error(Status::Format, "scene '" + scene_xml + "': degenerate support polygon");
-  I.ground_z = zlow;
+  polygon_ = I.home_polygon;
   const double home_margin = polygon_.inside_distance(I.com().head<2>());
   if (home_margin < opt_.com_margin)
     throw Error(Status::InvalidArgument, "home pose CoM is only " + std::to_string(home_margin) +

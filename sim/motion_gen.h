@@ -27,6 +27,7 @@
 
 #include "hdc/motion.h"
 #include "hdc/robot.h"
+#include "stance.h"
 
 namespace hdc::sim {
 
@@ -88,13 +89,6 @@ struct GeneratedMotion {
   std::vector<MotionSegment> segments;
   MotionClip clip;  // fps frames; root pose + joints in spec order
   MotionQuality quality;
-};
-
-// Support polygon (convex, counter-clockwise, world xy) and the signed distance of a point
-// inside it (positive inside).
-struct SupportPolygon {
-  std::vector<Eigen::Vector2d> vertices;
-  double inside_distance(const Eigen::Vector2d& p, Eigen::Vector2d* outward_normal = nullptr) const;
 };
 
 // One generator per thread: it owns a MuJoCo model copy (with clearance margins) and mjData.

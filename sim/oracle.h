@@ -30,6 +30,7 @@
 
 #include "hdc/error.h"
 #include "hdc/motion.h"
+#include "reference_conditioner.h"
 
 namespace hdc::sim {
 
@@ -63,6 +64,11 @@ struct OracleConfig {
   // last control period's measured velocity change (mass/COM/gain/friction mismatch, torque
   // bias), low-passed with this time constant [s]; compensated in the feed-forward. 0 = off.
   double dob_time_constant = 0.1;
+
+  // The reference conditioner (reference_conditioner.h) the oracle's owners (OraclePolicy, the
+  // collection worker) run at every episode start; off = follow the raw reference exactly.
+  bool condition_reference = true;
+  ConditionerOptions conditioner;
 
   void validate() const;  // throws hdc::Error(InvalidArgument/Shape)
 };

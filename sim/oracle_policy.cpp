@@ -26,7 +26,10 @@ OracleConfig oracle_config_for(const RobotConfig& r) {
 
 OraclePolicy::OraclePolicy(std::shared_ptr<const SimModel> sim_model, const ReferenceMotion& shape_of,
                            const OracleConfig& config)
-    : sim_model_(std::move(sim_model)), oracle_(sim_model_->model(), config), sample_(shape_of.make_sample()) {}
+    : sim_model_(std::move(sim_model)),
+      oracle_(sim_model_->model(), config),
+      conditioner_(shape_of.model().spec(), sim_model_->model(), config.conditioner),
+      sample_(shape_of.make_sample()) {}
 
 Status OraclePolicy::reset(const RobotState&) {
   if (!bound()) return Status::State;
@@ -34,14 +37,21 @@ Status OraclePolicy::reset(const RobotState&) {
   if (s.options().decimation != oracle_.config().decimation) return Status::InvalidArgument;
   if (s.dr().latency_steps > oracle_.config().max_latency_steps) return Status::InvalidArgument;
   oracle_.reset(s.data(), s.dr().latency_steps);
+  try {
+    tracked_ = oracle_.config().condition_reference ? &conditioner_.condition(ref(), s.data()) : &ref();
+  } catch (const Error& e) {
+    return e.status();
+  } catch (const std::exception&) {
+    return Status::Internal;
+  }
   return Status::Ok;
 }
 
 Status OraclePolicy::act(const RobotState&, double, Eigen::Ref<Eigen::VectorXd> targets) {
-  if (!bound()) return Status::State;
+  if (!bound() || !tracked_) return Status::State;
   if (targets.size() != oracle_.num_joints()) return Status::Shape;
   Sim& s = sim();
-  ref().sample(s.time() + oracle_.lookahead(), sample_);
+  tracked_->sample(s.time() + oracle_.lookahead(), sample_);
   return oracle_.act(s.model(), s.data(), sample_, targets.data());
 }
 

@@ -5,6 +5,9 @@
 // is sampled at Sim::time() + lookahead; the RobotState and t of act() are not read) and the
 // episode's control latency (Sim::dr().latency_steps), so that the oracle's predictor matches
 // the sim's latency queue.
+// At reset() the raw reference is conditioned (reference_conditioner.h: feet planted, limits,
+// balance, a blend from the start state) unless config.condition_reference is off; that
+// allocates. act() samples the conditioned reference; the goal and the metrics stay the raw one.
 // Everything else it is not told (masses, COM offset, kp/kd scales, friction, torque noise):
 // its disturbance observer absorbs those. It still acts only through the joint targets.
 #pragma once
@@ -32,14 +35,22 @@ class OraclePolicy final : public SimPolicy {
       : OraclePolicy(sim_model, shape_of, oracle_config_for(*sim_model)) {}
 
   std::string name() const override { return "oracle"; }
+  void bind(Sim& sim, const ReferenceMotion& ref) override {
+    SimPolicy::bind(sim, ref);
+    tracked_ = nullptr;  // conditioned again at reset()
+  }
   Status reset(const RobotState& state) override;
   Status act(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> targets) override;
 
   const Oracle& oracle() const noexcept { return oracle_; }
+  // What the conditioner made of the episode's reference at reset().
+  const ConditionerReport& conditioner_report() const noexcept { return conditioner_.report(); }
 
  private:
   std::shared_ptr<const SimModel> sim_model_;
   Oracle oracle_;
+  ReferenceConditioner conditioner_;
+  const ReferenceMotion* tracked_ = nullptr;  // the conditioned reference (or the raw one)
   MotionSample sample_;
 };
 

@@ -24,6 +24,7 @@ RobotConfig RobotConfig::from_spec(const RobotSpec& spec) {
   r.effort = spec.effort_limit();
   r.home_q = spec.home_q();
   r.home_root_pos = spec.home_root_pos;
+  r.home_root_quat = spec.home_root_quat;
   if (spec.has_feet) {
     r.left_foot = spec.feet.left;
     r.right_foot = spec.feet.right;
@@ -285,6 +286,45 @@ void Sim::reset(const Eigen::Vector3d& root_pos, const Eigen::Quaterniond& root_
   next_push_ = dr_.push_interval_s > 0 ? dr_.push_interval_s : -1.0;
   mj_forward(model_, data_);
   refresh();
+}
+
+bool Sim::reset_to_reference(const MotionSample& f0, uint64_t episode) {
+  const RobotConfig& rc = base_->robot();
+  const mjModel* m = base_->model();
+  const int nj = base_->num_joints();
+  if (f0.q.size() != nj) throw Error(Status::Shape, "Sim::reset_to_reference: the frame has " + std::to_string(f0.q.size()) + " joints, need " + std::to_string(nj));
+  const int feet[2] = {mj_name2id(m, mjOBJ_BODY, rc.left_foot.c_str()), mj_name2id(m, mjOBJ_BODY, rc.right_foot.c_str())};
+  bool standable = feet[0] >= 0 && feet[1] >= 0 && f0.root_pos.allFinite() && f0.q.allFinite();
+  if (standable) {
+    // The feet of a pose by kinematics on this robot's data (reset() below overwrites it).
+    auto place = [&](const Eigen::Vector3d& p, const Eigen::Quaterniond& quat, const Eigen::VectorXd& q,
+                     Eigen::Vector3d foot_pos[2], Eigen::Vector3d foot_z[2]) {
+      double* qpos = data_->qpos + base_->root_qpos_adr();
+      const Eigen::Quaterniond rq = quat.normalized();
+      for (int i = 0; i < 3; ++i) qpos[i] = p[i];
+      qpos[3] = rq.w(), qpos[4] = rq.x(), qpos[5] = rq.y(), qpos[6] = rq.z();
+      for (int j = 0; j < nj; ++j) data_->qpos[base_->joint_qpos_adr()[j]] = q[j];
+      mj_kinematics(m, data_);
+      for (int f = 0; f < 2; ++f) {
+        foot_pos[f] = Eigen::Map<const Eigen::Vector3d>(data_->xpos + 3 * feet[f]);
+        foot_z[f] = Eigen::Vector3d(data_->xmat[9 * feet[f] + 2], data_->xmat[9 * feet[f] + 5], data_->xmat[9 * feet[f] + 8]);
+      }
+    };
+    Eigen::Vector3d hp[2], hz[2], fp[2], fz[2];
+    place(rc.home_root_pos, rc.home_root_quat, rc.home_q, hp, hz);
+    place(f0.root_pos, f0.root_quat, f0.q, fp, fz);
+    for (int f = 0; f < 2; ++f)
+      if (std::abs(fp[f].z() - hp[f].z()) > 0.02 || std::acos(std::min(1.0, fz[f].dot(hz[f]))) > 0.1) standable = false;
+  }
+  if (standable) {
+    reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, episode);
+    return true;
+  }
+  const Eigen::Matrix3d R = f0.root_quat.normalized().toRotationMatrix();
+  const Eigen::Quaterniond heading(Eigen::AngleAxisd(std::atan2(R(1, 0), R(0, 0)), Eigen::Vector3d::UnitZ()));
+  const Eigen::Vector3d pos(f0.root_pos.x(), f0.root_pos.y(), rc.home_root_pos.z());
+  reset(pos, heading * rc.home_root_quat, rc.home_q, Eigen::VectorXd(), episode);
+  return false;
 }
 
 void Sim::set_targets(const Eigen::Ref<const Eigen::VectorXd>& targets) {

@@ -21,6 +21,7 @@
 #include "hdc/action_buffer.h"
 #include "obs_noise.h"
 #include "hdc/rng.h"
+#include "hdc/motion.h"
 #include "hdc/robot.h"
 #include "hdc/robot_state.h"
 
@@ -40,6 +41,7 @@ struct RobotConfig {
   Eigen::VectorXd kp, kd, effort;  // nominal PD gains and effort limits, per joint
   Eigen::VectorXd home_q;          // home pose, per joint (the oracle's linearization point)
   Eigen::Vector3d home_root_pos = Eigen::Vector3d::Zero();  // root position at home
+  Eigen::Quaterniond home_root_quat = Eigen::Quaterniond::Identity();
   // The feet (the spec's "feet"): foot bodies and the sole centre in each foot's frame. Empty
   // names when the spec has no feet: the oracle refuses such a robot.
   std::string left_foot, right_foot;
@@ -128,6 +130,13 @@ class Sim {
   // this robot's model copy, places the robot and holds targets at q. qd may be empty (zero).
   void reset(const Eigen::Vector3d& root_pos, const Eigen::Quaterniond& root_quat, const Eigen::VectorXd& q,
              const Eigen::VectorXd& qd = Eigen::VectorXd(), uint64_t episode = 0);
+
+  // Starts an episode of a reference motion whose first frame is f0 (what hdc-track, hdc-eval
+  // and hdc-collect do): at f0 when the robot can stand in it — each foot within 2 cm of its
+  // home height and 0.1 rad of its home tilt —, else at rest in the home pose under f0's pelvis
+  // (x, y and heading): retargeted clips often start with a foot in the air or in the floor, a
+  // pose no robot starts from. Returns true when it started at f0.
+  bool reset_to_reference(const MotionSample& f0, uint64_t episode = 0);
 
   // The joint-position targets for the next control period (policy output). No allocation.
   void set_targets(const Eigen::Ref<const Eigen::VectorXd>& targets);

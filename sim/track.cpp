@@ -15,7 +15,7 @@ TrackResult track_motion(Sim& sim, SimPolicy& policy, const ReferenceMotion& ref
   if (std::abs(ref.dt() - sim.control_dt()) > 1e-9)
     throw Error(Status::InvalidArgument, "motion '" + name + "': reference rate differs from the control rate");
   const MotionSample& f0 = ref.frame(0);
-  sim.reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, episode);
+  sim.reset_to_reference(f0, episode);
   TrackResult out;
   MotionScorer scorer(nb);
   const int T = max_frames > 0 ? std::min(max_frames, ref.num_frames()) : ref.num_frames();

@@ -21,8 +21,8 @@ struct TrackResult {
   std::vector<double> tick_seconds;  // wall time of each Policy::act call
 };
 
-// Resets the sim to the motion's first frame (episode `episode` of the sim's seed: its DR
-// sample), binds the policy to the sim and ref and resets it with sim.state(), then for
+// Starts the episode at the motion's first frame, or at home under it when the robot cannot stand
+// there (Sim::reset_to_reference; episode `episode` of the sim's seed: its DR sample), binds the policy to the sim and ref and resets it with sim.state(), then for
 // k = 0 .. num_frames − 1: scores the robot against reference frame k, stops at a failure, and
 // (except after the last frame) runs one policy tick (act(sim.state(), k·control_dt, targets))
 // and one control period.

@@ -74,6 +74,7 @@ class ReferenceMotion {
   double duration() const noexcept { return (num_frames() - 1) * dt_; }
   const MotionSample& frame(int k) const { return frames_[static_cast<std::size_t>(k)]; }
   const RobotModel& model() const noexcept { return *model_; }
+  const std::shared_ptr<const RobotModel>& model_ptr() const noexcept { return model_; }
 
   MotionSample make_sample() const;
   // State at time t (clamped to [0, duration]): linear between control frames, slerp for the
