@@ -215,7 +215,7 @@ TEST_CASE("motions manifest: a per-motion fps is the rate the motion loads at", 
   fs::remove_all(dir);
 }
 
-TEST_CASE("tools: hdc-motions --artifacts 0 writes what it wrote without it; 1 marks every motion", "[sim][tools]") {
+TEST_CASE("tools: hdc-motions --artifacts 0 writes what it wrote without it, 1 marks every motion", "[sim][tools]") {
   const fs::path dir = scratch("tool");
   const std::string gen = " --split train --seed 5 --count 3 --min-seconds 4 --max-seconds 6";
   auto [rc0, out0] = hdc_test::run_tool("hdc-motions", "--out " + (dir / "plain").string() + gen);
