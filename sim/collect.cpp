@@ -212,8 +212,12 @@ void plan_collection(CollectPlan& p) {
   p.scene_path = opt.scene_path.empty() ? default_scene_path() : opt.scene_path;
   p.model = RobotModel::load(spec_path);
   p.dt = p.model->spec().control_dt;
-  for (const auto& f : p.motion_files)
-    p.motions.push_back(std::make_shared<const ReferenceMotion>(ReferenceMotion::load_csv(f, p.model)));
+  if (!opt.motion_fps.empty() && opt.motion_fps.size() != p.motion_files.size())
+    throw Error(Status::InvalidArgument, "collect: " + std::to_string(opt.motion_fps.size()) + " motion frame rates for " +
+                                             std::to_string(p.motion_files.size()) + " motion files");
+  for (std::size_t i = 0; i < p.motion_files.size(); ++i)
+    p.motions.push_back(std::make_shared<const ReferenceMotion>(
+        ReferenceMotion::load_csv(p.motion_files[i], p.model, opt.motion_fps.empty() ? 30.0 : opt.motion_fps[i])));
 
   p.M = static_cast<long>(p.motions.size());
   p.E = p.M * opt.repeats;

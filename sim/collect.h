@@ -47,6 +47,9 @@ struct CollectOptions {
   int repeats = 1;                // episodes per motion (each with its own DR sample)
   int max_episodes = 0;           // 0 = motions × repeats
   double max_seconds = 0;         // cut episodes to this length (0 = whole motion)
+  // The frame rate of each motion file, in the order of the files (a motions folder's manifest
+  // "fps"); empty = every file at 30 fps.
+  std::vector<double> motion_fps;
   double action_noise_max = -1;   // σ upper bound [rad]; < 0 = stage default (pre 0.05, post 0)
   // Correlation time of the action noise [s]: 0 = white noise per tick (which the PD filters
   // away, so the states stay near the oracle's own); > 0 = an Ornstein–Uhlenbeck process per

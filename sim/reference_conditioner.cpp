@@ -12,9 +12,10 @@ namespace hdc::sim {
 namespace {
 
 double clampd(double x, double lo, double hi) { return std::min(hi, std::max(lo, x)); }
-double smoothstep(double x) {
+// 0 → 1 with zero first and second derivatives at both ends (no jump in CoM acceleration).
+double smootherstep(double x) {
   x = clampd(x, 0.0, 1.0);
-  return x * x * (3.0 - 2.0 * x);
+  return x * x * x * (x * (6.0 * x - 15.0) + 10.0);
 }
 double yaw_of(const Eigen::Quaterniond& q) {
   const Eigen::Matrix3d R = q.toRotationMatrix();
@@ -39,6 +40,7 @@ void ConditionerOptions::validate() const {
   };
   if (!(blend_seconds >= 0 && blend_seconds <= 10)) bad("blend_seconds", "must be in [0, 10] s");
   if (!(smooth_seconds >= 0 && smooth_seconds <= 1)) bad("smooth_seconds", "must be in [0, 1] s");
+  if (!(pelvis_smooth_seconds >= 0 && pelvis_smooth_seconds <= 2)) bad("pelvis_smooth_seconds", "must be in [0, 2] s");
   if (!(velocity_fraction > 0 && velocity_fraction <= 1)) bad("velocity_fraction", "must be in (0, 1]");
   if (!(limit_margin >= 0 && limit_margin <= 0.2)) bad("limit_margin", "must be in [0, 0.2] rad");
   if (!(max_shift_x >= 0 && max_shift_x <= 0.3 && max_shift_y >= 0 && max_shift_y <= 0.3))
@@ -70,18 +72,28 @@ const ReferenceMotion& ReferenceConditioner::condition(const ReferenceMotion& ra
   return condition(raw, pos, quat.normalized(), q);
 }
 
-// The feet targets: where the robot's feet are at the start, put flat at their home height
-// with their own heading.
+// The feet targets: the home stance (both feet flat at their home height, home width) placed
+// under the robot's feet at the start — their midpoint and mean heading. Not the feet exactly
+// where they are: without ankle roll, two flat feet only fit the hips' own width.
 void ReferenceConditioner::plant_feet(const Eigen::Vector3d& root_pos, const Eigen::Quaterniond& root_quat,
                                       const Eigen::VectorXd& q) {
   StanceSolver& S = solver_;
   S.set_pose(root_pos, root_quat, q);
   S.forward();
-  for (std::size_t f = 0; f < S.foot_body.size(); ++f) {
-    Eigen::Vector3d p = S.body_pos(S.foot_body[f]);
+  const std::size_t nf = S.foot_body.size();
+  Eigen::Vector3d mid = Eigen::Vector3d::Zero(), home_mid = Eigen::Vector3d::Zero();
+  double yaw = 0;
+  for (std::size_t f = 0; f < nf; ++f) {
+    mid += S.body_pos(S.foot_body[f]) / static_cast<double>(nf);
+    home_mid += home_foot_pos_[f] / static_cast<double>(nf);
+    yaw += wrap(yaw_of(S.body_quat(S.foot_body[f])) - yaw_of(home_foot_quat_[f])) / static_cast<double>(nf);
+  }
+  const Eigen::Quaterniond R = rot_z(yaw);
+  for (std::size_t f = 0; f < nf; ++f) {
+    Eigen::Vector3d p = mid + R * (home_foot_pos_[f] - home_mid);
     p.z() = home_foot_pos_[f].z();
     S.foot_pos[f] = p;
-    S.foot_quat[f] = rot_z(wrap(yaw_of(S.body_quat(S.foot_body[f])) - yaw_of(home_foot_quat_[f]))) * home_foot_quat_[f];
+    S.foot_quat[f] = R * home_foot_quat_[f];
   }
 }
 
@@ -166,7 +178,6 @@ const ReferenceMotion& ReferenceConditioner::condition(const ReferenceMotion& ra
     pitch[ks] = std::asin(clampd(-T(2, 0), -1.0, 1.0));
     roll[ks] = std::atan2(T(2, 1), T(2, 2));
   }
-  for (auto* s : {&px, &py, &pz, &roll, &pitch, &yaw}) filtfilt(*s, alpha);
   for (int k = 0; k < N; ++k) {
     const auto ks = static_cast<std::size_t>(k);
     px[ks] = clampd(px[ks], -opt_.max_shift_x, opt_.max_shift_x);
@@ -176,6 +187,11 @@ const ReferenceMotion& ReferenceConditioner::condition(const ReferenceMotion& ra
     pitch[ks] = clampd(pitch[ks], -opt_.max_pitch, opt_.max_pitch);
     yaw[ks] = clampd(yaw[ks], -opt_.max_yaw, opt_.max_yaw);
   }
+  // Clamped first, then filtered: the filter rounds the clamp's corners off (and a convex
+  // average of values inside a range stays inside it).
+  const double alpha_pelvis = opt_.pelvis_smooth_seconds > 0 ? dt / (opt_.pelvis_smooth_seconds + dt) : 1.0;
+  for (auto* s : {&px, &py, &pz}) filtfilt(*s, alpha_pelvis);
+  for (auto* s : {&roll, &pitch, &yaw}) filtfilt(*s, alpha);
   for (int j = 0; j < nj; ++j) {
     if (S.is_leg[static_cast<std::size_t>(j)]) continue;
     auto& s = ub[static_cast<std::size_t>(j)];
@@ -191,7 +207,7 @@ const ReferenceMotion& ReferenceConditioner::condition(const ReferenceMotion& ra
   Eigen::MatrixXd qub(nj, N);
   for (int k = 0; k < N; ++k) {
     const auto ks = static_cast<std::size_t>(k);
-    w[ks] = opt_.blend_seconds > 0 ? smoothstep(k * dt / opt_.blend_seconds) : 1.0;
+    w[ks] = opt_.blend_seconds > 0 ? smootherstep(k * dt / opt_.blend_seconds) : 1.0;
     const Eigen::Vector3d shift = rot_z(yaw_s) * Eigen::Vector3d(px[ks], py[ks], 0.0);
     const Eigen::Vector3d target(p_s.x() + shift.x(), p_s.y() + shift.y(), pz[ks]);
     want_pos[ks] = (1 - w[ks]) * p_s + w[ks] * target;

@@ -6,8 +6,8 @@
 // mocap had. The oracle follows its reference exactly, so on such a reference it falls. The
 // conditioner is the oracle's privileged preprocessing (it sees the whole motion in advance):
 //
-//   1. stance: both feet planted where the robot's feet are at the start (flat, at their home
-//      height); the raw reference's foot contacts are detected (height, speed) and reported;
+//   1. stance: both feet planted in the home stance (flat, home height and width) under the
+//      robot's feet at the start (their midpoint and heading); the raw reference's foot contacts are detected (height, speed) and reported;
 //   2. upper body (every joint that is not between the pelvis and a foot): the raw joints
 //      clamped inside the spec's limits, low-passed without phase lag (forward-backward) and
 //      rate-limited to a fraction of the spec's joint speeds;
@@ -19,7 +19,7 @@
 //      soles and the cart-table ZMP inside it, by shifting the pelvis target (corrections
 //      dilated and smoothed over time, as the motion generator does);
 //   6. start: everything blended from the robot's actual start state into the conditioned
-//      reference over `blend_seconds` (smoothstep).
+//      reference over `blend_seconds` (smootherstep: no jump in acceleration).
 // A raw reference that is already standable (its feet stay where the robot's feet are, within
 // `pass_through_tolerance`, and its joints within their limits) is passed through unchanged.
 //
@@ -42,8 +42,10 @@
 namespace hdc::sim {
 
 struct ConditionerOptions {
-  double blend_seconds = 0.8;       // start state → conditioned reference
-  double smooth_seconds = 0.03;     // time constant of the zero-phase low-pass
+  double blend_seconds = 1.0;       // start state → conditioned reference
+  double smooth_seconds = 0.03;     // time constant of the zero-phase low-pass (joints, pelvis tilt)
+  // ... of the pelvis position: it carries the CoM, whose acceleration moves the ZMP.
+  double pelvis_smooth_seconds = 0.25;
   double velocity_fraction = 0.8;   // upper-body |q̇| ≤ this × the spec's velocity limit
   double limit_margin = 0.02;       // joints kept this far inside their limits [rad]
   double max_shift_x = 0.06;        // raw pelvis travel kept within this box [m] (heading frame)

@@ -295,6 +295,11 @@ bool Sim::reset_to_reference(const MotionSample& f0, uint64_t episode) {
   if (f0.q.size() != nj) throw Error(Status::Shape, "Sim::reset_to_reference: the frame has " + std::to_string(f0.q.size()) + " joints, need " + std::to_string(nj));
   const int feet[2] = {mj_name2id(m, mjOBJ_BODY, rc.left_foot.c_str()), mj_name2id(m, mjOBJ_BODY, rc.right_foot.c_str())};
   bool standable = feet[0] >= 0 && feet[1] >= 0 && f0.root_pos.allFinite() && f0.q.allFinite();
+  for (int j = 0; j < nj && standable; ++j) {  // inside the joint limits of the scene
+    const int id = mj_name2id(m, mjOBJ_JOINT, rc.joint_names[static_cast<std::size_t>(j)].c_str());
+    if (id >= 0 && m->jnt_limited[id] && (f0.q[j] < m->jnt_range[2 * id] || f0.q[j] > m->jnt_range[2 * id + 1]))
+      standable = false;
+  }
   if (standable) {
     // The feet of a pose by kinematics on this robot's data (reset() below overwrites it).
     auto place = [&](const Eigen::Vector3d& p, const Eigen::Quaterniond& quat, const Eigen::VectorXd& q,
@@ -314,7 +319,9 @@ bool Sim::reset_to_reference(const MotionSample& f0, uint64_t episode) {
     place(rc.home_root_pos, rc.home_root_quat, rc.home_q, hp, hz);
     place(f0.root_pos, f0.root_quat, f0.q, fp, fz);
     for (int f = 0; f < 2; ++f)
-      if (std::abs(fp[f].z() - hp[f].z()) > 0.02 || std::acos(std::min(1.0, fz[f].dot(hz[f]))) > 0.1) standable = false;
+      if (std::abs(fp[f].z() - hp[f].z()) > 0.02 || std::acos(std::min(1.0, fz[f].dot(hz[f]))) > 0.05) standable = false;
+    // Without ankle roll two flat feet only fit the home width.
+    if (std::abs((fp[0] - fp[1]).head<2>().norm() - (hp[0] - hp[1]).head<2>().norm()) > 0.01) standable = false;
   }
   if (standable) {
     reset(f0.root_pos, f0.root_quat, f0.q, f0.qd, episode);

@@ -132,8 +132,9 @@ class Sim {
              const Eigen::VectorXd& qd = Eigen::VectorXd(), uint64_t episode = 0);
 
   // Starts an episode of a reference motion whose first frame is f0 (what hdc-track, hdc-eval
-  // and hdc-collect do): at f0 when the robot can stand in it — each foot within 2 cm of its
-  // home height and 0.1 rad of its home tilt —, else at rest in the home pose under f0's pelvis
+  // and hdc-collect do): at f0 when the robot can stand in it — joints inside their limits, each
+  // foot within 2 cm of its home height and 0.05 rad of its home tilt, the feet as far apart as
+  // at home within 1 cm —, else at rest in the home pose under f0's pelvis
   // (x, y and heading): retargeted clips often start with a foot in the air or in the floor, a
   // pose no robot starts from. Returns true when it started at f0.
   bool reset_to_reference(const MotionSample& f0, uint64_t episode = 0);

@@ -91,14 +91,8 @@ void run(CollectRun r) {
   r.opt.stage = hdc::sim::parse_collect_stage(r.stage);
   // The tools' one listing: by the folder's manifest when it has one, a non-regular *.csv an error.
   const std::vector<hdc::sim::MotionFile> listed = hdc::sim::list_motion_files(r.motions_dir);
-  // collect_dataset reads every CSV at 30 fps: a motion at another rate (a manifest "fps") would
-  // play at the wrong speed, so it is refused rather than collected wrong.
-  for (const auto& f : listed)
-    if (f.fps != hdc::sim::kDefaultMotionFps)
-      throw hdc::Error(hdc::Status::InvalidArgument,
-                       "motion '" + f.path + "' is at " + std::to_string(f.fps) +
-                           " fps (its manifest's \"fps\"); hdc-collect reads motions at 30 fps only");
   const std::vector<std::string> files = hdc::sim::motion_paths(listed);
+  for (const auto& f : listed) r.opt.motion_fps.push_back(f.fps);  // each motion at its manifest's rate
   const auto res = hdc::sim::collect_dataset(files, r.out_dir, r.opt, bar);
   std::fprintf(stderr, "\n");
   long resumed = 0;
