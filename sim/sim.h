@@ -113,6 +113,9 @@ struct SimOptions {
   double policy_latency_s = -1;
   // How a model's controller samples (--sampling); empty: the model's inference.sampling.
   std::optional<hdc::Sampling> policy_sampling;
+  // Whether the oracle conditions the raw reference before following it (--oracle-reference;
+  // reference_conditioner.h); false: it follows the raw reference exactly.
+  bool oracle_conditioning = true;
   uint64_t seed = 0;
 
   // The settings of the tools' --env for evaluation (latency U(30, 90) ms, no pushes).

@@ -167,6 +167,10 @@ SimOptions sim_options_from_args(const Args& args) {
   o.obs_noise_scales = obs_noise_scales_arg(args, env);
   o.policy_latency_s = policy_latency_arg(args);
   o.policy_sampling = sampling_arg(args);
+  const std::string oref = args.get_or("oracle-reference", "conditioned");
+  if (oref != "conditioned" && oref != "raw")
+    throw Error(Status::InvalidArgument, "--oracle-reference must be conditioned or raw, got '" + oref + "'");
+  o.oracle_conditioning = oref == "conditioned";
   const std::string dr_terms = args.get_or("dr-terms", "all");
   if (dr_terms != "all" && env == Env::Clean) throw Error(Status::InvalidArgument, "--dr-terms needs --env dr or dr_noise");
   o.dr = o.dr.with_terms(dr_terms);
@@ -189,7 +193,12 @@ std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyCont
   const bool is_file = spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0;
   if (!is_file && ctx.options.policy_sampling)
     throw Error(Status::InvalidArgument, "--sampling applies to a FILE.safetensors policy, not '" + spec + "'");
-  if (spec == "oracle") return std::make_unique<OraclePolicy>(ctx.sim_model, shape_of);
+  if (spec == "oracle") {
+    OracleConfig c = oracle_config_for(*ctx.sim_model);
+    c.condition_reference = ctx.options.oracle_conditioning;
+    return std::make_unique<OraclePolicy>(ctx.sim_model, shape_of, c);
+  }
+  if (!ctx.options.oracle_conditioning) throw Error(Status::InvalidArgument, "--oracle-reference applies to --policy oracle, not '" + spec + "'");
   if (spec == "reference_pd") return std::make_unique<ReferencePdPolicy>(shape_of);
   if (is_file) {
     ControllerPolicyOptions o;

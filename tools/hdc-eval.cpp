@@ -3,6 +3,7 @@
 //
 //   hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR
 //            [--env clean|dr|dr_noise] [--obs-noise-level L] [--obs-noise-terms T,…] [--policy-latency-ms MS]
+//            [--oracle-reference conditioned|raw]
 //            [--dr-terms all|latency|no-latency] [--sampling stochastic|deterministic]
 //            [--seed S] [--max-seconds T] [--json F]
 // Motion i of the (name-sorted) folder runs as episode i of the seed: its own DR sample.
@@ -15,6 +16,8 @@
 // --dr-terms latency|no-latency keeps only the latency / every DR term but the latency (the
 // same per-episode draws), to tell their effects apart.
 // --sampling overrides how models' controllers sample (default: each model's inference.sampling).
+// --oracle-reference raw makes --policy oracle follow the raw reference exactly, without its
+// reference conditioner (reference_conditioner.h), to measure what the conditioner does.
 // A folder with a manifest.json (hdc-motions') is evaluated by it: a *.csv it does not list is an
 // error, as is a *.csv that is not a regular file. Each motion is read at its manifest "fps"
 // (per motion, else the top-level one; 30 without a manifest). --json F is checked for writability first.
@@ -32,7 +35,7 @@ using namespace hdc::sim;
 
 static const char* kUsage =
     "usage: hdc-eval --policy FILE.safetensors|oracle|reference_pd --motions DIR "
-    "[--env clean|dr|dr_noise] [--obs-noise-level L] [--obs-noise-terms T,...] [--policy-latency-ms MS] "
+    "[--env clean|dr|dr_noise] [--obs-noise-level L] [--obs-noise-terms T,...] [--policy-latency-ms MS] [--oracle-reference conditioned|raw] "
     "[--dr-terms all|latency|no-latency] [--sampling stochastic|deterministic] "
     "[--seed S] [--max-seconds T] [--json F]";
 
@@ -108,7 +111,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     const Args args(argc, argv, {"policy", "motions", "env", "seed", "max-seconds", "json", "obs-noise-level",
-                                     "policy-latency-ms", "dr-terms", "obs-noise-terms", "sampling"});
+                                     "policy-latency-ms", "dr-terms", "obs-noise-terms", "sampling", "oracle-reference"});
     const EvalRun r = parse_run(args);
     parsing = false;
     run(r);

@@ -4,7 +4,7 @@
 // (1..10000, default 30).
 //
 //   hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV [--fps F]
-//             [--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]
+//             [--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--oracle-reference conditioned|raw] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]
 #include <csignal>
 #include <cstdio>
 #include <fstream>
@@ -21,7 +21,7 @@ using namespace hdc::sim;
 
 static const char* kUsage =
     "usage: hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV [--fps F] "
-    "[--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]";
+    "[--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--oracle-reference conditioned|raw] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]";
 
 namespace {
 
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
       std::puts(kUsage);
       return 0;
     }
-    const Args args(argc, argv, {"policy", "motion", "fps", "env", "seed", "max-seconds", "json", "obs-noise-level", "trajectory", "video", "sampling"});
+    const Args args(argc, argv, {"policy", "motion", "fps", "env", "seed", "max-seconds", "json", "obs-noise-level", "trajectory", "video", "sampling", "oracle-reference"});
     const TrackRun r = parse_run(args);
     parsing = false;
     run(r);
