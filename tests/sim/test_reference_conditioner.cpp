@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "motion_artifacts.h"
+#include "motion_gen.h"
 #include "oracle_policy.h"
 #include "reference_conditioner.h"
 #include "sim_fixture.h"
@@ -103,6 +105,42 @@ TEST_CASE("conditioner: frozen root, flailing legs -> feet planted, CoM inside, 
   CHECK((out.frame(0).q - spec.home_q()).cwiseAbs().maxCoeff() < 1e-3);
   const int k = out.num_frames() - 10, sp = joint("right_shoulder_pitch_joint");
   CHECK(std::abs(out.frame(k).q[sp] - raw.frame(k).q[sp]) < 0.1);
+}
+
+TEST_CASE("conditioner: generated motions with every retargeting artifact -> feet planted, balance, limits", "[conditioner]") {
+  const auto& spec = robot()->spec();
+  MotionGenOptions go;
+  go.min_seconds = 6;
+  go.max_seconds = 8;
+  MotionGenerator gen(spec, default_scene_path(), go);
+  MotionArtifactOptions ao;  // every artifact on, the hardest fps choices
+  ao.trim_probability = ao.frozen_root_probability = ao.leg_motion_probability = 1;
+  ao.jitter_probability = ao.overshoot_probability = 1;
+  ao.fps_choices = {24, 120};
+  ReferenceConditioner cond(spec, sim_model()->model());
+  StanceSolver S(spec, sim_model()->model(), "test");
+  for (int i = 0; i < 3; ++i) {
+    const GeneratedMotion g = gen.generate(7, MotionSplit::Train, i);
+    REQUIRE(g.quality.ok);
+    const ArtifactMotion a = apply_motion_artifacts(g.clip, robot(), 100 + i, ao);
+    const hdc::ReferenceMotion raw(a.clip, robot(), 0.02);
+    const hdc::ReferenceMotion& out = cond.condition(raw, spec.home_root_pos, spec.home_root_quat, spec.home_q());
+    INFO("motion " << g.name << ": fps " << a.report.fps << ", raw foot slide " << cond.report().raw_foot_slide_m);
+    CHECK_FALSE(cond.report().pass_through);
+    double worst_foot = 0, worst_margin = 1, worst_limit = 0;
+    for (int k = 0; k < out.num_frames(); ++k) {
+      const hdc::MotionSample& f = out.frame(k);
+      S.set_pose(f.root_pos, f.root_quat, f.q);
+      S.forward();
+      for (std::size_t b = 0; b < S.foot_body.size(); ++b)
+        worst_foot = std::max(worst_foot, (S.body_pos(S.foot_body[b]) - S.foot_pos[b]).norm());
+      worst_margin = std::min(worst_margin, S.home_polygon.inside_distance(S.com().head<2>()));
+      for (int j = 0; j < S.nj; ++j) worst_limit = std::max({worst_limit, f.q[j] - S.upper[j], S.lower[j] - f.q[j]});
+    }
+    CHECK(worst_foot < 0.01);
+    CHECK(worst_margin > 0.01);
+    CHECK(worst_limit <= 1e-9);
+  }
 }
 
 TEST_CASE("conditioner: a standable reference passes through unchanged", "[conditioner]") {
