@@ -72,6 +72,26 @@ hdc::MotionClip standable_clip(double seconds) {
   return c;
 }
 
+// The worst of a conditioned reference: foot distance from the solver's targets (home stance),
+// CoM margin inside the home support polygon, joint-limit excess.
+struct StanceCheck {
+  double foot = 0, margin = 1, limit = 0;
+};
+StanceCheck check_stance(const hdc::ReferenceMotion& out) {
+  static StanceSolver S(robot()->spec(), sim_model()->model(), "test");
+  StanceCheck c;
+  for (int k = 0; k < out.num_frames(); ++k) {
+    const hdc::MotionSample& f = out.frame(k);
+    S.set_pose(f.root_pos, f.root_quat, f.q);
+    S.forward();
+    for (std::size_t i = 0; i < S.foot_body.size(); ++i)
+      c.foot = std::max(c.foot, (S.body_pos(S.foot_body[i]) - S.foot_pos[i]).norm());
+    c.margin = std::min(c.margin, S.home_polygon.inside_distance(S.com().head<2>()));
+    for (int j = 0; j < S.nj; ++j) c.limit = std::max({c.limit, f.q[j] - S.upper[j], S.lower[j] - f.q[j]});
+  }
+  return c;
+}
+
 }  // namespace
 
 TEST_CASE("conditioner: frozen root, flailing legs -> feet planted, CoM inside, limits kept", "[conditioner]") {
@@ -87,20 +107,10 @@ TEST_CASE("conditioner: frozen root, flailing legs -> feet planted, CoM inside, 
   REQUIRE(out.num_frames() == raw.num_frames());
   REQUIRE(std::abs(out.dt() - raw.dt()) < 1e-12);
 
-  StanceSolver S(spec, sim_model()->model(), "test");  // feet targets and polygon at home
-  double worst_foot = 0, worst_margin = 1, worst_limit = 0;
-  for (int k = 0; k < out.num_frames(); ++k) {
-    const hdc::MotionSample& f = out.frame(k);
-    S.set_pose(f.root_pos, f.root_quat, f.q);
-    S.forward();
-    for (std::size_t i = 0; i < S.foot_body.size(); ++i)
-      worst_foot = std::max(worst_foot, (S.body_pos(S.foot_body[i]) - S.foot_pos[i]).norm());
-    worst_margin = std::min(worst_margin, S.home_polygon.inside_distance(S.com().head<2>()));
-    for (int j = 0; j < S.nj; ++j) worst_limit = std::max({worst_limit, f.q[j] - S.upper[j], S.lower[j] - f.q[j]});
-  }
-  CHECK(worst_foot < 0.01);
-  CHECK(worst_margin > 0.01);
-  CHECK(worst_limit <= 1e-9);
+  const StanceCheck c = check_stance(out);
+  CHECK(c.foot < 0.01);
+  CHECK(c.margin > 0.01);
+  CHECK(c.limit <= 1e-9);
   // It starts where the robot is (home) and ends up tracking the raw arms.
   CHECK((out.frame(0).q - spec.home_q()).cwiseAbs().maxCoeff() < 1e-3);
   const int k = out.num_frames() - 10, sp = joint("right_shoulder_pitch_joint");
@@ -118,7 +128,6 @@ TEST_CASE("conditioner: generated motions with every retargeting artifact -> fee
   ao.jitter_probability = ao.overshoot_probability = 1;
   ao.fps_choices = {24, 120};
   ReferenceConditioner cond(spec, sim_model()->model());
-  StanceSolver S(spec, sim_model()->model(), "test");
   for (int i = 0; i < 3; ++i) {
     const GeneratedMotion g = gen.generate(7, MotionSplit::Train, i);
     REQUIRE(g.quality.ok);
@@ -127,19 +136,10 @@ TEST_CASE("conditioner: generated motions with every retargeting artifact -> fee
     const hdc::ReferenceMotion& out = cond.condition(raw, spec.home_root_pos, spec.home_root_quat, spec.home_q());
     INFO("motion " << g.name << ": fps " << a.report.fps << ", raw foot slide " << cond.report().raw_foot_slide_m);
     CHECK_FALSE(cond.report().pass_through);
-    double worst_foot = 0, worst_margin = 1, worst_limit = 0;
-    for (int k = 0; k < out.num_frames(); ++k) {
-      const hdc::MotionSample& f = out.frame(k);
-      S.set_pose(f.root_pos, f.root_quat, f.q);
-      S.forward();
-      for (std::size_t b = 0; b < S.foot_body.size(); ++b)
-        worst_foot = std::max(worst_foot, (S.body_pos(S.foot_body[b]) - S.foot_pos[b]).norm());
-      worst_margin = std::min(worst_margin, S.home_polygon.inside_distance(S.com().head<2>()));
-      for (int j = 0; j < S.nj; ++j) worst_limit = std::max({worst_limit, f.q[j] - S.upper[j], S.lower[j] - f.q[j]});
-    }
-    CHECK(worst_foot < 0.01);
-    CHECK(worst_margin > 0.01);
-    CHECK(worst_limit <= 1e-9);
+    const StanceCheck c = check_stance(out);
+    CHECK(c.foot < 0.01);
+    CHECK(c.margin > 0.01);
+    CHECK(c.limit <= 1e-9);
   }
 }
 
