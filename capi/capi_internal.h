@@ -1,6 +1,7 @@
 // capi_internal.h — shared helpers of the C API implementation files (not installed).
 #pragma once
 
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <new>
@@ -53,6 +54,15 @@ hdc_status guarded(const char* fn, F&& f) noexcept {
 inline hdc_status fail_arg(const char* fn, const char* msg) noexcept { return fail(HDC_E_INVALID_ARGUMENT, fn, msg); }
 inline hdc_status fail_arg(const char* fn, const std::string& msg) noexcept {
   return fail(HDC_E_INVALID_ARGUMENT, fn, msg.c_str());
+}
+
+// An index argument outside [0, n): HDC_E_INVALID_ARGUMENT, "fn: joint = 19 is outside [0, 19)"
+// (+ " in the <of> set" when `of` is given). Formatted on the stack: no allocation.
+inline hdc_status index_error(const char* fn, const char* arg, long long index, int n, const char* of = nullptr) noexcept {
+  char msg[160];
+  std::snprintf(msg, sizeof msg, "%s = %lld is outside [0, %d)%s%s%s", arg, index, n, of ? " in the " : "",
+                of ? of : "", of ? " set" : "");
+  return fail(HDC_E_INVALID_ARGUMENT, fn, msg);
 }
 
 #define HDC_CHECK_ARG(cond, fn, msg) \

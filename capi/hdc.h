@@ -263,6 +263,36 @@ HDC_API int32_t hdc_robot_num_bodies(const hdc_robot* robot, hdc_body_set set);
 HDC_API hdc_status hdc_robot_body_positions(const hdc_robot* robot, hdc_body_set set, const double root_pos[3],
                                             const double root_quat_wxyz[4], const double* q, double* out_xyz);
 
+/* Robot metadata: the spec's values (the field names of robots/h1/h1.json and
+ * include/hdc/robot.h). No allocation; thread-safe. A returned string belongs to the robot: it
+ * stays valid until hdc_robot_free(robot) and is never to be freed; *out is NULL after a failure.
+ * Arrays hold num_joints doubles in the spec's joint order. Statuses: HDC_E_INVALID_ARGUMENT for
+ * a NULL pointer, an unknown set or an index out of range (the message names the argument). */
+
+/* *out = the spec's "robot" ("unitree_h1"). */
+HDC_API hdc_status hdc_robot_name(const hdc_robot* robot, const char** out);
+/* *out = the spec's "control_dt", the policy period in seconds (0.02 for the H1: 50 Hz). */
+HDC_API hdc_status hdc_robot_control_dt(const hdc_robot* robot, double* out);
+/* *out = the name of joint `joint`, 0 <= joint < hdc_robot_num_joints ("left_hip_yaw_joint" is
+ * the H1's joint 0). */
+HDC_API hdc_status hdc_robot_joint_name(const hdc_robot* robot, int32_t joint, const char** out);
+/* The joints' limits (the spec's "lower", "upper" [rad], "velocity" |qd| [rad/s], "effort" |tau|
+ * [Nm]), num_joints doubles each. */
+HDC_API hdc_status hdc_robot_joint_limits(const hdc_robot* robot, double* lower, double* upper, double* velocity,
+                                          double* effort);
+/* The joints' PD gains ("kp", "kd" of tau = kp (a - q) - kd qd), num_joints doubles each. */
+HDC_API hdc_status hdc_robot_joint_gains(const hdc_robot* robot, double* kp, double* kd);
+/* The home pose: the spec's "home_root_pos" (pelvis, world), "home_root_quat_wxyz" and each
+ * joint's "home" angle into q (num_joints). */
+HDC_API hdc_status hdc_robot_home_pose(const hdc_robot* robot, double root_pos[3], double root_quat_wxyz[4],
+                                       double* q);
+/* *out = the name of body `body` of a body set, 0 <= body < hdc_robot_num_bodies(robot, set), in
+ * the order of hdc_robot_body_positions and the goal arrays ("left_hand" is 3-point body 0). */
+HDC_API hdc_status hdc_robot_body_name(const hdc_robot* robot, hdc_body_set set, int32_t body, const char** out);
+/* *out = the spec's "imu_body", the link whose gyro and orientation hdc_robot_state's imu_*
+ * fields hold ("torso_link"). */
+HDC_API hdc_status hdc_robot_imu_body(const hdc_robot* robot, const char** out);
+
 /* The measured robot state the observation is built from (see include/hdc/robot_state.h):
  * pointers to the caller's arrays, read during hdc_obs_builder_build only. */
 typedef struct {
@@ -321,6 +351,33 @@ HDC_API hdc_status hdc_obs_builder_set_prev_action(hdc_obs_builder* builder, con
  * the status before using it). */
 HDC_API hdc_status hdc_obs_builder_build(hdc_obs_builder* builder, const hdc_robot_state* state,
                                          const double* ref_pos_xyz, const double* ref_vel_xyz, float* out);
+
+/* ---- model metadata: what robot and observation a model was trained for --------------- */
+
+/* The hdc.config sections "robot", "control_hz" and "observation" (docs/design.md; the fields
+ * hdc_obs_builder_create_for_model checks against the robot spec). No allocation; thread-safe.
+ * A returned string belongs to the model: it stays valid until hdc_model_free(model) and is
+ * never to be freed; *out is NULL after a failure. Statuses: HDC_E_INVALID_ARGUMENT for a NULL
+ * pointer or an index out of range (the message names the argument); HDC_E_FORMAT where stated. */
+
+/* *out = hdc.config "robot" ("unitree_h1"); "" if the file has none. */
+HDC_API hdc_status hdc_model_robot_name(const hdc_model* model, const char** out);
+/* *out = hdc.config "control_hz", the policy rate in Hz (50 for the H1 models); 0 if the file
+ * has none. */
+HDC_API hdc_status hdc_model_control_hz(const hdc_model* model, double* out);
+/* *out = the goal set, hdc.config "observation.goal" ("3point" / "full"). HDC_E_FORMAT (naming
+ * the file) if the file has no observation.goal or it is neither. */
+HDC_API hdc_status hdc_model_goal(const hdc_model* model, hdc_body_set* out);
+/* The joints the model observes and acts on, hdc.config "observation.joints" (19 for the H1
+ * models, = action_dim); 0 for NULL, a file without the list or a list that is not strings. */
+HDC_API int32_t hdc_model_num_joints(const hdc_model* model);
+/* *out = the name of joint `joint` in the model's order, 0 <= joint < hdc_model_num_joints.
+ * HDC_E_FORMAT (naming the file) if observation.joints is present but not a list of strings. */
+HDC_API hdc_status hdc_model_joint_name(const hdc_model* model, int32_t joint, const char** out);
+/* *out = the optional observation terms the model was trained with (hdc.config
+ * "observation.latency" / "observation.prev_action") as HDC_OBS_TERM_* flags: what
+ * hdc_obs_builder_terms returns for its hdc_obs_builder_create_for_model builder; 0 for none. */
+HDC_API hdc_status hdc_model_obs_terms(const hdc_model* model, uint32_t* out);
 
 /* The C API takes no lengths, so check once that a model fits an observation builder:
  * HDC_E_SHAPE (naming both sizes) if the model's obs_dim differs from the builder's dimension

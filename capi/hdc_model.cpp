@@ -2,8 +2,13 @@
 #include <atomic>
 #include <cmath>
 #include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "capi_internal.h"
+#include "hdc/json_intake.h"
 #include "hdc/model.h"
 #include "hdc_model_internal.h"
 
@@ -19,6 +24,28 @@ struct ThreadWorkspace {
 };
 thread_local ThreadWorkspace t_ws;
 
+// hdc.config "observation.joints" into m.joints. The core checks the list only against a robot
+// spec (hdc/compat.h), so a file may hold anything there: a list that is not strings is kept as
+// an error for hdc_model_joint_name instead of failing the load. The text was checked by the
+// JSON intake when the config was parsed; check_json again before parsing it here.
+void read_joints(hdc_model& m) {
+  const std::string& text = m.model->config().observation_json;
+  if (text.empty()) return;
+  hdc::check_json(text, m.source + ": hdc.config observation");
+  const nlohmann::json o = nlohmann::json::parse(text);
+  if (!o.is_object() || !o.contains("joints")) return;
+  const nlohmann::json& j = o.at("joints");
+  const auto bad = [&](const std::string& why) {
+    m.joints.clear();
+    m.joints_error = "weights '" + m.source + "': hdc.config \"observation.joints\" " + why;
+  };
+  if (!j.is_array()) return bad("is not a list");
+  for (size_t i = 0; i < j.size(); ++i) {
+    if (!j[i].is_string()) return bad("[" + std::to_string(i) + "] is not a string");
+    m.joints.push_back(j[i].get<std::string>());
+  }
+}
+
 }  // namespace
 
 extern "C" {
@@ -33,6 +60,7 @@ hdc_status hdc_model_load(const char* path, hdc_model** out) {
     m->model = hdc::Model::load(path);
     m->source = path;
     m->serial = g_next_serial.fetch_add(1);
+    read_joints(*m);
     *out = m.release();
     return HDC_OK;
   });
@@ -52,6 +80,70 @@ hdc_status hdc_model_info_get(const hdc_model* model, hdc_model_info* out) {
   out->num_levels = c.schedule.num_levels;
   out->evals_per_tick = c.inference.evals_per_tick;
   out->num_params = model->model->num_params();
+  return HDC_OK;
+}
+
+// ---- model metadata: hdc.config "robot", "control_hz", "observation"; no allocation on success ----
+
+hdc_status hdc_model_robot_name(const hdc_model* model, const char** out) {
+  static const char* fn = "hdc_model_robot_name";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  *out = model->model->config().robot.c_str();
+  return HDC_OK;
+}
+
+hdc_status hdc_model_control_hz(const hdc_model* model, double* out) {
+  static const char* fn = "hdc_model_control_hz";
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = model->model->config().control_hz;
+  return HDC_OK;
+}
+
+hdc_status hdc_model_goal(const hdc_model* model, hdc_body_set* out) {
+  static const char* fn = "hdc_model_goal";
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  const std::string& goal = model->model->config().observation_goal;
+  if (goal == "3point") {
+    *out = HDC_BODIES_3POINT;
+  } else if (goal == "full") {
+    *out = HDC_BODIES_FULL;
+  } else {
+    return hdc::capi::guarded(fn, [&] {
+      return hdc::capi::fail(HDC_E_FORMAT, std::string(fn) + ": weights '" + model->source + "': hdc.config " +
+                                               (goal.empty() ? std::string("has no \"observation.goal\"")
+                                                             : "\"observation.goal\" is '" + goal +
+                                                                   "' (expected 3point or full)"));
+    });
+  }
+  return HDC_OK;
+}
+
+int32_t hdc_model_num_joints(const hdc_model* model) {
+  return model ? static_cast<int32_t>(model->joints.size()) : 0;
+}
+
+hdc_status hdc_model_joint_name(const hdc_model* model, int32_t joint, const char** out) {
+  static const char* fn = "hdc_model_joint_name";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  if (!model->joints_error.empty()) return hdc::capi::fail(HDC_E_FORMAT, fn, model->joints_error.c_str());
+  const int n = static_cast<int>(model->joints.size());
+  if (joint < 0 || joint >= n) return hdc::capi::index_error(fn, "joint", joint, n);
+  *out = model->joints[static_cast<size_t>(joint)].c_str();
+  return HDC_OK;
+}
+
+hdc_status hdc_model_obs_terms(const hdc_model* model, uint32_t* out) {
+  static const char* fn = "hdc_model_obs_terms";
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  const hdc::ObservationTerms& t = model->model->config().observation_terms;
+  *out = (t.latency ? HDC_OBS_TERM_LATENCY : 0u) | (t.prev_action ? HDC_OBS_TERM_PREV_ACTION : 0u);
   return HDC_OK;
 }
 

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "hdc/model.h"
 
@@ -11,6 +12,11 @@ struct hdc_model {
   std::shared_ptr<const hdc::Model> model;
   uint64_t serial = 0;  // unique per loaded model (thread-local workspace cache key)
   std::string source;   // the file it was loaded from (names it in errors)
+  // hdc.config "observation.joints", read once at load for hdc_model_joint_name (the core keeps
+  // the observation section as JSON text). joints_error: why the list is unusable ("" if it is
+  // fine or absent); hdc_model_joint_name reports it as HDC_E_FORMAT.
+  std::vector<std::string> joints;
+  std::string joints_error;
 };
 
 namespace hdc {

@@ -1,6 +1,8 @@
 // C API: robot (spec + URDF kinematics) and the observation builder.
 #include <cmath>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "capi_internal.h"
 #include "hdc/compat.h"
@@ -99,6 +101,106 @@ hdc_status hdc_robot_body_positions(const hdc_robot* robot, hdc_body_set set, co
     kin.body_positions(s, out_xyz);
     return HDC_OK;
   });
+}
+
+// ---- robot metadata: the spec's values, no allocation on success ----
+
+hdc_status hdc_robot_name(const hdc_robot* robot, const char** out) {
+  static const char* fn = "hdc_robot_name";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  *out = robot->model->spec().robot.c_str();
+  return HDC_OK;
+}
+
+hdc_status hdc_robot_control_dt(const hdc_robot* robot, double* out) {
+  static const char* fn = "hdc_robot_control_dt";
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = robot->model->spec().control_dt;
+  return HDC_OK;
+}
+
+hdc_status hdc_robot_joint_name(const hdc_robot* robot, int32_t joint, const char** out) {
+  static const char* fn = "hdc_robot_joint_name";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  const hdc::RobotSpec& s = robot->model->spec();
+  if (joint < 0 || joint >= s.num_joints()) return hdc::capi::index_error(fn, "joint", joint, s.num_joints());
+  *out = s.joints[static_cast<size_t>(joint)].name.c_str();
+  return HDC_OK;
+}
+
+hdc_status hdc_robot_joint_limits(const hdc_robot* robot, double* lower, double* upper, double* velocity,
+                                  double* effort) {
+  static const char* fn = "hdc_robot_joint_limits";
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  HDC_CHECK_ARG(lower, fn, "lower is NULL");
+  HDC_CHECK_ARG(upper, fn, "upper is NULL");
+  HDC_CHECK_ARG(velocity, fn, "velocity is NULL");
+  HDC_CHECK_ARG(effort, fn, "effort is NULL");
+  const std::vector<hdc::JointSpec>& joints = robot->model->spec().joints;
+  for (size_t j = 0; j < joints.size(); ++j) {
+    lower[j] = joints[j].lower;
+    upper[j] = joints[j].upper;
+    velocity[j] = joints[j].velocity;
+    effort[j] = joints[j].effort;
+  }
+  return HDC_OK;
+}
+
+hdc_status hdc_robot_joint_gains(const hdc_robot* robot, double* kp, double* kd) {
+  static const char* fn = "hdc_robot_joint_gains";
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  HDC_CHECK_ARG(kp, fn, "kp is NULL");
+  HDC_CHECK_ARG(kd, fn, "kd is NULL");
+  const std::vector<hdc::JointSpec>& joints = robot->model->spec().joints;
+  for (size_t j = 0; j < joints.size(); ++j) {
+    kp[j] = joints[j].kp;
+    kd[j] = joints[j].kd;
+  }
+  return HDC_OK;
+}
+
+hdc_status hdc_robot_home_pose(const hdc_robot* robot, double root_pos[3], double root_quat_wxyz[4], double* q) {
+  static const char* fn = "hdc_robot_home_pose";
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  HDC_CHECK_ARG(root_pos, fn, "root_pos is NULL");
+  HDC_CHECK_ARG(root_quat_wxyz, fn, "root_quat_wxyz is NULL");
+  const hdc::RobotSpec& s = robot->model->spec();
+  HDC_CHECK_ARG(q || s.num_joints() == 0, fn, "q is NULL");
+  for (int k = 0; k < 3; ++k) root_pos[k] = s.home_root_pos[k];
+  root_quat_wxyz[0] = s.home_root_quat.w();
+  root_quat_wxyz[1] = s.home_root_quat.x();
+  root_quat_wxyz[2] = s.home_root_quat.y();
+  root_quat_wxyz[3] = s.home_root_quat.z();
+  for (size_t j = 0; j < s.joints.size(); ++j) q[j] = s.joints[j].home;
+  return HDC_OK;
+}
+
+hdc_status hdc_robot_body_name(const hdc_robot* robot, hdc_body_set set, int32_t body, const char** out) {
+  static const char* fn = "hdc_robot_body_name";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  hdc::BodySet s;
+  HDC_CHECK_ARG(body_set(set, s), fn, "set = " + std::to_string(hdc::capi::enum_value(set)) + " is not a hdc_body_set");
+  const std::vector<std::string>& names = robot->model->spec().bodies(s);
+  const int n = static_cast<int>(names.size());
+  if (body < 0 || body >= n) return hdc::capi::index_error(fn, "body", body, n, hdc::body_set_name(s));
+  *out = names[static_cast<size_t>(body)].c_str();
+  return HDC_OK;
+}
+
+hdc_status hdc_robot_imu_body(const hdc_robot* robot, const char** out) {
+  static const char* fn = "hdc_robot_imu_body";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(robot, fn, "robot is NULL");
+  *out = robot->model->spec().imu_body.c_str();
+  return HDC_OK;
 }
 
 

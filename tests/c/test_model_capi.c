@@ -15,6 +15,73 @@ static void fill(float* x, int n, float base) {
   for (i = 0; i < n; ++i) x[i] = base + 0.1f * (float)((i * 7) % 11) - 0.5f;
 }
 
+/* Model metadata: what robot and observation each fixture was trained for (hdc.config "robot",
+ * "control_hz", "observation"), and the refusals. */
+static void check_metadata(void) {
+  hdc_model *h1 = NULL, *terms = NULL, *bare = NULL;
+  const char* name = NULL;
+  double hz = -1;
+  hdc_body_set goal = HDC_BODIES_FULL;
+  uint32_t flags = 99;
+  hdc_model_info info;
+
+  EXPECT(hdc_model_load(HDC_TEST_DATA_DIR "/h1_tiny_3point.safetensors", &h1) == HDC_OK);
+  EXPECT(hdc_model_load(HDC_TEST_DATA_DIR "/h1_tiny_full_terms.safetensors", &terms) == HDC_OK);
+  EXPECT(hdc_model_load(MODEL, &bare) == HDC_OK); /* no robot, control_hz or observation */
+  if (!h1 || !terms || !bare) return;
+  EXPECT(hdc_model_robot_name(h1, &name) == HDC_OK && name && strcmp(name, "unitree_h1") == 0);
+  EXPECT(hdc_model_control_hz(h1, &hz) == HDC_OK && hz == 50.0);
+  EXPECT(hdc_model_goal(h1, &goal) == HDC_OK && goal == HDC_BODIES_3POINT);
+  EXPECT(hdc_model_goal(terms, &goal) == HDC_OK && goal == HDC_BODIES_FULL);
+  EXPECT(hdc_model_obs_terms(h1, &flags) == HDC_OK && flags == 0);
+  EXPECT(hdc_model_obs_terms(terms, &flags) == HDC_OK && flags == (HDC_OBS_TERM_LATENCY | HDC_OBS_TERM_PREV_ACTION));
+  EXPECT(hdc_model_info_get(h1, &info) == HDC_OK);
+  EXPECT(hdc_model_num_joints(h1) == 19 && hdc_model_num_joints(h1) == info.action_dim);
+  EXPECT(hdc_model_joint_name(h1, 0, &name) == HDC_OK && strcmp(name, "left_hip_yaw_joint") == 0);
+  EXPECT(hdc_model_joint_name(terms, 18, &name) == HDC_OK && strcmp(name, "right_elbow_joint") == 0);
+  /* a file without the optional sections */
+  EXPECT(hdc_model_robot_name(bare, &name) == HDC_OK && name && strcmp(name, "") == 0);
+  EXPECT(hdc_model_control_hz(bare, &hz) == HDC_OK && hz == 0.0);
+  EXPECT(hdc_model_obs_terms(bare, &flags) == HDC_OK && flags == 0);
+  EXPECT(hdc_model_num_joints(bare) == 0);
+  EXPECT(hdc_model_goal(bare, &goal) == HDC_E_FORMAT);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_goal") && strstr(hdc_last_error(), "tiny_x0.safetensors") &&
+         strstr(hdc_last_error(), "has no \"observation.goal\""));
+  EXPECT(hdc_model_joint_name(bare, 0, &name) == HDC_E_INVALID_ARGUMENT && name == NULL);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_joint_name: joint = 0 is outside [0, 0)") != NULL);
+  /* refusals */
+  name = "x";
+  EXPECT(hdc_model_joint_name(h1, 19, &name) == HDC_E_INVALID_ARGUMENT && name == NULL);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_joint_name: joint = 19 is outside [0, 19)") != NULL);
+  EXPECT(hdc_model_joint_name(h1, -3, &name) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "joint = -3") != NULL);
+  EXPECT(hdc_model_joint_name(NULL, 0, &name) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_joint_name: model is NULL") != NULL);
+  EXPECT(hdc_model_joint_name(h1, 0, NULL) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "out is NULL") != NULL);
+  EXPECT(hdc_model_num_joints(NULL) == 0);
+  name = "x";
+  EXPECT(hdc_model_robot_name(NULL, &name) == HDC_E_INVALID_ARGUMENT && name == NULL);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_robot_name: model is NULL") != NULL);
+  EXPECT(hdc_model_robot_name(h1, NULL) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_robot_name: out is NULL") != NULL);
+  EXPECT(hdc_model_control_hz(NULL, &hz) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_control_hz: model is NULL") != NULL);
+  EXPECT(hdc_model_control_hz(h1, NULL) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_control_hz: out is NULL") != NULL);
+  EXPECT(hdc_model_goal(NULL, &goal) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_goal: model is NULL") != NULL);
+  EXPECT(hdc_model_goal(h1, NULL) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_goal: out is NULL") != NULL);
+  EXPECT(hdc_model_obs_terms(NULL, &flags) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_obs_terms: model is NULL") != NULL);
+  EXPECT(hdc_model_obs_terms(h1, NULL) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(strstr(hdc_last_error(), "hdc_model_obs_terms: out is NULL") != NULL);
+  hdc_model_free(bare);
+  hdc_model_free(terms);
+  hdc_model_free(h1);
+}
+
 int main(void) {
   hdc_model* m = NULL;
   hdc_model_info info;
@@ -115,6 +182,7 @@ int main(void) {
   hdc_controller_free(b);
   hdc_controller_free(NULL);
   hdc_model_free(NULL);
+  check_metadata();
   if (failures) fprintf(stderr, "%d failure(s)\n", failures);
   return failures ? 1 : 0;
 }

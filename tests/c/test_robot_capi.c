@@ -20,6 +20,8 @@ int main(void) {
   hdc_model* terms_model = NULL;
   hdc_robot_state state;
   int i;
+  const char* name = NULL;
+  double dt = 0, lower[19], upper[19], vel[19], effort[19], kp[19], kd[19], home_q[19], home_pos[3], home_quat[4];
 
   /* errors before anything is loaded */
   EXPECT(hdc_robot_load(NULL, &robot) == HDC_E_INVALID_ARGUMENT);
@@ -38,6 +40,80 @@ int main(void) {
   EXPECT(hdc_robot_num_bodies(robot, HDC_BODIES_3POINT) == 3);
   EXPECT(hdc_robot_num_bodies(robot, HDC_BODIES_FULL) == 23);
   EXPECT(hdc_robot_num_bodies(robot, (hdc_body_set)7) == 0);
+
+  /* Metadata: the values of robots/h1/h1.json. */
+  EXPECT(hdc_robot_name(robot, &name) == HDC_OK && name && strcmp(name, "unitree_h1") == 0);
+  EXPECT(hdc_robot_control_dt(robot, &dt) == HDC_OK && dt == 0.02); /* 50 Hz */
+  EXPECT(hdc_robot_joint_name(robot, 0, &name) == HDC_OK && strcmp(name, "left_hip_yaw_joint") == 0);
+  EXPECT(hdc_robot_joint_name(robot, 3, &name) == HDC_OK && strcmp(name, "left_knee_joint") == 0);
+  EXPECT(hdc_robot_joint_name(robot, 18, &name) == HDC_OK && strcmp(name, "right_elbow_joint") == 0);
+  EXPECT(hdc_robot_joint_limits(robot, lower, upper, vel, effort) == HDC_OK);
+  EXPECT(lower[3] == -0.26 && upper[3] == 2.05 && vel[3] == 14 && effort[3] == 300); /* left_knee_joint */
+  EXPECT(lower[13] == -1.3 && upper[13] == 4.45 && vel[13] == 20 && effort[13] == 18); /* left_shoulder_yaw */
+  EXPECT(hdc_robot_joint_gains(robot, kp, kd) == HDC_OK);
+  EXPECT(kp[3] == 300 && kd[3] == 6 && kp[4] == 40 && kd[4] == 2 && kp[10] == 300 && kp[18] == 100 && kd[18] == 2);
+  EXPECT(hdc_robot_home_pose(robot, home_pos, home_quat, home_q) == HDC_OK);
+  EXPECT(home_pos[0] == 0 && home_pos[1] == 0 && home_pos[2] == 0.98);
+  EXPECT(home_quat[0] == 1 && home_quat[1] == 0 && home_quat[2] == 0 && home_quat[3] == 0);
+  for (i = 0; i < 19; ++i) {
+    /* hip_pitch -0.4, knee 0.8, ankle -0.4 on both legs; the rest 0 */
+    const double want = (i == 2 || i == 7 || i == 4 || i == 9) ? -0.4 : (i == 3 || i == 8) ? 0.8 : 0.0;
+    EXPECT(home_q[i] == want);
+  }
+  EXPECT(hdc_robot_body_name(robot, HDC_BODIES_3POINT, 0, &name) == HDC_OK && strcmp(name, "left_hand") == 0);
+  EXPECT(hdc_robot_body_name(robot, HDC_BODIES_3POINT, 2, &name) == HDC_OK && strcmp(name, "head") == 0);
+  EXPECT(hdc_robot_body_name(robot, HDC_BODIES_FULL, 0, &name) == HDC_OK && strcmp(name, "pelvis") == 0);
+  EXPECT(hdc_robot_body_name(robot, HDC_BODIES_FULL, 20, &name) == HDC_OK && strcmp(name, "left_hand") == 0);
+  EXPECT(hdc_robot_body_name(robot, HDC_BODIES_FULL, 22, &name) == HDC_OK && strcmp(name, "head") == 0);
+  EXPECT(hdc_robot_imu_body(robot, &name) == HDC_OK && strcmp(name, "torso_link") == 0);
+  /* ... and their refusals: NULL handles and pointers, indices out of range, unknown sets. */
+  EXPECT(hdc_robot_name(NULL, &name) == HDC_E_INVALID_ARGUMENT && name == NULL);
+  EXPECT(has(hdc_last_error(), "hdc_robot_name: robot is NULL"));
+  EXPECT(hdc_robot_name(robot, NULL) == HDC_E_INVALID_ARGUMENT && has(hdc_last_error(), "out is NULL"));
+  EXPECT(hdc_robot_control_dt(NULL, &dt) == HDC_E_INVALID_ARGUMENT && has(hdc_last_error(), "robot is NULL"));
+  EXPECT(hdc_robot_control_dt(robot, NULL) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "hdc_robot_control_dt: out is NULL"));
+  name = "x";
+  EXPECT(hdc_robot_joint_name(robot, 19, &name) == HDC_E_INVALID_ARGUMENT && name == NULL);
+  EXPECT(has(hdc_last_error(), "hdc_robot_joint_name: joint = 19 is outside [0, 19)"));
+  EXPECT(hdc_robot_joint_name(robot, -1, &name) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "joint = -1 is outside [0, 19)"));
+  EXPECT(hdc_robot_joint_name(NULL, 0, &name) == HDC_E_INVALID_ARGUMENT && has(hdc_last_error(), "robot is NULL"));
+  EXPECT(hdc_robot_joint_name(robot, 0, NULL) == HDC_E_INVALID_ARGUMENT && has(hdc_last_error(), "out is NULL"));
+  EXPECT(hdc_robot_joint_limits(NULL, lower, upper, vel, effort) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_robot_joint_limits(robot, NULL, upper, vel, effort) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "hdc_robot_joint_limits: lower is NULL"));
+  EXPECT(hdc_robot_joint_limits(robot, lower, NULL, vel, effort) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "upper is NULL"));
+  EXPECT(hdc_robot_joint_limits(robot, lower, upper, NULL, effort) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "velocity is NULL"));
+  EXPECT(hdc_robot_joint_limits(robot, lower, upper, vel, NULL) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "effort is NULL"));
+  EXPECT(hdc_robot_joint_gains(NULL, kp, kd) == HDC_E_INVALID_ARGUMENT && has(hdc_last_error(), "robot is NULL"));
+  EXPECT(hdc_robot_joint_gains(robot, NULL, kd) == HDC_E_INVALID_ARGUMENT && has(hdc_last_error(), "kp is NULL"));
+  EXPECT(hdc_robot_joint_gains(robot, kp, NULL) == HDC_E_INVALID_ARGUMENT && has(hdc_last_error(), "kd is NULL"));
+  EXPECT(hdc_robot_home_pose(NULL, home_pos, home_quat, home_q) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_robot_home_pose(robot, NULL, home_quat, home_q) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "hdc_robot_home_pose: root_pos is NULL"));
+  EXPECT(hdc_robot_home_pose(robot, home_pos, NULL, home_q) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "root_quat_wxyz is NULL"));
+  EXPECT(hdc_robot_home_pose(robot, home_pos, home_quat, NULL) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "q is NULL"));
+  name = "x";
+  EXPECT(hdc_robot_body_name(robot, HDC_BODIES_3POINT, 3, &name) == HDC_E_INVALID_ARGUMENT && name == NULL);
+  EXPECT(has(hdc_last_error(), "hdc_robot_body_name: body = 3 is outside [0, 3) in the 3point set"));
+  EXPECT(hdc_robot_body_name(robot, HDC_BODIES_FULL, 23, &name) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "body = 23 is outside [0, 23) in the full set"));
+  EXPECT(hdc_robot_body_name(robot, HDC_BODIES_FULL, -1, &name) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(hdc_robot_body_name(robot, (hdc_body_set)5, 0, &name) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "set = 5 is not a hdc_body_set"));
+  EXPECT(hdc_robot_body_name(NULL, HDC_BODIES_3POINT, 0, &name) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "robot is NULL"));
+  EXPECT(hdc_robot_body_name(robot, HDC_BODIES_3POINT, 0, NULL) == HDC_E_INVALID_ARGUMENT);
+  EXPECT(has(hdc_last_error(), "out is NULL"));
+  EXPECT(hdc_robot_imu_body(NULL, &name) == HDC_E_INVALID_ARGUMENT && name == NULL);
+  EXPECT(has(hdc_last_error(), "hdc_robot_imu_body: robot is NULL"));
+  EXPECT(hdc_robot_imu_body(robot, NULL) == HDC_E_INVALID_ARGUMENT && has(hdc_last_error(), "out is NULL"));
 
   /* zero pose, pelvis at (1, 2, 1): hands and head (docs/robot.md "Forward kinematics and home pose") */
   pos[0] = 1, pos[1] = 2, pos[2] = 1;
