@@ -1,15 +1,17 @@
 /* hdc-c-example — a C99 control loop on libhdc's C API.
  *
- * Loads a model and the robot spec, builds observations for the model's goal set (by obs_dim:
- * 71 = 3-point, 251 = full body) and runs the streaming controller for N ticks at 50 Hz on a
- * kinematic stand-in for the robot: the state is held at the home pose (no simulator) while
- * the goal moves both hands around a circle. Prints the tick latency (observation + controller
+ * Loads a model and the robot spec, builds observations for the model's goal set (3-point or
+ * full body, as its file says) and runs the streaming controller for N ticks at the robot's
+ * control rate (50 Hz for the H1) on a kinematic stand-in for the robot: the state is held at
+ * the spec's home pose (no simulator) while the goal moves both hands around a circle. Joint
+ * count, home pose, rate and body indices come from the library's metadata queries, not from
+ * constants here. Prints the tick latency (observation + controller
  * step) p50 / max and the last action. Every call's status is checked; a failure prints one line
  * with hdc_last_error() and exits 1.
  *
  *   hdc-c-example MODEL.safetensors [--robot robots/h1/h1.json] [--ticks N] [--seed S] [--realtime]
  *
- * --realtime sleeps to absolute 20 ms deadlines (clock_nanosleep, TIMER_ABSTIME) like a robot
+ * --realtime sleeps to absolute deadlines one control period apart (20 ms for the H1) (clock_nanosleep, TIMER_ABSTIME) like a robot
  * loop and counts overruns; without it the ticks run back to back.
  */
 #define _POSIX_C_SOURCE 200112L /* clock_gettime, clock_nanosleep */
@@ -23,10 +25,8 @@
 
 #include "hdc.h"
 
-#define PERIOD_S 0.02  /* 50 Hz, docs/design.md's default policy rate */
 #define CIRCLE_R 0.10  /* m, radius of the hands' circle */
 #define CIRCLE_HZ 0.5  /* revolutions per second */
-#define H1_JOINTS 19
 
 static const char* prog = "hdc-c-example";
 
@@ -60,8 +60,8 @@ static double now_s(void) {
   return ts_s(&ts);
 }
 
-static void advance(struct timespec* ts) {
-  ts->tv_nsec += (long)(PERIOD_S * 1e9);
+static void advance(struct timespec* ts, double period_s) {
+  ts->tv_nsec += (long)(period_s * 1e9 + 0.5);
   while (ts->tv_nsec >= 1000000000L) {
     ts->tv_nsec -= 1000000000L;
     ++ts->tv_sec;
@@ -78,10 +78,10 @@ static void usage(void) {
   exit(2);
 }
 
-/* The goal at time t: every body at its home position except the hands, which circle in the
- * pelvis' y-z plane (opposite phases). Velocities are the analytic derivatives. Indices of the
- * hands in docs/design.md's body orders: 3-point 0, 1; full 20, 21. */
-static void goal_at(double t, const double* home_xyz, int num_bodies, int hand0, double* pos, double* vel) {
+/* The goal at time t: every body at its home position except the hands (bodies hands[0] and
+ * hands[1] of the goal set), which circle in the pelvis' y-z plane (opposite phases).
+ * Velocities are the analytic derivatives. */
+static void goal_at(double t, const double* home_xyz, int num_bodies, const int hands[2], double* pos, double* vel) {
   int b, k;
   for (b = 0; b < num_bodies; ++b) {
     for (k = 0; k < 3; ++k) {
@@ -92,7 +92,7 @@ static void goal_at(double t, const double* home_xyz, int num_bodies, int hand0,
   for (b = 0; b < 2; ++b) {
     const double w = 2.0 * 3.14159265358979323846 * CIRCLE_HZ;
     const double phase = w * t + (b == 0 ? 0.0 : 3.14159265358979323846);
-    const int i = 3 * (hand0 + b);
+    const int i = 3 * hands[b];
     pos[i + 1] = home_xyz[i + 1] + CIRCLE_R * cos(phase);
     pos[i + 2] = home_xyz[i + 2] + CIRCLE_R * sin(phase);
     vel[i + 1] = -CIRCLE_R * w * sin(phase);
@@ -113,16 +113,14 @@ int main(int argc, char** argv) {
   hdc_controller* controller = NULL;
   hdc_controller_params params;
   hdc_body_set goal_set;
-  int num_joints, num_bodies, hand0, has_prev_action;
+  int num_joints, num_bodies, hands[2] = {-1, -1}, has_prev_action, b;
   uint32_t terms;
   hdc_status st;
-  float qf[H1_JOINTS]; /* q as floats: the previous-action term's value at reset */
-  /* The home pose (docs/design.md "Conventions"; values of robots/h1/h1.json): pelvis upright at
-   * z = 0.98 with hip_pitch -0.4, knee 0.8, ankle -0.4. The torso joint is 0, so the IMU body
-   * (torso_link) has the pelvis' orientation. */
-  double root_pos[3] = {0.0, 0.0, 0.98}, root_quat[4] = {1.0, 0.0, 0.0, 0.0};
-  double q[H1_JOINTS] = {0.0}, qd[H1_JOINTS] = {0.0}, gyro[3] = {0.0, 0.0, 0.0};
-  double *home_xyz, *ref_pos, *ref_vel, *latency;
+  const char *robot_name, *imu_body;
+  double period, control_hz;
+  float* qf; /* q as floats: the previous-action term's value at reset */
+  double root_pos[3], root_quat[4], gyro[3] = {0.0, 0.0, 0.0};
+  double *q, *qd, *home_xyz, *ref_pos, *ref_vel, *latency;
   float *obs, *action;
   hdc_robot_state state;
   struct timespec deadline;
@@ -168,18 +166,29 @@ int main(int argc, char** argv) {
             (int)info.obs_dim, hdc_last_error());
     return 1;
   }
+  /* What the model was trained for (create_for_model has checked it against the spec): its
+   * goal set, and the robot's name, joints, rate and home pose from the spec. */
+  CHECK(hdc_model_goal(model, &goal_set));
+  CHECK(hdc_model_control_hz(model, &control_hz));
+  CHECK(hdc_robot_name(robot, &robot_name));
+  CHECK(hdc_robot_control_dt(robot, &period));
+  CHECK(hdc_robot_imu_body(robot, &imu_body));
   num_bodies = hdc_obs_builder_num_bodies(builder);
-  goal_set = num_bodies == 3 ? HDC_BODIES_3POINT : HDC_BODIES_FULL;
-  hand0 = num_bodies == 3 ? 0 : 20; /* left_hand in the set's order */
+  /* the hands, found by name in the goal set (3-point: bodies 0, 1; full: 20, 21 on the H1) */
+  for (b = 0; b < num_bodies; ++b) {
+    const char* name;
+    CHECK(hdc_robot_body_name(robot, goal_set, b, &name));
+    if (strcmp(name, "left_hand") == 0) hands[0] = b;
+    if (strcmp(name, "right_hand") == 0) hands[1] = b;
+  }
+  if (hands[0] < 0 || hands[1] < 0) {
+    fprintf(stderr, "%s: %s: the goal set has no left_hand / right_hand body to move\n", prog, robot_path);
+    return 1;
+  }
   /* A model with the latency term needs the robot's measured control latency (here 20 ms). */
   terms = hdc_obs_builder_terms(builder);
   if (terms & HDC_OBS_TERM_LATENCY) CHECK(hdc_obs_builder_set_latency(builder, 0.02));
   num_joints = hdc_robot_num_joints(robot);
-  if (num_joints != H1_JOINTS) {
-    fprintf(stderr, "%s: %s has %d joints; this example knows the home pose of the H1 (19) only\n", prog,
-            robot_path, num_joints);
-    return 1;
-  }
   if (info.action_dim != num_joints) {
     fprintf(stderr, "%s: %s has %d actions but %s has %d joints\n", prog, model_path, (int)info.action_dim,
             robot_path, num_joints);
@@ -195,14 +204,16 @@ int main(int argc, char** argv) {
   params.seed = (uint64_t)seed;
   CHECK(hdc_controller_create(model, &params, &controller));
 
-  /* Home joint angles in docs/design.md's joint order: each leg is hip_yaw, hip_roll, hip_pitch,
-   * knee, ankle (left 0-4, right 5-9); torso and arms 0. */
-  q[2] = q[7] = -0.4;
-  q[3] = q[8] = 0.8;
-  q[4] = q[9] = -0.4;
+  /* The stand-in state: the spec's home pose (H1: pelvis upright at z = 0.98, hip_pitch -0.4,
+   * knee 0.8, ankle -0.4 on both legs, torso and arms 0), at rest. The IMU body is given the
+   * pelvis' orientation: true at the H1's home pose, where the torso joint is 0. */
+  q = xcalloc((size_t)num_joints, sizeof(double));
+  qd = xcalloc((size_t)num_joints, sizeof(double));
+  qf = xcalloc((size_t)num_joints, sizeof(float));
+  CHECK(hdc_robot_home_pose(robot, root_pos, root_quat, q));
   /* A model with the prev_action term sees the measured q before the first step, then each
    * step's output. */
-  for (i = 0; i < H1_JOINTS; ++i) qf[i] = (float)q[i];
+  for (i = 0; i < num_joints; ++i) qf[i] = (float)q[i];
   has_prev_action = (terms & HDC_OBS_TERM_PREV_ACTION) != 0;
   if (has_prev_action) CHECK(hdc_obs_builder_set_prev_action(builder, qf));
   state.root_pos = root_pos;
@@ -222,20 +233,20 @@ int main(int argc, char** argv) {
 
   clock_gettime(CLOCK_MONOTONIC, &deadline);
   for (i = 0; i < ticks; ++i) {
-    const double t = PERIOD_S * i, t0 = now_s();
+    const double t = period * i, t0 = now_s();
     /* the goal for the time the action will act: one control period ahead */
-    goal_at(t + PERIOD_S, home_xyz, num_bodies, hand0, ref_pos, ref_vel);
+    goal_at(t + period, home_xyz, num_bodies, hands, ref_pos, ref_vel);
     CHECK(hdc_obs_builder_build(builder, &state, ref_pos, ref_vel, obs));
     if (i == 0) CHECK(hdc_controller_reset(controller, obs));
     CHECK(hdc_controller_step(controller, obs, action));
     if (has_prev_action) CHECK(hdc_obs_builder_set_prev_action(builder, action)); /* the next tick sees it */
     latency[i] = now_s() - t0;
     if (realtime) {
-      advance(&deadline);
+      advance(&deadline, period);
       if (now_s() > ts_s(&deadline)) {
-        /* late: the next deadline still on the 20 ms grid that is in the future (no catch-up burst) */
+        /* late: the next deadline on the control period's grid that is in the future (no catch-up burst) */
         ++overruns;
-        while (now_s() > ts_s(&deadline)) advance(&deadline);
+        while (now_s() > ts_s(&deadline)) advance(&deadline, period);
       }
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, NULL) == EINTR) {
       }
@@ -243,10 +254,13 @@ int main(int argc, char** argv) {
   }
 
   qsort(latency, (size_t)ticks, sizeof(double), cmp_double);
-  printf("model %s: obs_dim %d, action_dim %d, %lld parameters\n", model_path, (int)info.obs_dim,
-         (int)info.action_dim, (long long)info.num_params);
-  printf("ticks %ld%s, tick latency p50 %.1f us, max %.1f us", ticks, realtime ? " (realtime 50 Hz)" : "",
-         1e6 * latency[ticks / 2], 1e6 * latency[ticks - 1]);
+  printf("model %s: obs_dim %d, action_dim %d, %lld parameters, %s goals, %g Hz\n", model_path, (int)info.obs_dim,
+         (int)info.action_dim, (long long)info.num_params, goal_set == HDC_BODIES_3POINT ? "3point" : "full",
+         control_hz);
+  printf("robot %s: %d joints, control_dt %g s, IMU body %s\n", robot_name, num_joints, period, imu_body);
+  printf("ticks %ld", ticks);
+  if (realtime) printf(" (realtime %g Hz)", 1.0 / period);
+  printf(", tick latency p50 %.1f us, max %.1f us", 1e6 * latency[ticks / 2], 1e6 * latency[ticks - 1]);
   if (realtime) printf(", overruns %ld", overruns);
   printf("\nlast action:");
   for (i = 0; i < info.action_dim; ++i) printf(" %.9g", (double)action[i]); /* %.9g round-trips a float */
@@ -264,6 +278,9 @@ int main(int argc, char** argv) {
   free(ref_vel);
   free(ref_pos);
   free(home_xyz);
+  free(qf);
+  free(qd);
+  free(q);
   hdc_controller_free(controller);
   hdc_obs_builder_free(builder);
   hdc_robot_free(robot);
