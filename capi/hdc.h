@@ -144,7 +144,8 @@ HDC_API hdc_status hdc_schedule_posterior(const hdc_schedule_params* params, int
  * threads and controllers. */
 typedef struct hdc_model hdc_model;
 
-/* What a model is (hdc.config "model", "schedule", "inference"); an output struct. */
+/* What a model is (hdc.config "model", "schedule", "inference"); an output struct. The robot and
+ * observation it was trained for: the "model metadata" queries below (hdc_model_goal, ...). */
 typedef struct {
   int32_t obs_dim, action_dim, obs_horizon, action_horizon; /* obs_dim values per frame, T_o, T_a */
   int32_t num_levels, evals_per_tick;                       /* N, E */

@@ -1,8 +1,10 @@
 """A control loop from Python through the ctypes binding: the same loop as examples/c.
 
-The robot is a kinematic stand-in held at the home pose (no simulator) while the goal moves both
-hands around a circle; the observation is the one the model was trained with (its goal set and
-optional latency / prev_action terms, read from the file).
+The robot is a kinematic stand-in held at the spec's home pose (no simulator) while the goal moves
+both hands around a circle; the observation is the one the model was trained with (its goal set and
+optional latency / prev_action terms, read from the file). Joint count, home pose, control period
+and the hands' body indices come from the library's metadata queries (Robot.home_pose,
+Robot.control_dt, Robot.body_names, Model.goal), as in the C example.
 
     HDC_LIBRARY=build/libhdc.so /usr/bin/python3 examples/python/example.py MODEL.safetensors \\
         [--robot robots/h1/h1.json] [--ticks N] [--seed S]
@@ -20,27 +22,19 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import hdc  # noqa: E402
 
-PERIOD_S = 0.02  # 50 Hz
 CIRCLE_R = 0.10  # m
 CIRCLE_HZ = 0.5
 CONTROL_LATENCY_S = 0.02  # the value a latency-term model is told (the C example's)
-# docs/design.md's home pose: pelvis at z = 0.98, upright; hip_pitch -0.4, knee 0.8, ankle -0.4.
-HOME_ROOT_POS = np.array([0.0, 0.0, 0.98])
-HOME_QUAT = np.array([1.0, 0.0, 0.0, 0.0])
-HOME_Q = np.zeros(19)
-HOME_Q[[2, 7]] = -0.4
-HOME_Q[[3, 8]] = 0.8
-HOME_Q[[4, 9]] = -0.4
 
 
-def goal_at(t: float, home_xyz: np.ndarray, hand0: int) -> tuple:
+def goal_at(t: float, home_xyz: np.ndarray, hands: tuple) -> tuple:
     """Reference body positions and velocities at time t (the hands circle in the y-z plane).
     Computed with math.sin / math.cos (the C library's) so that the values equal the C example's."""
     pos, vel = home_xyz.copy(), np.zeros_like(home_xyz)
     w = 2.0 * math.pi * CIRCLE_HZ
     for b in range(2):
         phase = w * t + (0.0 if b == 0 else math.pi)
-        i = hand0 + b
+        i = hands[b]
         pos[i, 1] = home_xyz[i, 1] + CIRCLE_R * math.cos(phase)
         pos[i, 2] = home_xyz[i, 2] + CIRCLE_R * math.sin(phase)
         vel[i, 1] = -CIRCLE_R * w * math.sin(phase)
@@ -52,26 +46,32 @@ def control_loop(model: hdc.Model, robot: hdc.Robot, ticks: int, seed: int) -> t
     """The loop on an open (possibly shared) model and robot, with this call's own obs builder and
     controller; returns (actions [ticks, action_dim] float32, per-tick latencies in s)."""
     info = model.info
-    if robot.num_joints != len(HOME_Q) or info.action_dim != robot.num_joints:
-        raise ValueError(f"the model has {info.action_dim} actions, the robot {robot.num_joints} joints; "
-                         "this example knows the H1's home pose (19 joints) only")
+    if info.action_dim != robot.num_joints:
+        raise ValueError(f"the model has {info.action_dim} actions, the robot {robot.num_joints} joints")
     with hdc.ObsBuilder(robot, model=model) as builder, hdc.Controller(model, seed=seed) as ctl:
-        goal, hand0 = ("3point", 0) if builder.num_bodies == 3 else ("full", 20)  # left_hand in the set
+        goal = model.goal  # checked against the robot by ObsBuilder(robot, model=model)
+        names = robot.body_names(goal)
+        if "left_hand" not in names or "right_hand" not in names:
+            raise ValueError(f"the {goal} body set has no left_hand / right_hand to move")
+        hands = (names.index("left_hand"), names.index("right_hand"))  # H1: 0, 1 (3-point) or 20, 21 (full)
+        # The stand-in state: the spec's home pose at rest; the IMU body gets the pelvis' orientation
+        # (true at the H1's home pose, where the torso joint is 0).
+        root_pos, root_quat, home_q = robot.home_pose()
+        period = robot.control_dt  # 0.02 s for the H1
         if builder.has_latency:  # the model needs the robot's measured latency (here 20 ms)
             builder.set_latency(CONTROL_LATENCY_S)
         has_prev_action = builder.has_prev_action  # q before the first step, then each step's output
         if has_prev_action:
-            builder.set_prev_action(HOME_Q)
-        home_xyz = robot.body_positions(goal, HOME_ROOT_POS, HOME_QUAT, HOME_Q)
-        qd, gyro = np.zeros(19), np.zeros(3)
+            builder.set_prev_action(home_q)
+        home_xyz = robot.body_positions(goal, root_pos, root_quat, home_q)
+        qd, gyro = np.zeros(robot.num_joints), np.zeros(3)
         actions = np.empty((ticks, info.action_dim), np.float32)
         latency = np.empty(ticks)
         for i in range(ticks):
-            t = PERIOD_S * i
-            ref_pos, ref_vel = goal_at(t + PERIOD_S, home_xyz, hand0)  # for when the action acts
+            t = period * i
+            ref_pos, ref_vel = goal_at(t + period, home_xyz, hands)  # for when the action acts
             t0 = time.perf_counter()
-            # The torso joint is 0 at home: the IMU body has the pelvis' orientation.
-            obs = builder.build(HOME_ROOT_POS, HOME_QUAT, HOME_Q, qd, gyro, HOME_QUAT, ref_pos, ref_vel)
+            obs = builder.build(root_pos, root_quat, home_q, qd, gyro, root_quat, ref_pos, ref_vel)
             if i == 0:
                 ctl.reset(obs)
             ctl.step(obs, out=actions[i])

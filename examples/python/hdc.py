@@ -150,6 +150,12 @@ _sig("hdc_model_load", _status, ctypes.c_char_p, ctypes.POINTER(_vp))
 _sig("hdc_model_free", None, _vp)
 _sig("hdc_model_info_get", _status, _vp, ctypes.POINTER(_ModelInfo))
 _sig("hdc_model_forward", _status, _vp, _f32p, _f32p, _i32p, _f32p)
+_sig("hdc_model_robot_name", _status, _vp, ctypes.POINTER(ctypes.c_char_p))
+_sig("hdc_model_control_hz", _status, _vp, _f64p)
+_sig("hdc_model_goal", _status, _vp, ctypes.POINTER(ctypes.c_int))
+_sig("hdc_model_num_joints", ctypes.c_int32, _vp)
+_sig("hdc_model_joint_name", _status, _vp, ctypes.c_int32, ctypes.POINTER(ctypes.c_char_p))
+_sig("hdc_model_obs_terms", _status, _vp, ctypes.POINTER(ctypes.c_uint32))
 _sig("hdc_controller_default_params", None, _vp)
 _sig("hdc_controller_create", _status, _vp, _vp, ctypes.POINTER(_vp))
 _sig("hdc_controller_free", None, _vp)
@@ -161,6 +167,14 @@ _sig("hdc_robot_free", None, _vp)
 _sig("hdc_robot_num_joints", ctypes.c_int32, _vp)
 _sig("hdc_robot_num_bodies", ctypes.c_int32, _vp, ctypes.c_int)
 _sig("hdc_robot_body_positions", _status, _vp, ctypes.c_int, _f64p, _f64p, _f64p, _f64p)
+_sig("hdc_robot_name", _status, _vp, ctypes.POINTER(ctypes.c_char_p))
+_sig("hdc_robot_control_dt", _status, _vp, _f64p)
+_sig("hdc_robot_joint_name", _status, _vp, ctypes.c_int32, ctypes.POINTER(ctypes.c_char_p))
+_sig("hdc_robot_joint_limits", _status, _vp, _f64p, _f64p, _f64p, _f64p)
+_sig("hdc_robot_joint_gains", _status, _vp, _f64p, _f64p)
+_sig("hdc_robot_home_pose", _status, _vp, _f64p, _f64p, _f64p)
+_sig("hdc_robot_body_name", _status, _vp, ctypes.c_int, ctypes.c_int32, ctypes.POINTER(ctypes.c_char_p))
+_sig("hdc_robot_imu_body", _status, _vp, ctypes.POINTER(ctypes.c_char_p))
 _sig("hdc_obs_builder_create", _status, _vp, ctypes.c_int, ctypes.POINTER(_vp))
 _sig("hdc_obs_builder_create_for_model", _status, _vp, _vp, ctypes.POINTER(_vp))
 _sig("hdc_obs_builder_set_latency", _status, _vp, ctypes.c_double)
@@ -189,6 +203,19 @@ def _array(x, dtype, n: int, what: str) -> np.ndarray:
 
 def _ptr(a: np.ndarray, ptype):
     return a.ctypes.data_as(ptype)
+
+
+def _string(fn, *args) -> str:
+    """A string query (const char** out): the library's string, copied into a Python str."""
+    out = ctypes.c_char_p()
+    _check(fn(*args, ctypes.byref(out)))
+    return out.value.decode("utf-8", "replace")
+
+
+def _double(fn, *args) -> float:
+    out = ctypes.c_double()
+    _check(fn(*args, ctypes.byref(out)))
+    return out.value
 
 
 # ctypes narrows a Python int to a C integer silently (2**32 + 9 becomes 9): every integer bound
@@ -349,6 +376,51 @@ class Model(_Handle):
         _check(_lib.hdc_model_forward(self._handle, _ptr(o, _f32p), _ptr(x, _f32p), _ptr(lv, _i32p), _ptr(out, _f32p)))
         return out
 
+    # What the model was trained for (hdc.config "robot", "control_hz", "observation").
+    @property
+    def robot_name(self) -> str:
+        """hdc.config "robot" ("unitree_h1"); "" if the file has none."""
+        return _string(_lib.hdc_model_robot_name, self._handle)
+
+    @property
+    def control_hz(self) -> float:
+        """hdc.config "control_hz" (50.0 for the H1 models); 0.0 if the file has none."""
+        return _double(_lib.hdc_model_control_hz, self._handle)
+
+    @property
+    def goal(self) -> str:
+        """The goal set, "3point" or "full" (observation.goal); FormatError if the file has none."""
+        out = ctypes.c_int()
+        _check(_lib.hdc_model_goal(self._handle, ctypes.byref(out)))
+        return _BODY_SET_NAMES[out.value]
+
+    @property
+    def num_joints(self) -> int:
+        """Joints in observation.joints (19 for the H1 models); 0 if the file has no list."""
+        return int(_lib.hdc_model_num_joints(self._handle))
+
+    def joint_name(self, joint: int) -> str:
+        """Name of the model's joint `joint` (InvalidArgumentError outside [0, num_joints))."""
+        return _string(_lib.hdc_model_joint_name, self._handle, _int_arg(joint, "joint"))
+
+    @property
+    def joint_names(self) -> list:
+        """observation.joints: the joints in the model's order (FormatError if it is not strings)."""
+        if self.num_joints == 0:  # a bad list reports itself through joint_name
+            out = ctypes.c_char_p()
+            st = _lib.hdc_model_joint_name(self._handle, 0, ctypes.byref(out))
+            if st != E_INVALID_ARGUMENT:
+                _check(st)
+            return []
+        return [self.joint_name(j) for j in range(self.num_joints)]
+
+    @property
+    def obs_terms(self) -> int:
+        """The optional observation terms, OBS_TERM_LATENCY | OBS_TERM_PREV_ACTION flags."""
+        out = ctypes.c_uint32()
+        _check(_lib.hdc_model_obs_terms(self._handle, ctypes.byref(out)))
+        return int(out.value)
+
     def check_obs_builder(self, builder: "ObsBuilder") -> None:
         """Raises ShapeError if obs_dim differs from the builder's or action_dim from the
         robot's joint count (hdc_model_check_obs_builder)."""
@@ -405,6 +477,7 @@ class Controller(_Handle):
 BODIES_3POINT, BODIES_FULL = 0, 1
 OBS_TERM_LATENCY, OBS_TERM_PREV_ACTION = 1, 2  # hdc_obs_builder_terms flags
 _BODY_SETS = {"3point": BODIES_3POINT, "full": BODIES_FULL, BODIES_3POINT: BODIES_3POINT, BODIES_FULL: BODIES_FULL}
+_BODY_SET_NAMES = {BODIES_3POINT: "3point", BODIES_FULL: "full"}
 
 
 def _body_set(goal: Union[str, int]) -> int:
@@ -423,6 +496,40 @@ class Robot(_Handle):
         super().__init__()
         _check(_lib.hdc_robot_load(_path_arg(spec_json_path, "spec_json_path"), ctypes.byref(self._h)))
         self.num_joints = int(_lib.hdc_robot_num_joints(self._h))
+        # The spec's metadata, read once (the robot is immutable).
+        self.name = _string(_lib.hdc_robot_name, self._h)           # "unitree_h1"
+        self.control_dt = _double(_lib.hdc_robot_control_dt, self._h)  # policy period, s
+        self.imu_body = _string(_lib.hdc_robot_imu_body, self._h)     # "torso_link"
+        self.joint_names = [self.joint_name(j) for j in range(self.num_joints)]
+
+    def joint_name(self, joint: int) -> str:
+        """Name of joint `joint` (InvalidArgumentError outside [0, num_joints))."""
+        return _string(_lib.hdc_robot_joint_name, self._handle, _int_arg(joint, "joint"))
+
+    def joint_limits(self) -> dict:
+        """{"lower", "upper" [rad], "velocity" [rad/s], "effort" [Nm]}: float64 [num_joints] each."""
+        out = {k: np.empty(self.num_joints, np.float64) for k in ("lower", "upper", "velocity", "effort")}
+        _check(_lib.hdc_robot_joint_limits(self._handle, *(_ptr(a, _f64p) for a in out.values())))
+        return out
+
+    def joint_gains(self) -> Tuple[np.ndarray, np.ndarray]:
+        """(kp, kd) of the joints' PD law, float64 [num_joints] each."""
+        kp, kd = np.empty(self.num_joints, np.float64), np.empty(self.num_joints, np.float64)
+        _check(_lib.hdc_robot_joint_gains(self._handle, _ptr(kp, _f64p), _ptr(kd, _f64p)))
+        return kp, kd
+
+    def home_pose(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(root_pos [3], root_quat_wxyz [4], q [num_joints]) of the spec's home pose."""
+        pos, quat, q = np.empty(3), np.empty(4), np.empty(self.num_joints)
+        _check(_lib.hdc_robot_home_pose(self._handle, _ptr(pos, _f64p), _ptr(quat, _f64p), _ptr(q, _f64p)))
+        return pos, quat, q
+
+    def body_name(self, body_set: Union[str, int], body: int) -> str:
+        """Name of body `body` of a body set, in body_positions' order."""
+        return _string(_lib.hdc_robot_body_name, self._handle, _body_set(body_set), _int_arg(body, "body"))
+
+    def body_names(self, body_set: Union[str, int]) -> list:
+        return [self.body_name(body_set, b) for b in range(self.num_bodies(body_set))]
 
     def num_bodies(self, body_set: Union[str, int]) -> int:
         return int(_lib.hdc_robot_num_bodies(self._handle, _body_set(body_set)))

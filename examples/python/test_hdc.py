@@ -26,6 +26,11 @@ MODEL = os.path.join(ROOT, "tests", "data", "h1_tiny_3point.safetensors")
 TERMS_MODEL = os.path.join(ROOT, "tests", "data", "h1_tiny_full_terms.safetensors")
 TINY = os.path.join(ROOT, "tests", "data", "parity", "tiny_x0.safetensors")  # obs 7, actions 3, T_o 2, T_a 4, N 8
 SPEC = os.path.join(ROOT, "robots", "h1", "h1.json")
+with open(SPEC) as _f:
+    H1 = json.load(_f)  # the spec itself: what the metadata queries must return
+HOME_ROOT_POS = np.array(H1["home_root_pos"], np.float64)  # (0, 0, 0.98)
+HOME_QUAT = np.array(H1["home_root_quat_wxyz"], np.float64)
+HOME_Q = np.array([j["home"] for j in H1["joints"]], np.float64)  # hip_pitch -0.4, knee 0.8, ankle -0.4
 
 
 def test_version():
@@ -64,7 +69,7 @@ def c_example_last_action(model: str, ticks: int, seed: int) -> np.ndarray:
 def test_controller_loop_bit_identical_to_c(model):
     actions, latency, info = example.run(model, SPEC, ticks=20, seed=3)
     assert actions.shape == (20, 19) and np.isfinite(actions).all()
-    assert np.abs(actions - example.HOME_Q).max() < 1.0  # the test model's actions sit near home
+    assert np.abs(actions - HOME_Q).max() < 1.0  # the test model's actions sit near home
     again, _, _ = example.run(model, SPEC, ticks=20, seed=3)
     assert np.array_equal(actions.view(np.uint32), again.view(np.uint32))
     other, _, _ = example.run(model, SPEC, ticks=20, seed=4)
@@ -72,6 +77,71 @@ def test_controller_loop_bit_identical_to_c(model):
     c = c_example_last_action(model, 20, 3)
     assert c.shape == (19,)
     assert np.array_equal(actions[-1].view(np.uint32), c.view(np.uint32))
+
+
+def test_robot_metadata():
+    with hdc.Robot(SPEC) as robot:
+        assert robot.name == "unitree_h1" and robot.control_dt == 0.02 and robot.imu_body == "torso_link"
+        assert robot.joint_names == [j["name"] for j in H1["joints"]]
+        assert len(robot.joint_names) == 19 and robot.joint_names[0] == "left_hip_yaw_joint"
+        limits = robot.joint_limits()
+        for k in ("lower", "upper", "velocity", "effort"):
+            assert limits[k].shape == (19,) and limits[k].tolist() == [float(j[k]) for j in H1["joints"]]
+        assert (limits["lower"][3], limits["upper"][3], limits["velocity"][3], limits["effort"][3]) == \
+            (-0.26, 2.05, 14.0, 300.0)  # left_knee_joint
+        kp, kd = robot.joint_gains()
+        assert kp.tolist() == [float(j["kp"]) for j in H1["joints"]] and kd.tolist() == [float(j["kd"]) for j in H1["joints"]]
+        pos, quat, q = robot.home_pose()
+        assert pos.tolist() == [0.0, 0.0, 0.98] and quat.tolist() == [1.0, 0.0, 0.0, 0.0]
+        assert np.array_equal(q, HOME_Q) and q[[2, 3, 4]].tolist() == [-0.4, 0.8, -0.4]
+        assert robot.body_names("3point") == ["left_hand", "right_hand", "head"]
+        assert robot.body_names(hdc.BODIES_FULL) == H1["body_sets"]["full"]
+        with pytest.raises(hdc.InvalidArgumentError, match=r"hdc_robot_joint_name: joint = 19 is outside \[0, 19\)") as e:
+            robot.joint_name(19)
+        assert e.value.status == hdc.E_INVALID_ARGUMENT and e.value.message == hdc.last_error()
+        with pytest.raises(hdc.InvalidArgumentError, match=r"joint = -1 is outside"):
+            robot.joint_name(-1)
+        with pytest.raises(hdc.InvalidArgumentError, match=r"body = 3 is outside \[0, 3\) in the 3point set"):
+            robot.body_name("3point", 3)
+        with pytest.raises(hdc.InvalidArgumentError, match=r"joint = .* is outside \[-2147483648"):
+            robot.joint_name(2 ** 32)  # would wrap to 0 in ctypes
+    with pytest.raises(hdc.StateError, match="closed"):
+        robot.home_pose()
+
+
+def test_model_metadata(tmp_path):
+    with hdc.Model(MODEL) as m, hdc.Model(TERMS_MODEL) as tm, hdc.Model(TINY) as bare:
+        assert m.robot_name == "unitree_h1" and m.control_hz == 50.0 and m.goal == "3point"
+        assert m.obs_terms == 0 and tm.goal == "full"
+        assert tm.obs_terms == hdc.OBS_TERM_LATENCY | hdc.OBS_TERM_PREV_ACTION
+        assert m.num_joints == 19 == m.info.action_dim
+        assert m.joint_names == tm.joint_names == [j["name"] for j in H1["joints"]]
+        with pytest.raises(hdc.InvalidArgumentError, match=r"hdc_model_joint_name: joint = 19 is outside \[0, 19\)"):
+            m.joint_name(19)
+        # A file without the optional sections: empty answers, no goal.
+        assert bare.robot_name == "" and bare.control_hz == 0.0 and bare.obs_terms == 0
+        assert bare.num_joints == 0 and bare.joint_names == []
+        with pytest.raises(hdc.FormatError, match=r"hdc_model_goal: .*tiny_x0.safetensors.*has no \"observation.goal\""):
+            bare.goal
+    # A file whose observation.joints is not a list of strings loads (the list is only checked
+    # against a robot), but its joint names are a FormatError naming the file.
+    with open(MODEL, "rb") as f:
+        n = struct.unpack("<Q", f.read(8))[0]
+        header = json.loads(f.read(n))
+        data = f.read()
+    config = json.loads(header["__metadata__"]["hdc.config"])
+    config["observation"]["joints"][4] = 7
+    config["observation"]["goal"] = "hands"
+    header["__metadata__"]["hdc.config"] = json.dumps(config)
+    text = json.dumps(header).encode()
+    bad = tmp_path / "bad_joints.safetensors"
+    bad.write_bytes(struct.pack("<Q", len(text)) + text + data)
+    with hdc.Model(bad) as b:
+        assert b.num_joints == 0
+        with pytest.raises(hdc.FormatError, match=r"bad_joints.safetensors.*\"observation.joints\" \[4\] is not a string"):
+            b.joint_names
+        with pytest.raises(hdc.FormatError, match=r"\"observation.goal\" is 'hands' \(expected 3point or full\)"):
+            b.goal
 
 
 def test_forward():
@@ -142,26 +212,26 @@ def test_obs_builder_dims_and_layout():
         three, full = hdc.ObsBuilder(robot, "3point"), hdc.ObsBuilder(robot, hdc.BODIES_FULL)
         with pytest.raises(hdc.InvalidArgumentError, match="'hands'"):
             hdc.ObsBuilder(robot, "hands")
-        q = example.HOME_Q
+        q = HOME_Q
         for b, goal, dim, nb in ((three, "3point", 71, 3), (full, "full", 251, 23)):
             assert b.dim == dim
-            home = robot.body_positions(goal, example.HOME_ROOT_POS, example.HOME_QUAT, q)
+            home = robot.body_positions(goal, HOME_ROOT_POS, HOME_QUAT, q)
             assert home.shape == (nb, 3)
-            obs = b.build(example.HOME_ROOT_POS, example.HOME_QUAT, q, np.zeros(19), [0.1, 0.2, 0.3],
-                          example.HOME_QUAT, home, np.zeros((nb, 3)))
+            obs = b.build(HOME_ROOT_POS, HOME_QUAT, q, np.zeros(19), [0.1, 0.2, 0.3],
+                          HOME_QUAT, home, np.zeros((nb, 3)))
             assert obs.shape == (dim,) and obs.dtype == np.float32
             assert np.array_equal(obs[:19], q.astype(np.float32))
             assert np.allclose(obs[38:41], [0.1, 0.2, 0.3]) and np.allclose(obs[41:44], [0, 0, -1])
             assert np.allclose(obs[44:44 + 3 * nb], 0, atol=1e-12)  # the goal is where the bodies are
             with pytest.raises(hdc.ShapeError, match="ref_pos has"):
-                b.build(example.HOME_ROOT_POS, example.HOME_QUAT, q, np.zeros(19), np.zeros(3), example.HOME_QUAT,
+                b.build(HOME_ROOT_POS, HOME_QUAT, q, np.zeros(19), np.zeros(3), HOME_QUAT,
                         home[:-1], np.zeros((nb, 3)))
             with pytest.raises(hdc.InvalidArgumentError, match="quaternion is zero"):
-                b.build(example.HOME_ROOT_POS, np.zeros(4), q, np.zeros(19), np.zeros(3), example.HOME_QUAT, home,
+                b.build(HOME_ROOT_POS, np.zeros(4), q, np.zeros(19), np.zeros(3), HOME_QUAT, home,
                         np.zeros((nb, 3)))
         # A model's own builder, with the optional terms (latency, then the previous action).
-        home = robot.body_positions("full", example.HOME_ROOT_POS, example.HOME_QUAT, q)
-        args = (example.HOME_ROOT_POS, example.HOME_QUAT, q, np.zeros(19), [0.1, 0.2, 0.3], example.HOME_QUAT, home,
+        home = robot.body_positions("full", HOME_ROOT_POS, HOME_QUAT, q)
+        args = (HOME_ROOT_POS, HOME_QUAT, q, np.zeros(19), [0.1, 0.2, 0.3], HOME_QUAT, home,
                 np.zeros((23, 3)))
         with hdc.Model(TERMS_MODEL) as tm:
             lat = hdc.ObsBuilder(robot, model=tm)
