@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole offline-learning pipeline in CI time: procedural motions -> hdc-collect (pretrain
 # and posttrain) -> two-stage training with configs/tiny.json -> export -> the C++ controller
-# loads the weights and tracks one simulated second in MuJoCo.
+# loads the weights (exported to RUNS_DIR/h1-3point.safetensors, the default of train_h1.sh)
+# and tracks one simulated second in MuJoCo.
 #   tests/e2e/run_e2e.sh SOURCE_DIR BUILD_DIR PYTHON
 set -euo pipefail
 src=$1; build=$2; py=$3
@@ -12,10 +13,10 @@ for stage in pretrain posttrain; do
   "$tools/hdc-collect" --motions "$tmp/motions" --out "$tmp/$stage" --stage "$stage" --jobs 1 \
     --max-seconds 2 --episodes-per-shard 1 --seed 1 2> /dev/null
 done
-PYTHON=$py WEIGHTS_DIR=$tmp/weights TRAIN_ARGS="--threads 1 --no-progress" \
+PYTHON=$py TRAIN_ARGS="--threads 1 --no-progress" \
   "$src/training/scripts/train_h1.sh" 3point "$tmp/pretrain" "$tmp/posttrain" "$src/training/configs/tiny.json" "$tmp/runs" > /dev/null
 motion=$(ls "$tmp/motions"/*.csv | head -n 1)
-"$tools/hdc-track" --policy "$tmp/weights/h1-3point.safetensors" --motion "$motion" --max-seconds 1 --json "$tmp/track.json"
+"$tools/hdc-track" --policy "$tmp/runs/h1-3point.safetensors" --motion "$motion" --max-seconds 1 --json "$tmp/track.json"
 "$py" - "$tmp/track.json" <<'PY'
 import json, math, sys
 d = json.load(open(sys.argv[1]))

@@ -1,6 +1,6 @@
 """Export a training run to a deployable .safetensors model (docs/design.md tensor names and hdc.config).
 
-    /usr/bin/python3 -m hdc_training.export_run --run runs/h1-3point --out weights/h1-3point.safetensors
+    /usr/bin/python3 -m hdc_training.export_run --run runs/h1-3point --out runs/h1-3point.safetensors
 
 Uses the EMA weights of best.pt (lowest validation loss; last.pt if the run has no best.pt).
 The "observation" block (goal, joint names, body names, IMU body), "robot" and "control_hz"
@@ -108,7 +108,7 @@ def export_run(run: str | Path, out: str | Path, ckpt: str = "best", robot_spec:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="hdc_training.export_run", description=__doc__.split("\n\n")[0])
     ap.add_argument("--run", required=True, help="run directory written by hdc_training.train")
-    ap.add_argument("--out", required=True, help="output .safetensors (e.g. weights/h1-3point.safetensors)")
+    ap.add_argument("--out", required=True, help="output .safetensors (e.g. runs/h1-3point.safetensors; weights/ holds the shipped models)")
     ap.add_argument("--ckpt", default="best", help="best | last | a checkpoint path")
     ap.add_argument("--robot", default=str(DEFAULT_ROBOT), help="robot spec JSON (joint and body names)")
     ap.add_argument("--raw-weights", action="store_true", help="export the raw weights instead of the EMA")

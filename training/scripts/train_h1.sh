@@ -1,12 +1,17 @@
 #!/usr/bin/env bash
-# Two-stage HDC training for one goal set, then export to weights/ (docs/training.md).
-#   training/scripts/train_h1.sh GOAL PRETRAIN_DATA POSTTRAIN_DATA [CONFIG] [RUNS_DIR]
-#   e.g. training/scripts/train_h1.sh 3point data/pretrain data/posttrain
+# Two-stage HDC training for one goal set, then export to RUNS_DIR/h1-GOAL.safetensors
+# (docs/training.md).
+#   training/scripts/train_h1.sh [--out FILE.safetensors] GOAL PRETRAIN_DATA POSTTRAIN_DATA [CONFIG] [RUNS_DIR]
+#   e.g. training/scripts/train_h1.sh 3point data/pretrain data/posttrain   # -> runs/h1-3point.safetensors
 # GOAL is 3point or full. Re-running continues an interrupted stage (--resume) and skips a
-# finished one. Extra arguments for hdc_training.train go in $TRAIN_ARGS (e.g. "--threads 2");
-# $WEIGHTS_DIR replaces weights/ as the export folder.
+# finished one. Extra arguments for hdc_training.train go in $TRAIN_ARGS (e.g. "--threads 2").
+# The export never goes to weights/ unless asked: --out FILE (e.g. --out weights/h1-3point.safetensors)
+# names the file, $WEIGHTS_DIR the folder (FILE = $WEIGHTS_DIR/h1-GOAL.safetensors); RUNS_DIR defaults to runs/.
 set -euo pipefail
-[ $# -ge 3 ] || { sed -n '2,7p' "$0" >&2; exit 2; }
+usage() { sed -n '2,9p' "$0" >&2; exit 2; }
+OUT=
+if [ "${1:-}" = --out ]; then [ $# -ge 2 ] || usage; OUT=$2; shift 2; fi
+[ $# -ge 3 ] || usage
 GOAL=$1; PRE=$2; POST=$3
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 CONFIG=${4:-$ROOT/training/configs/cpu.json}
@@ -31,4 +36,5 @@ sys.exit(0 if t and t[-1]['step'] >= d['train']['steps'] else 1)" "$out/config.j
 }
 stage pre "$PRE"
 stage post "$POST" --init "$RUNS/h1-$GOAL-pre/best.pt"
-"$PY" -m hdc_training.export_run --run "$RUNS/h1-$GOAL-post" --out "${WEIGHTS_DIR:-$ROOT/weights}/h1-$GOAL.safetensors"
+[ -n "$OUT" ] || OUT=${WEIGHTS_DIR:-$RUNS}/h1-$GOAL.safetensors
+"$PY" -m hdc_training.export_run --run "$RUNS/h1-$GOAL-post" --out "$OUT"
