@@ -8,6 +8,7 @@ PKGS=(
   libmujoco-dev libosmesa6-dev ffmpeg
   clang libclang-rt-14-dev
   python3 python3-torch python3-numpy python3-pytest python3-tqdm python3-matplotlib python3-joblib
+  python3-setuptools python3-pip python3-venv
   libopenblas0-pthread
 )
 SUDO=""
