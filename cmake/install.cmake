@@ -25,6 +25,28 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/robots)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/robots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hdc/robots)
 endif()
 
+# The ctypes binding examples/python/hdc.py as the module `hdc`: on Debian <prefix>/lib/python3/
+# dist-packages is on sys.path for the prefix /usr; for another prefix set PYTHONPATH to it (or
+# point HDC_PYTHON_INSTALL_DIR at e.g. lib/python3.11/dist-packages, which Debian's python3
+# reads under /usr/local). The installed copy knows where libhdc.so is, relative to itself.
+set(HDC_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+    "Where cmake --install puts the Python module hdc.py (relative to the prefix)")
+if(IS_ABSOLUTE "${HDC_PYTHON_INSTALL_DIR}")
+  set(_hdc_py_dir "${HDC_PYTHON_INSTALL_DIR}")
+else()
+  set(_hdc_py_dir "${CMAKE_INSTALL_PREFIX}/${HDC_PYTHON_INSTALL_DIR}")
+endif()
+file(RELATIVE_PATH _hdc_py_libdir "${_hdc_py_dir}" "${CMAKE_INSTALL_FULL_LIBDIR}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/python/hdc.py)
+file(READ ${PROJECT_SOURCE_DIR}/examples/python/hdc.py _hdc_py)
+string(FIND "${_hdc_py}" "\n_INSTALLED_LIBDIR = None\n" _hdc_py_at)
+if(_hdc_py_at LESS 0)
+  message(FATAL_ERROR "examples/python/hdc.py lacks the line `_INSTALLED_LIBDIR = None` that install.cmake sets")
+endif()
+string(REPLACE "\n_INSTALLED_LIBDIR = None\n" "\n_INSTALLED_LIBDIR = \"${_hdc_py_libdir}\"\n" _hdc_py "${_hdc_py}")
+file(WRITE ${PROJECT_BINARY_DIR}/python/hdc.py "${_hdc_py}")
+install(FILES ${PROJECT_BINARY_DIR}/python/hdc.py DESTINATION ${HDC_PYTHON_INSTALL_DIR})
+
 install(EXPORT hdcTargets NAMESPACE hdc:: DESTINATION ${HDC_INSTALL_CMAKEDIR})
 configure_package_config_file(${CMAKE_CURRENT_LIST_DIR}/hdcConfig.cmake.in
   ${PROJECT_BINARY_DIR}/hdcConfig.cmake

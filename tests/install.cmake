@@ -1,6 +1,7 @@
 # Packaging test: installs this build into a temporary prefix, then configures and builds an
 # out-of-tree consumer (C++ via hdc::hdc, C via hdc::capi, and C again via pkg-config) against
-# it and runs the programs. Label "install". Not in sanitizer builds (the installed static
+# it and runs the programs, and imports the installed Python module (`import hdc`, which must
+# load the installed libhdc). Label "install". Not in sanitizer builds (the installed static
 # library would need the sanitizer runtime in every consumer).
 if(HDC_SANITIZE)
   return()
@@ -13,5 +14,7 @@ add_test(NAME "install: find_package(hdc) and pkg-config consumers"
     -DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}
     -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     -DCMAKE_GENERATOR=${CMAKE_GENERATOR}
+    -DHDC_PYTHON=${HDC_PYTHON}
+    -DHDC_PYTHON_INSTALL_DIR=${HDC_PYTHON_INSTALL_DIR}
     -P ${CMAKE_CURRENT_LIST_DIR}/install/run_consumer_test.cmake)
 set_tests_properties("install: find_package(hdc) and pkg-config consumers" PROPERTIES LABELS install TIMEOUT 300)

@@ -11,9 +11,10 @@
         ctl.reset(obs)
         action = ctl.step(obs)          # float32 [action_dim] joint targets
 
-The library is found through the HDC_LIBRARY environment variable (a path to libhdc.so), else
-in the repository's build/ folder next to this file, else by ctypes.util.find_library("hdc")
-(an installed libhdc). Arrays go in as numpy arrays (converted to contiguous float32 / float64
+The library is found through the HDC_LIBRARY environment variable (a path to libhdc.so), else,
+for the copy that `cmake --install` puts in <prefix>/lib/python3/dist-packages (HDC_PYTHON_INSTALL_DIR),
+in the installed library folder, else in the repository's build/ folder next to this file, else by
+ctypes.util.find_library("hdc") (a libhdc on the loader's path). Arrays go in as numpy arrays (converted to contiguous float32 / float64
 when they are not already; sizes are checked here, before the call) and come out as new numpy
 arrays. Every non-OK status raises an hdc.Error subclass carrying .status and .message (the
 library's hdc_last_error text). Threads: the C API's rules hold (a Model or Robot may be shared;
@@ -76,6 +77,11 @@ _ERRORS = {E_INVALID_ARGUMENT: InvalidArgumentError, E_IO: IoError, E_FORMAT: Fo
 # ---- the library -------------------------------------------------------------------------------
 
 
+# In the copy that `cmake --install` writes (cmake/install.cmake): the installed libhdc's folder
+# relative to this file's. None in the source tree.
+_INSTALLED_LIBDIR = None
+
+
 def _find_library() -> str:
     env = os.environ.get("HDC_LIBRARY")
     if env:
@@ -83,6 +89,11 @@ def _find_library() -> str:
             raise OSError(f"HDC_LIBRARY={env} is not a file")
         return env
     here = os.path.dirname(os.path.abspath(__file__))
+    if _INSTALLED_LIBDIR is not None:
+        for name in ("libhdc.so.0", "libhdc.so"):
+            installed = os.path.normpath(os.path.join(here, _INSTALLED_LIBDIR, name))
+            if os.path.isfile(installed):
+                return installed
     local = os.path.join(here, "..", "..", "build", "libhdc.so")
     if os.path.isfile(local):
         return os.path.normpath(local)

@@ -55,3 +55,33 @@ run("cc consumer.c $(pkg-config --cflags --libs hdc)" ${CMAKE_C_COMPILER} -std=c
     ${cflags} -DHDC_ROBOTS_DIR="${datadir}/robots" ${HDC_CONSUMER_SOURCE}/consumer.c -o ${WORK_DIR}/consumer_c_pc
     ${libs} -Wl,-rpath,${libdir})
 run("C consumer (pkg-config)" ${WORK_DIR}/consumer_c_pc)
+
+# The ctypes module: `import hdc` with PYTHONPATH at the installed folder alone must find the
+# installed libhdc (not the build tree's) and read the installed robot spec.
+if(HDC_PYTHON)
+  execute_process(COMMAND ${HDC_PYTHON} -c "import numpy" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+  if(NOT rc EQUAL 0)
+    message(STATUS "import hdc: skipped (${HDC_PYTHON} has no numpy)")
+  else()
+    if(IS_ABSOLUTE "${HDC_PYTHON_INSTALL_DIR}")
+      message(FATAL_ERROR "HDC_PYTHON_INSTALL_DIR=${HDC_PYTHON_INSTALL_DIR}: the install test needs it relative to the prefix")
+    endif()
+    set(pydir ${prefix}/${HDC_PYTHON_INSTALL_DIR})
+    run("import hdc from ${pydir}" ${CMAKE_COMMAND} -E env --unset=HDC_LIBRARY PYTHONPATH=${pydir}
+        ${HDC_PYTHON} -c "import hdc, sys\nr = hdc.Robot(sys.argv[1])\nprint(hdc.__file__, hdc._lib._name, hdc.version(), r.name)"
+        ${datadir}/robots/h1/h1.json)
+    separate_arguments(got UNIX_COMMAND "${last_output}")
+    list(GET got 0 module)
+    list(GET got 1 library)
+    file(REAL_PATH ${prefix} real_prefix)
+    file(REAL_PATH ${module} module)
+    file(REAL_PATH ${library} library)
+    foreach(p module library)
+      string(FIND "${${p}}" "${real_prefix}/" at)
+      if(NOT at EQUAL 0)
+        message(FATAL_ERROR "import hdc: the ${p} ${${p}} is not under the install prefix ${real_prefix}")
+      endif()
+    endforeach()
+    message(STATUS "${last_output}")
+  endif()
+endif()
