@@ -1,6 +1,6 @@
 """Tracked vs reference joint trajectories of one motion (like Figure 3 of the HDC paper).
 
-    python3 -m hdc_training.plot_tracking --trajectory LABEL=F.csv [--trajectory ...]
+    /usr/bin/python3 -m hdc_training.plot_tracking --trajectory LABEL=F.csv [--trajectory ...]
         [--joints left_knee_joint,left_shoulder_pitch_joint,...] --out F.png
 
 Each CSV is `hdc-track --trajectory` output (t, q_<joint>..., ref_<joint>...); the reference is

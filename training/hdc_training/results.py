@@ -1,9 +1,9 @@
 """Renders `hdc-eval --json` files into the Table-1 layout of docs/results.md.
 
-    python3 -m hdc_training.results --dir results [--policies oracle,h1-3point,h1-full]
+    /usr/bin/python3 -m hdc_training.results --dir results [--policies oracle,h1-3point,h1-full]
         [--splits val,holdout] [--envs clean,dr,dr_noise] [--reference oracle] [--out F.md]
-    python3 -m hdc_training.results --by-latency results/h1-full-val-dr.json [...]
-    python3 -m hdc_training.results --by-dr results/s*/h1-full-*-dr.json [--top 8]
+    /usr/bin/python3 -m hdc_training.results --by-latency results/h1-full-val-dr.json [...]
+    /usr/bin/python3 -m hdc_training.results --by-dr results/s*/h1-full-*-dr.json [--top 8]
 
 Files are named LABEL-SPLIT-ENV.json (scripts/eval-matrix.sh). One table per split: a row per
 policy and setting with Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel (mm, mm/frame², mm/frame, pooled
