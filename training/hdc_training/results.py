@@ -4,6 +4,7 @@
         [--splits val,holdout] [--envs clean,dr,dr_noise] [--reference oracle] [--out F.md]
     /usr/bin/python3 -m hdc_training.results --by-latency results/h1-full-val-dr.json [...]
     /usr/bin/python3 -m hdc_training.results --by-dr results/s*/h1-full-*-dr.json [--top 8]
+    /usr/bin/python3 -m hdc_training.results --summary results/*.json --out docs/results/X.json
 
 Files are named LABEL-SPLIT-ENV.json (scripts/eval-matrix.sh). One table per split: a row per
 policy and setting with Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel (mm, mm/frame², mm/frame, pooled
@@ -14,6 +15,8 @@ reference policy (success ratio, E_mpjpe ratio) that the issue's targets are sta
 --by-dr pools the episodes of dr runs and ranks every value of their DR samples (per_motion
 dr: latency, friction, COM offset, each body's mass scale, each joint's kp / kd scale) by how
 strongly it goes with a fall, then crosses the strongest one with the latency.
+--summary writes one compact JSON row per run (file name, policy, env, seed, motions, the
+columns above; no per-motion data): the data behind a table over many runs, small enough to keep.
 """
 from __future__ import annotations
 
@@ -154,6 +157,23 @@ def dr_table(files: List[Path], top: int = 8, cross: Optional[str] = None) -> st
     return "\n".join(rows)
 
 
+SUMMARY_KEYS = ("policy", "env", "seed", "motions", "ticks") + COLUMNS + ("tick_ms_p99",)
+
+
+def summary(files: List[Path]) -> dict:
+    rows = []
+    for f in files:
+        try:
+            d = json.loads(Path(f).read_text())
+        except (OSError, json.JSONDecodeError) as e:
+            raise ValueError(f"{f}: cannot read an hdc-eval --json file ({e})") from e
+        for k in COLUMNS + ("motions", "policy", "env", "seed"):
+            if k not in d:
+                raise ValueError(f"{f}: missing field '{k}' (not an hdc-eval --json file?)")
+        rows.append({"file": Path(f).name, **{k: d.get(k) for k in SUMMARY_KEYS}})
+    return {"format": "hdc-eval-summary-v1", "runs": rows}
+
+
 def render(dir_: Path, policies: List[str], splits: List[str], envs: List[str], reference: str) -> str:
     out: List[str] = []
     for s in splits:
@@ -173,17 +193,20 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--splits", default="val,holdout")
     ap.add_argument("--envs", default="clean,dr,dr_noise")
     ap.add_argument("--reference", default="oracle")
+    ap.add_argument("--summary", nargs="+", type=Path, metavar="JSON", help="one compact JSON row per run")
     ap.add_argument("--out", type=Path)
     a = ap.parse_args(argv)
-    if sum(x is not None for x in (a.dir, a.by_latency, a.by_dr)) != 1:
-        print("hdc-results: error: give one of --dir (Table 1), --by-latency (latency bins) or --by-dr (DR samples)",
-              file=sys.stderr)
+    if sum(x is not None for x in (a.dir, a.by_latency, a.by_dr, a.summary)) != 1:
+        print("hdc-results: error: give one of --dir (Table 1), --by-latency (latency bins), --by-dr (DR samples) "
+              "or --summary (compact rows)", file=sys.stderr)
         return 2
     if not a.bin_ms > 0:
         print(f"hdc-results: error: --bin-ms must be > 0, got {a.bin_ms}", file=sys.stderr)
         return 2
     try:
-        if a.by_latency:
+        if a.summary:
+            text = json.dumps(summary(a.summary), indent=1) + "\n"
+        elif a.by_latency:
             text = latency_table(a.by_latency, a.bin_ms)
         elif a.by_dr:
             text = dr_table(a.by_dr, a.top, a.cross)

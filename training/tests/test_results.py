@@ -24,6 +24,22 @@ def test_table_has_ratios_to_reference(tmp_path: Path) -> None:
     assert "| oracle | clean | not run |" in text
 
 
+def test_summary_keeps_one_row_per_run(tmp_path: Path, capsys) -> None:
+    _eval(tmp_path, "oracle", "val", "dr", 1.0, 10.0)
+    d = json.loads((tmp_path / "oracle-val-dr.json").read_text())
+    d.update(seed=3, per_motion=[{"name": "m"}])
+    (tmp_path / "oracle-val-dr.json").write_text(json.dumps(d))
+    out = tmp_path / "s.json"
+    assert results.main(["--summary", str(tmp_path / "oracle-val-dr.json"), "--out", str(out)]) == 0
+    rows = json.loads(out.read_text())["runs"]
+    assert rows == [{"file": "oracle-val-dr.json", "policy": "oracle", "env": "dr", "seed": 3, "motions": 4,
+                     "ticks": None, "success_rate": 1.0, "mpjpe_g_mm": 20.0, "mpjpe_mm": 10.0, "acc_mm": 0.5,
+                     "vel_mm": 0.7, "tick_ms_p50": 0.25, "tick_ms_p99": None}]
+    (tmp_path / "bad.json").write_text('{"policy": "x"}')
+    assert results.main(["--summary", str(tmp_path / "bad.json")]) == 2
+    assert "bad.json" in capsys.readouterr().err
+
+
 def test_bad_file_names_the_file(tmp_path: Path, capsys) -> None:
     (tmp_path / "oracle-val-dr.json").write_text('{"policy": "oracle"}')
     assert results.main(["--dir", str(tmp_path), "--policies", "oracle", "--splits", "val", "--envs", "dr"]) == 2
