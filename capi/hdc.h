@@ -94,6 +94,17 @@ HDC_API const char* hdc_status_str(hdc_status s);
  * until that thread's next failing call. Never fails. */
 HDC_API const char* hdc_last_error(void);
 
+/* ---- shipped data ------------------------------------------------------------------- */
+
+/* Finds a file of the data libhdc ships, `relative` to the data folder ("robots/h1/h1.json",
+ * "weights/h1-full.safetensors"), in the first of: the folder named by the environment variable
+ * HDC_DATA_DIR, the installed <prefix>/share/hdc found relative to libhdc.so (so a moved prefix
+ * finds its own), the source tree the library was built from. Writes the path, NUL-terminated,
+ * to out[0 .. out_size). HDC_E_IO when no folder has it (the message names every place looked),
+ * HDC_E_INVALID_ARGUMENT for NULL arguments or when out_size is too small (the message gives the
+ * size needed). */
+HDC_API hdc_status hdc_data_path(const char* relative, char* out, size_t out_size);
+
 /* ---- logging ------------------------------------------------------------------------ */
 
 typedef enum { HDC_LOG_ERROR = 0, HDC_LOG_WARNING = 1, HDC_LOG_INFO = 2 } hdc_log_level;

@@ -3,8 +3,8 @@
 #   hdc::hdc   the C++ library (headers <hdc/...> + the static loaders libhdc_core.a); its
 #              dependencies Eigen3, nlohmann_json and urdfdom are found through find_dependency
 #   hdc::capi  libhdc.so, the C API; its header installs as <hdc.h>
-# plus pkg-config files hdc.pc (C API) and hdc-cpp.pc (C++ library), and the robot
-# descriptions under share/hdc/robots (hdc_DATA_DIR in the package).
+# plus pkg-config files hdc.pc (C API) and hdc-cpp.pc (C++ library), the tools in bin/ and the
+# data under share/hdc (hdc_DATA_DIR in the package): robots, shipped weights, demo motions.
 # tests/install.cmake installs into a temporary prefix and builds consumers against it.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -21,9 +21,33 @@ install(TARGETS hdc_core hdc_capi EXPORT hdcTargets
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/hdc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES ${PROJECT_SOURCE_DIR}/capi/hdc.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The data: share/hdc/robots, share/hdc/weights (the shipped models; their cards are
+# docs/models/NAME.md), share/hdc/motions (the demo motions of examples/motions).
 if(EXISTS ${PROJECT_SOURCE_DIR}/robots)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/robots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hdc/robots)
 endif()
+file(GLOB _hdc_weights ${PROJECT_SOURCE_DIR}/weights/*.safetensors)
+install(FILES ${_hdc_weights} DESTINATION ${CMAKE_INSTALL_DATADIR}/hdc/weights)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/motions/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hdc/motions)
+
+# hdc::data_path (src/data_path.cpp) looks for that data relative to the running binary, so a
+# moved prefix still finds its own: bin → share/hdc, lib → share/hdc, then the source tree.
+file(RELATIVE_PATH _hdc_data_from_bin ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_DATADIR}/hdc)
+file(RELATIVE_PATH _hdc_data_from_lib ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/hdc)
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/src/data_path.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  HDC_DATA_FROM_BINDIR="${_hdc_data_from_bin}" HDC_DATA_FROM_LIBDIR="${_hdc_data_from_lib}"
+  HDC_DATA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The tools and the installable examples, where built (they are defined in subdirectories,
+# after this file: installed at the end of the configure step).
+function(_hdc_install_programs)
+  foreach(t hdc-track hdc-eval hdc-collect hdc-motions hdc-soak hdc-oracle-probe hdc-bench hdc-demo hdc-h1-deploy)
+    if(TARGET ${t})
+      install(TARGETS ${t} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    endif()
+  endforeach()
+endfunction()
+cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL _hdc_install_programs)
 
 # The ctypes binding examples/python/hdc.py as the module `hdc`: on Debian <prefix>/lib/python3/
 # dist-packages is on sys.path for the prefix /usr; for another prefix set PYTHONPATH to it (or

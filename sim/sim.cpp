@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "hdc/data_path.h"
 #include "hdc/error.h"
 #include "hdc/input_file.h"
 
@@ -46,8 +47,8 @@ void RobotConfig::validate() const {
   if (root_body.empty() || imu_body.empty()) throw Error(Status::InvalidArgument, "robot config: no root or IMU body");
 }
 
-std::string default_scene_path() { return std::string(HDC_ROBOTS_DIR) + "/h1/h1.xml"; }
-std::string default_spec_path() { return std::string(HDC_ROBOTS_DIR) + "/h1/h1.json"; }
+std::string default_scene_path() { return data_path("robots/h1/h1.xml"); }
+std::string default_spec_path() { return data_path("robots/h1/h1.json"); }
 
 // ---------------------------------------------------------------- SimModel
 

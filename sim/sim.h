@@ -53,7 +53,8 @@ struct RobotConfig {
   void validate() const;  // throws hdc::Error(InvalidArgument/Shape)
 };
 
-// Paths of the H1 scene and robot spec that ship in robots/h1/.
+// Paths of the H1 scene and robot spec that ship in robots/h1/, as hdc::data_path finds them
+// ($HDC_DATA_DIR, the installed share/hdc, the source tree); throws hdc::Error(IO) if none has them.
 std::string default_scene_path();
 std::string default_spec_path();
 

@@ -9,8 +9,10 @@
  * step) p50 / max and the last action. Every call's status is checked; a failure prints one line
  * with hdc_last_error() and exits 1.
  *
- *   hdc-c-example MODEL.safetensors [--robot robots/h1/h1.json] [--ticks N] [--seed S] [--realtime]
+ *   hdc-c-example MODEL.safetensors [--robot SPEC.json] [--ticks N] [--seed S] [--realtime]
  *
+ * Without --robot the spec is robots/h1/h1.json as hdc_data_path() finds it ($HDC_DATA_DIR, the
+ * installed share/hdc next to libhdc.so, the source tree).
  * --realtime sleeps to absolute deadlines one control period apart (20 ms for the H1) (clock_nanosleep, TIMER_ABSTIME) like a robot
  * loop and counts overruns; without it the ticks run back to back.
  */
@@ -102,7 +104,8 @@ static void goal_at(double t, const double* home_xyz, int num_bodies, const int 
 
 int main(int argc, char** argv) {
   const char* model_path = NULL;
-  const char* robot_path = "robots/h1/h1.json";
+  const char* robot_path = NULL;
+  char found_robot[4096];
   long ticks = 100;
   unsigned long long seed = 1;
   int realtime = 0, i;
@@ -154,6 +157,10 @@ int main(int argc, char** argv) {
     }
   }
   if (!model_path) usage();
+  if (!robot_path) {
+    CHECK(hdc_data_path("robots/h1/h1.json", found_robot, sizeof found_robot));
+    robot_path = found_robot;
+  }
 
   CHECK(hdc_model_load(model_path, &model));
   CHECK(hdc_model_info_get(model, &info));
@@ -257,7 +264,7 @@ int main(int argc, char** argv) {
   printf("model %s: obs_dim %d, action_dim %d, %lld parameters, %s goals, %g Hz\n", model_path, (int)info.obs_dim,
          (int)info.action_dim, (long long)info.num_params, goal_set == HDC_BODIES_3POINT ? "3point" : "full",
          control_hz);
-  printf("robot %s: %d joints, control_dt %g s, IMU body %s\n", robot_name, num_joints, period, imu_body);
+  printf("robot %s (%s): %d joints, control_dt %g s, IMU body %s\n", robot_name, robot_path, num_joints, period, imu_body);
   printf("ticks %ld", ticks);
   if (realtime) printf(" (realtime %g Hz)", 1.0 / period);
   printf(", tick latency p50 %.1f us, max %.1f us", 1e6 * latency[ticks / 2], 1e6 * latency[ticks - 1]);

@@ -4,10 +4,11 @@ The robot is a kinematic stand-in held at the spec's home pose (no simulator) wh
 both hands around a circle; the observation is the one the model was trained with (its goal set and
 optional latency / prev_action terms, read from the file). Joint count, home pose, control period
 and the hands' body indices come from the library's metadata queries (Robot.home_pose,
-Robot.control_dt, Robot.body_names, Model.goal), as in the C example.
+Robot.control_dt, Robot.body_names, Model.goal), as in the C example. Without --robot the spec is
+robots/h1/h1.json as hdc.data_path finds it ($HDC_DATA_DIR, the installed share/hdc, the source tree).
 
     HDC_LIBRARY=build/libhdc.so /usr/bin/python3 examples/python/example.py MODEL.safetensors \\
-        [--robot robots/h1/h1.json] [--ticks N] [--seed S]
+        [--robot SPEC.json] [--ticks N] [--seed S]
 """
 from __future__ import annotations
 
@@ -91,12 +92,13 @@ def run(model_path: str, robot_path: str, ticks: int, seed: int) -> tuple:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("model")
-    ap.add_argument("--robot", default="robots/h1/h1.json")
+    ap.add_argument("--robot", help="robot spec (default: robots/h1/h1.json found by hdc.data_path)")
     ap.add_argument("--ticks", type=int, default=100)
     ap.add_argument("--seed", type=int, default=1)
     args = ap.parse_args(argv)
     try:
-        actions, latency, info = run(args.model, args.robot, args.ticks, args.seed)
+        robot = args.robot or hdc.data_path("robots/h1/h1.json")
+        actions, latency, info = run(args.model, robot, args.ticks, args.seed)
     except hdc.Error as e:  # the library's message names the function and the file
         print(f"example.py: {e}", file=sys.stderr)
         return 1

@@ -153,6 +153,7 @@ def _sig(name: str, restype, *argtypes) -> None:
 _sig("hdc_version", ctypes.c_char_p)
 _sig("hdc_status_str", ctypes.c_char_p, _status)
 _sig("hdc_last_error", ctypes.c_char_p)
+_sig("hdc_data_path", _status, ctypes.c_char_p, ctypes.c_char_p, ctypes.c_size_t)
 _sig("hdc_log_set", None, _LOG_FN, _vp)
 _sig("hdc_schedule_alpha_bar", _status, ctypes.POINTER(_ScheduleParams), ctypes.c_int32, _f64p)
 _sig("hdc_schedule_posterior", _status, ctypes.POINTER(_ScheduleParams), ctypes.c_int32, ctypes.c_int32, _f64p, _f64p,
@@ -275,6 +276,15 @@ def status_str(status: int) -> str:
 def last_error() -> str:
     """This thread's last failure message (hdc_last_error())."""
     return _lib.hdc_last_error().decode("utf-8", "replace")
+
+
+def data_path(relative: str) -> str:
+    """The path of a file of libhdc's shipped data, e.g. data_path("robots/h1/h1.json"):
+    $HDC_DATA_DIR, the installed share/hdc next to libhdc.so, then the source tree
+    (hdc_data_path()). Raises IoError naming every place looked."""
+    buf = ctypes.create_string_buffer(4096)
+    _check(_lib.hdc_data_path(_path_arg(relative, "relative"), buf, len(buf)))
+    return os.fsdecode(buf.value)
 
 
 _log_keep = None  # the installed callback must outlive the C library's use of it

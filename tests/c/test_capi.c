@@ -59,6 +59,22 @@ int main(void) {
   EXPECT(strcmp(hdc_status_str(HDC_E_NONFINITE), "non-finite value") == 0);
   EXPECT(strcmp(hdc_status_str((hdc_status)99), "unknown status") == 0);
 
+  /* hdc_data_path: the shipped robot is found (the source tree's, unless $HDC_DATA_DIR has one),
+   * a short buffer and NULLs are refused, a missing file is an I/O error naming the places. */
+  {
+    char path[4096], tiny[8];
+    const char* rel = "robots/h1/h1.json";
+    EXPECT(hdc_data_path(rel, path, sizeof path) == HDC_OK);
+    EXPECT(strlen(path) > strlen(rel) && strcmp(path + strlen(path) - strlen(rel), rel) == 0);
+    EXPECT(hdc_data_path(rel, tiny, sizeof tiny) == HDC_E_INVALID_ARGUMENT);
+    EXPECT(strstr(hdc_last_error(), "out_size = 8 is too small") != NULL);
+    EXPECT(hdc_data_path(NULL, path, sizeof path) == HDC_E_INVALID_ARGUMENT);
+    EXPECT(hdc_data_path(rel, NULL, 0) == HDC_E_INVALID_ARGUMENT);
+    EXPECT(hdc_data_path("weights/no-such-model.safetensors", path, sizeof path) == HDC_E_IO);
+    EXPECT(strstr(hdc_last_error(), "hdc_data_path: weights/no-such-model.safetensors: not found") != NULL);
+    EXPECT(strstr(hdc_last_error(), HDC_SOURCE_DIR " (source tree)") != NULL);
+  }
+
   for (sched = 0; sched < 2; ++sched) {
     for (ni = 0; ni < 3; ++ni) {
       p.num_levels = ns[ni];

@@ -26,7 +26,7 @@ using Eigen::VectorXd;
 
 struct World {
   World()
-      : model(hdc::RobotModel::load(std::string(HDC_ROBOTS_DIR) + "/h1/h1.json")),
+      : model(hdc::RobotModel::load(hdc::sim::default_spec_path())),
         scene(std::make_shared<const hdc::sim::SimModel>(hdc::sim::default_scene_path(),
                                                          hdc::sim::RobotConfig::from_spec(model->spec()))),
         robot(scene, model->spec()) {
