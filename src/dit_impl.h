@@ -1,8 +1,8 @@
 // src/dit_impl.h — the DiT's internals behind hdc/dit.h (private: not installed).
 //
-// Performance layout: all weights live in one 64-byte-aligned float arena, each matrix
-// row-major with rows padded to a multiple of 16 floats (zeros), so the linear kernel streams
-// every weight exactly once per call with aligned SIMD loads. Weight matrices that the file
+// Performance layout: all weights live in one 64-byte-aligned float arena, each matrix packed
+// in panels (Lin below) that the linear kernel reads once per call as one stream of aligned
+// vectors; vectors and tables are stored flat. Weight matrices that the file
 // stores as BF16 stay BF16 in memory (a second, 16-bit arena) and are widened to float32 inside
 // the kernel: the arithmetic is unchanged (bf16 -> f32 is exact), the bytes streamed per tick
 // halve, and that is what bounds a tick of a large model. time_mlp(sinus(k)) depends only
@@ -40,37 +40,36 @@ struct AlignedFloats {
   const float* data() const noexcept { return ptr.get(); }
 };
 
-// y[t][j] = (accumulate ? y[t][j] : 0) + b[j] + Σ_i w[j][i] x[t][i], t < T, j < out;
-// w is [out][ldw], x rows have ldx >= ldw floats with zeros beyond the input width.
-using LinearFn = void (*)(const float* w, const float* b, int out, int ldw, const float* x, int ldx, int T,
-                          float* y, int ldy, bool accumulate) noexcept;
-LinearFn linear_kernel(Kernel k) noexcept;
-// The same with w as bfloat16 bit patterns (the upper 16 bits of the float32), 16-byte aligned rows.
-using LinearBf16Fn = void (*)(const uint16_t* w, const float* b, int out, int ldw, const float* x, int ldx, int T,
-                              float* y, int ldy, bool accumulate) noexcept;
-LinearBf16Fn linear_bf16_kernel(Kernel k) noexcept;
-
-// A linear layer inside the arenas: w (float32) or wh (bf16) is set.
+// A linear layer y = x Wᵀ + b inside the arenas (w float32 or wh bf16 is set), W packed in
+// panels of kPanel outputs: panel p holds outputs [64p, 64p + w) for every input, input-major,
+// w padded to a multiple of 16 with zeros, so one call reads the weights as a single stream
+// (model_kernels.cpp says why). float32: element (output 64p + c, input i) at
+// p·64·in + i·wp + c (wp = the padded width). bf16: inputs 2k and 2k+1 of output c share one
+// 32-bit word (low half 2k, high half 2k+1) at word p·32·in2 + k·wp + c, in2 = in rounded up
+// to even, so a shift and a mask widen both.
+constexpr int kPanel = 64;
 struct Lin {
   const float* w = nullptr;
-  const float* b = nullptr;
-  int out = 0, in = 0, ld = 0;
   const uint16_t* wh = nullptr;
-  // Rows [first, first + count) of this layer.
-  Lin rows(int first, int count) const noexcept {
-    const ptrdiff_t off = static_cast<ptrdiff_t>(first) * ld;
-    return Lin{w ? w + off : nullptr, b + first, count, in, ld, wh ? wh + off : nullptr};
-  }
-  size_t bytes() const noexcept {  // weights + bias streamed by one call
-    return static_cast<size_t>(out) * ld * (wh ? sizeof(uint16_t) : sizeof(float)) + static_cast<size_t>(out) * sizeof(float);
-  }
+  const float* b = nullptr;
+  int out = 0, in = 0;
+  static size_t weight_elements(int out, int in, bool bf16) noexcept;  // packed size
+  size_t bytes() const noexcept;  // weights + bias streamed by one call
 };
+
+// y[t][j] = (accumulate ? y[t][j] : 0) + b[j] + Σ_i W[j][i] x[t][i], t < T, j < out; reads
+// x[t][0..in) and writes y[t][0..out) only.
+using LinearFn = void (*)(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool accumulate) noexcept;
+LinearFn linear_kernel(Kernel k) noexcept;
+
 struct Norm {
   const float* g = nullptr;
   const float* b = nullptr;
 };
+// Self-attention projects Q, K and V in one call (in_proj); cross-attention splits in_proj
+// into Q (rows [0, d), per decode) and K/V (rows [d, 3d), once per encode).
 struct Attn {
-  Lin in_proj, out_proj;
+  Lin in_proj, q_proj, kv_proj, out_proj;
 };
 struct Layer {
   Attn self_attn, cross_attn;
@@ -99,10 +98,7 @@ struct DiTImpl {
   void decode(const float* noisy, const int* levels, float* out, DiTWorkspaceImpl& ws) const noexcept;
 
   void linear(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool acc) const noexcept {
-    if (l.wh)
-      linear_bf16_(l.wh, l.b, l.out, l.ld, x, ldx, T, y, ldy, acc);
-    else
-      linear_(l.w, l.b, l.out, l.ld, x, ldx, T, y, ldy, acc);
+    linear_(l, x, ldx, T, y, ldy, acc);
   }
   void layer_norm(const Norm& n, const float* x, int T, float* y) const noexcept;
   void gelu(float* x, int T) const noexcept;
@@ -121,8 +117,8 @@ struct DiTImpl {
   ArenaPlan plan_arenas(const std::vector<TensorSpec>& specs, const std::map<std::string, Tensor>& tensors,
                         size_t max_table_floats) const;
   struct Placement {  // where each tensor landed in the arenas
-    std::map<std::string, const float*> f32;
-    std::map<std::string, const uint16_t*> bf16;
+    std::map<std::string, const float*> f32;  // every tensor but the weight matrices
+    std::map<std::string, Lin> lin;           // packed weights (biases unset), by matrix name[:part]
     float* end = nullptr;  // the first float after the tensors (the level table goes there)
   };
   Placement copy_tensors(const std::vector<TensorSpec>& specs, const std::map<std::string, Tensor>& tensors);
@@ -133,7 +129,6 @@ struct DiTImpl {
   int num_levels_ = 0;
   Kernel kernel_ = Kernel::Auto;
   LinearFn linear_ = nullptr;
-  LinearBf16Fn linear_bf16_ = nullptr;
   int64_t num_params_ = 0;
   int bf16_matrices_ = 0, num_matrices_ = 0;
   int ld_d_ = 0, ld_f_ = 0, ld_t_ = 0, ld_obs_ = 0, ld_act_ = 0;  // padded row strides

@@ -66,10 +66,11 @@ std::vector<TensorSpec> expected_tensors(const ModelConfig& c) {
 namespace detail {
 namespace {
 
-// Matrices get padded rows; vectors are padded at the end only.
-size_t padded_ld(const TensorSpec& s) { return s.shape.size() == 2 ? pad16(static_cast<size_t>(s.shape[1])) : 0; }
+// Every tensor but a weight matrix is stored flat, padded at the end to 16 floats.
 size_t padded_size(const TensorSpec& s) {
-  return s.shape.size() == 2 ? static_cast<size_t>(s.shape[0]) * padded_ld(s) : pad16(static_cast<size_t>(s.shape[0]));
+  size_t n = 1;
+  for (int64_t d : s.shape) n *= static_cast<size_t>(d);
+  return pad16(n);
 }
 // A linear layer's weight matrix: 2-D and not one of the *_pos_emb tables (those are added,
 // not multiplied, and stay float32 like every vector).
@@ -83,43 +84,74 @@ bool stored_as_bf16(const TensorSpec& s, const std::map<std::string, Tensor>& te
   return it != tensors.end() && it->second.stored == DType::BF16;
 }
 
-// Layer views into the arenas, by tensor name.
-void bind_matrix(const DiTImpl::Placement& at, const std::string& n, Lin& l) {
-  auto h = at.bf16.find(n);
-  if (h != at.bf16.end())
-    l.wh = h->second;
-  else
-    l.w = at.f32.at(n);
+// The layers a weight matrix is packed as: cross-attention's in_proj is used as Q (per decode)
+// and as K/V (per encode), so its row ranges are two layers; every other matrix is one.
+struct Part {
+  std::string name;
+  int first, rows;
+};
+std::vector<Part> parts(const TensorSpec& s) {
+  const int rows = static_cast<int>(s.shape[0]);
+  const std::string cross = "multihead_attn.in_proj_weight";
+  if (s.name.size() > cross.size() && s.name.compare(s.name.size() - cross.size(), cross.size(), cross) == 0)
+    return {{s.name + ":q", 0, rows / 3}, {s.name + ":kv", rows / 3, rows - rows / 3}};
+  return {{s.name, 0, rows}};
 }
-Lin bind_lin(const DiTImpl::Placement& at, const std::string& n, int out, int in) {
-  Lin l;
-  bind_matrix(at, n + ".weight", l);
-  l.b = at.f32.at(n + ".bias");
-  l.out = out;
-  l.in = in;
-  l.ld = pad16(in);
+
+// Rows [first, first + rows) of src ([*][cols], row-major) into panels (dit_impl.h, Lin).
+void pack_f32(const float* src, int cols, int first, int rows, float* dst) {
+  for (int r = 0; r < rows; ++r) {
+    const int p = r / kPanel, c = r % kPanel, wp = pad16(std::min(kPanel, rows - p * kPanel));
+    float* d = dst + static_cast<size_t>(p) * kPanel * cols + c;
+    const float* s = src + static_cast<size_t>(first + r) * cols;
+    for (int i = 0; i < cols; ++i) d[static_cast<size_t>(i) * wp] = s[i];
+  }
+}
+void pack_bf16(const float* src, int cols, int first, int rows, uint16_t* dst) {
+  const int in2 = (cols + 1) / 2 * 2;
+  for (int r = 0; r < rows; ++r) {
+    const int p = r / kPanel, c = r % kPanel, wp = pad16(std::min(kPanel, rows - p * kPanel));
+    uint16_t* d = dst + static_cast<size_t>(p) * kPanel * in2 + 2 * c;
+    const float* s = src + static_cast<size_t>(first + r) * cols;
+    for (int i = 0; i < cols; ++i) {
+      // Exact: the float32 values came from bf16, so their low 16 bits are zero.
+      uint32_t bits;
+      std::memcpy(&bits, s + i, sizeof bits);
+      d[static_cast<size_t>(i / 2) * 2 * wp + (i & 1)] = static_cast<uint16_t>(bits >> 16);
+    }
+  }
+}
+
+// Layer views into the arenas, by tensor name.
+Lin bind_lin(const DiTImpl::Placement& at, const std::string& weight, const float* bias) {
+  Lin l = at.lin.at(weight);
+  l.b = bias;
   return l;
+}
+Lin bind_lin(const DiTImpl::Placement& at, const std::string& n) {
+  return bind_lin(at, n + ".weight", at.f32.at(n + ".bias"));
 }
 Norm bind_norm(const DiTImpl::Placement& at, const std::string& n) {
   return Norm{at.f32.at(n + ".weight"), at.f32.at(n + ".bias")};
 }
-Attn bind_attn(const DiTImpl::Placement& at, const std::string& n, int d, int ld_d) {
+Attn bind_attn(const DiTImpl::Placement& at, const std::string& n, bool cross, int d) {
   Attn a;
-  a.in_proj.b = at.f32.at(n + ".in_proj_bias");
-  a.in_proj.out = 3 * d;
-  a.in_proj.in = d;
-  a.in_proj.ld = ld_d;
-  bind_matrix(at, n + ".in_proj_weight", a.in_proj);
-  a.out_proj = bind_lin(at, n + ".out_proj", d, d);
+  const float* b = at.f32.at(n + ".in_proj_bias");
+  if (cross) {
+    a.q_proj = bind_lin(at, n + ".in_proj_weight:q", b);
+    a.kv_proj = bind_lin(at, n + ".in_proj_weight:kv", b + d);
+  } else {
+    a.in_proj = bind_lin(at, n + ".in_proj_weight", b);
+  }
+  a.out_proj = bind_lin(at, n + ".out_proj");
   return a;
 }
-Layer bind_layer(const DiTImpl::Placement& at, const std::string& n, bool decoder, const ModelConfig& c, int ld_d) {
-  const int d = c.d_model;
+Layer bind_layer(const DiTImpl::Placement& at, const std::string& n, bool decoder, const ModelConfig& c) {
   Layer l;
-  l.self_attn = bind_attn(at, n + ".self_attn", d, ld_d);
-  if (decoder) l.cross_attn = bind_attn(at, n + ".multihead_attn", d, ld_d);
-  l.linear1 = bind_lin(at, n + ".linear1", c.ffn_dim, d);
-  l.linear2 = bind_lin(at, n + ".linear2", d, c.ffn_dim);
+  l.self_attn = bind_attn(at, n + ".self_attn", false, c.d_model);
+  if (decoder) l.cross_attn = bind_attn(at, n + ".multihead_attn", true, c.d_model);
+  l.linear1 = bind_lin(at, n + ".linear1");
+  l.linear2 = bind_lin(at, n + ".linear2");
   l.norm1 = bind_norm(at, n + ".norm1");
   l.norm2 = bind_norm(at, n + ".norm2");
   if (decoder) l.norm3 = bind_norm(at, n + ".norm3");
@@ -133,7 +165,6 @@ DiTImpl::DiTImpl(const ModelConfig& config, int num_levels, const std::map<std::
     : config_(config), num_levels_(num_levels), kernel_(kernel) {
   check_arguments(num_levels, kernel);
   linear_ = linear_kernel(kernel);
-  linear_bf16_ = linear_bf16_kernel(kernel);
   set_strides();
   const std::vector<TensorSpec> specs = expected_tensors(config);
   const ArenaPlan plan = plan_arenas(specs, tensors, max_table_floats);
@@ -165,7 +196,15 @@ void DiTImpl::set_strides() noexcept {
 DiTImpl::ArenaPlan DiTImpl::plan_arenas(const std::vector<TensorSpec>& specs,
                                         const std::map<std::string, Tensor>& tensors, size_t max_table_floats) const {
   ArenaPlan plan;
-  for (const auto& s : specs) (stored_as_bf16(s, tensors) ? plan.bf16 : plan.floats) += padded_size(s);
+  for (const auto& s : specs) {
+    if (!is_weight_matrix(s)) {
+      plan.floats += padded_size(s);
+      continue;
+    }
+    const bool bf16 = stored_as_bf16(s, tensors);
+    for (const Part& p : parts(s))
+      (bf16 ? plan.bf16 : plan.floats) += Lin::weight_elements(p.rows, static_cast<int>(s.shape[1]), bf16);
+  }
   const size_t table_floats = static_cast<size_t>(num_levels_ + 1) * ld_d_;
   plan.tabulate = table_floats <= max_table_floats;
   if (plan.tabulate) plan.floats += table_floats;
@@ -186,29 +225,31 @@ DiTImpl::Placement DiTImpl::copy_tensors(const std::vector<TensorSpec>& specs,
                                      ", expected " + shape_str(s.shape) + " = " + s.dims);
     const float* src = it->second.data.data();
     if (s.name.compare(0, 5, "norm.") != 0) num_params_ += it->second.numel();
-    if (is_weight_matrix(s)) ++num_matrices_;
-    if (stored_as_bf16(s, tensors)) {
-      // Exact: the float32 values came from bf16, so their low 16 bits are zero.
-      const size_t rows = static_cast<size_t>(s.shape[0]), cols = static_cast<size_t>(s.shape[1]), ld = padded_ld(s);
-      for (size_t r = 0; r < rows; ++r)
-        for (size_t c = 0; c < cols; ++c) {
-          uint32_t bits;
-          std::memcpy(&bits, src + r * cols + c, sizeof bits);
-          p16[r * ld + c] = static_cast<uint16_t>(bits >> 16);
-        }
-      ++bf16_matrices_;
-      at.bf16[s.name] = p16;
-      p16 += padded_size(s);
+    if (!is_weight_matrix(s)) {
+      std::memcpy(p, src, it->second.data.size() * sizeof(float));
+      at.f32[s.name] = p;
+      p += padded_size(s);
       continue;
     }
-    if (s.shape.size() == 2) {
-      const size_t rows = static_cast<size_t>(s.shape[0]), cols = static_cast<size_t>(s.shape[1]), ld = padded_ld(s);
-      for (size_t r = 0; r < rows; ++r) std::memcpy(p + r * ld, src + r * cols, cols * sizeof(float));
-    } else {
-      std::memcpy(p, src, static_cast<size_t>(s.shape[0]) * sizeof(float));
+    ++num_matrices_;
+    const bool bf16 = stored_as_bf16(s, tensors);
+    if (bf16) ++bf16_matrices_;
+    const int cols = static_cast<int>(s.shape[1]);
+    for (const Part& part : parts(s)) {
+      Lin l;
+      l.out = part.rows;
+      l.in = cols;
+      if (bf16) {
+        pack_bf16(src, cols, part.first, part.rows, p16);
+        l.wh = p16;
+        p16 += Lin::weight_elements(part.rows, cols, true);
+      } else {
+        pack_f32(src, cols, part.first, part.rows, p);
+        l.w = p;
+        p += Lin::weight_elements(part.rows, cols, false);
+      }
+      at.lin[part.name] = l;
     }
-    at.f32[s.name] = p;
-    p += padded_size(s);
   }
   at.end = p;
   return at;
@@ -218,17 +259,17 @@ DiTImpl::Placement DiTImpl::copy_tensors(const std::vector<TensorSpec>& specs,
 void DiTImpl::bind_layers(const Placement& at) {
   const ModelConfig& c = config_;
   const int d = c.d_model;
-  obs_emb_ = bind_lin(at, "obs_emb", d, c.obs_dim);
-  act_emb_ = bind_lin(at, "act_emb", d, c.action_dim);
-  time1_ = bind_lin(at, "time_mlp.0", 4 * d, d);
-  time2_ = bind_lin(at, "time_mlp.2", d, 4 * d);
-  head_ = bind_lin(at, "head", c.action_dim, d);
+  obs_emb_ = bind_lin(at, "obs_emb");
+  act_emb_ = bind_lin(at, "act_emb");
+  time1_ = bind_lin(at, "time_mlp.0");
+  time2_ = bind_lin(at, "time_mlp.2");
+  head_ = bind_lin(at, "head");
   obs_pos_ = at.f32.at("obs_pos_emb");
   act_pos_ = at.f32.at("act_pos_emb");
   enc_norm_ = bind_norm(at, "enc_norm");
   ln_f_ = bind_norm(at, "ln_f");
-  for (int i = 0; i < c.n_enc_layers; ++i) enc_.push_back(bind_layer(at, "encoder.layers." + std::to_string(i), false, c, ld_d_));
-  for (int i = 0; i < c.n_dec_layers; ++i) dec_.push_back(bind_layer(at, "decoder.layers." + std::to_string(i), true, c, ld_d_));
+  for (int i = 0; i < c.n_enc_layers; ++i) enc_.push_back(bind_layer(at, "encoder.layers." + std::to_string(i), false, c));
+  for (int i = 0; i < c.n_dec_layers; ++i) dec_.push_back(bind_layer(at, "decoder.layers." + std::to_string(i), true, c));
   norm_[0] = at.f32.at("norm.obs_mean");
   norm_[1] = at.f32.at("norm.obs_std");
   norm_[2] = at.f32.at("norm.act_mean");
@@ -243,18 +284,16 @@ void DiTImpl::tabulate_levels(float* table) {
 }
 
 size_t DiTImpl::encode_bytes() const noexcept {
-  const int d = config_.d_model;
   size_t b = obs_emb_.bytes();
   for (const Layer& l : enc_) b += l.self_attn.in_proj.bytes() + l.self_attn.out_proj.bytes() + l.linear1.bytes() + l.linear2.bytes();
-  for (const Layer& l : dec_) b += l.cross_attn.in_proj.rows(d, 2 * d).bytes();  // cross-attention K/V of the memory
+  for (const Layer& l : dec_) b += l.cross_attn.kv_proj.bytes();  // cross-attention K/V of the memory
   return b;
 }
 
 size_t DiTImpl::decode_bytes() const noexcept {
-  const int d = config_.d_model;
   size_t b = act_emb_.bytes() + head_.bytes();
   for (const Layer& l : dec_)
-    b += l.self_attn.in_proj.bytes() + l.self_attn.out_proj.bytes() + l.cross_attn.in_proj.rows(0, d).bytes() +
+    b += l.self_attn.in_proj.bytes() + l.self_attn.out_proj.bytes() + l.cross_attn.q_proj.bytes() +
          l.cross_attn.out_proj.bytes() + l.linear1.bytes() + l.linear2.bytes();
   return b;
 }
@@ -382,8 +421,7 @@ void DiTImpl::encode(const float* obs, DiTWorkspaceImpl& ws) const noexcept {
   // Cross-attention keys/values of the memory: rows [d, 3d) of each in_proj, once per encode.
   const int ldkv = 2 * ld_d_;
   for (size_t i = 0; i < dec_.size(); ++i) {
-    const Lin& ip = dec_[i].cross_attn.in_proj;
-    const Lin kv = ip.rows(d, 2 * d);
+    const Lin& kv = dec_[i].cross_attn.kv_proj;
     float* dst = ws.memkv_ + i * static_cast<size_t>(to) * ldkv;
     linear(kv, ws.h_, ld_d_, to, dst, ldkv, false);
     // K occupies columns [0, d), V columns [d, 2d) of each row.
@@ -415,8 +453,7 @@ void DiTImpl::decode(const float* noisy, const int* levels, float* out, DiTWorks
     attention(ws.qkv_, ld3, ws.qkv_ + d, ws.qkv_ + 2 * d, ld3, ta, ta, true, ws.att_, ws);
     linear(l.self_attn.out_proj, ws.att_, ld_d_, ta, ws.x_, ld_d_, true);
     layer_norm(l.norm2, ws.x_, ta, ws.h_);
-    const Lin q = l.cross_attn.in_proj.rows(0, d);
-    linear(q, ws.h_, ld_d_, ta, ws.qkv_, ld_d_, false);
+    linear(l.cross_attn.q_proj, ws.h_, ld_d_, ta, ws.qkv_, ld_d_, false);
     const float* kv = ws.memkv_ + li * static_cast<size_t>(to) * ldkv;
     attention(ws.qkv_, ld_d_, kv, kv + d, ldkv, ta, to, false, ws.att_, ws);
     linear(l.cross_attn.out_proj, ws.att_, ld_d_, ta, ws.x_, ld_d_, true);

@@ -1,14 +1,16 @@
 // The linear-layer kernels of the DiT: y = x Wᵀ + b for a handful of tokens.
 //
-// With T <= ~8 tokens the product is memory-bound: every weight is used T times and then never
-// again this call. The AVX2 kernel therefore walks W once, two rows at a time, against up to
-// four token rows held in L1 (2 × 4 accumulators). It is compiled with a target attribute and
-// chosen at run time, so the library builds for baseline x86-64 and still uses FMA where the
-// CPU has it; the AVX-512 kernel is the same with 16 lanes and four rows at a time (16
-// accumulators of its 32 registers). The generic kernel is Eigen's matrix-vector product per token. BF16 weights
-// (the top half of a float32) are widened in registers: the same products, half the bytes.
-#include <Eigen/Core>
-
+// With T <= ~8 tokens the product is bound by reading W: every weight is used T times and then
+// never again this call. W is therefore packed in panels (dit_impl.h) that one pass reads front
+// to back as a single stream: per input i the panel holds up to 64 outputs side by side, so a
+// step is a few aligned vector loads of weights, one broadcast of x[t][i] per token and a
+// vector FMA per (token, vector) into accumulators that are the outputs themselves — no
+// horizontal sums, and bias / residual are added with one vector op per 16 outputs. The SIMD
+// kernels are compiled with target attributes and chosen at run time, so the library builds
+// for baseline x86-64. BF16 weights (the top half of a float32) are widened in registers: a
+// 32-bit word holds the same output for inputs i and i+1, so one shift and one mask give both.
+// Every kernel adds the products of one output in input order, so a BF16 matrix gives bitwise
+// the result of the float32 matrix of the same values within a kernel.
 #include <cstdlib>
 #include <cstring>
 #include <new>
@@ -34,23 +36,16 @@ void AlignedFloats::allocate(size_t n) {
   size = n;
 }
 
-namespace {
-
-void linear_generic(const float* w, const float* b, int out, int ldw, const float* x, int ldx, int T, float* y,
-                    int ldy, bool acc) noexcept {
-  using RowMat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const Eigen::Map<const RowMat, Eigen::Aligned16> W(w, out, ldw);
-  const Eigen::Map<const Eigen::VectorXf> B(b, out);
-  for (int t = 0; t < T; ++t) {
-    const Eigen::Map<const Eigen::VectorXf, Eigen::Aligned16> X(x + static_cast<ptrdiff_t>(t) * ldx, ldw);
-    Eigen::Map<Eigen::VectorXf> Y(y + static_cast<ptrdiff_t>(t) * ldy, out);
-    if (acc)
-      Y.noalias() += W * X;
-    else
-      Y.noalias() = W * X;
-    Y += B;
-  }
+size_t Lin::weight_elements(int out, int in, bool bf16) noexcept {
+  return static_cast<size_t>((out + 15) / 16 * 16) * static_cast<size_t>(bf16 ? (in + 1) / 2 * 2 : in);
 }
+
+size_t Lin::bytes() const noexcept {
+  return weight_elements(out, in, wh != nullptr) * (wh ? sizeof(uint16_t) : sizeof(float)) +
+         static_cast<size_t>(out) * sizeof(float);
+}
+
+namespace {
 
 inline float bf16_to_f32(uint16_t h) noexcept {
   const uint32_t bits = static_cast<uint32_t>(h) << 16;
@@ -59,142 +54,228 @@ inline float bf16_to_f32(uint16_t h) noexcept {
   return f;
 }
 
-void linear_bf16_generic(const uint16_t* w, const float* b, int out, int ldw, const float* x, int ldx, int T, float* y,
-                         int ldy, bool acc) noexcept {
-  for (int t = 0; t < T; ++t) {
-    const float* xt = x + static_cast<ptrdiff_t>(t) * ldx;
-    float* yt = y + static_cast<ptrdiff_t>(t) * ldy;
-    for (int j = 0; j < out; ++j) {
-      const uint16_t* wj = w + static_cast<ptrdiff_t>(j) * ldw;
-      float s = 0.0f;
-      for (int i = 0; i < ldw; ++i) s += bf16_to_f32(wj[i]) * xt[i];
-      yt[j] = (acc ? yt[j] : 0.0f) + s + b[j];
+// Panel p of a layer: its first output, its width (outputs), its padded width and its weights.
+struct Panel {
+  int col, width, wp;
+};
+inline Panel panel(const Lin& l, int p) noexcept {
+  const int col = p * kPanel;
+  const int width = l.out - col < kPanel ? l.out - col : kPanel;
+  return Panel{col, width, (width + 15) / 16 * 16};
+}
+inline int num_panels(const Lin& l) noexcept { return (l.out + kPanel - 1) / kPanel; }
+inline size_t panel_offset(const Lin& l, int p) noexcept {  // elements before panel p (all earlier ones are full)
+  return static_cast<size_t>(p) * kPanel * static_cast<size_t>(l.wh ? (l.in + 1) / 2 * 2 : l.in);
+}
+
+inline void store(float* y, float v, bool acc) noexcept { *y = acc ? *y + v : v; }
+
+void linear_generic(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool acc) noexcept {
+  float a[kPanel];
+  for (int p = 0; p < num_panels(l); ++p) {
+    const Panel pn = panel(l, p);
+    for (int t = 0; t < T; ++t) {
+      const float* xt = x + static_cast<ptrdiff_t>(t) * ldx;
+      for (int c = 0; c < pn.wp; ++c) a[c] = 0.0f;
+      if (l.wh) {
+        const uint16_t* w = l.wh + panel_offset(l, p);
+        for (int i = 0; i < l.in; ++i) {
+          // Inputs 2k and 2k+1 of output c share the 32-bit word c of the pair's row.
+          const uint16_t* wi = w + static_cast<ptrdiff_t>(i / 2) * 2 * pn.wp + (i & 1);
+          for (int c = 0; c < pn.wp; ++c) a[c] += bf16_to_f32(wi[2 * c]) * xt[i];
+        }
+      } else {
+        const float* w = l.w + panel_offset(l, p);
+        for (int i = 0; i < l.in; ++i)
+          for (int c = 0; c < pn.wp; ++c) a[c] += w[static_cast<ptrdiff_t>(i) * pn.wp + c] * xt[i];
+      }
+      float* yt = y + static_cast<ptrdiff_t>(t) * ldy + pn.col;
+      for (int c = 0; c < pn.width; ++c) store(yt + c, a[c] + l.b[pn.col + c], acc);
     }
   }
 }
 
 #ifdef HDC_HAVE_AVX2_KERNEL
-__attribute__((target("avx2,fma"))) inline __m256 load8(const float* w) noexcept { return _mm256_load_ps(w); }
-__attribute__((target("avx2,fma"))) inline __m256 load8(const uint16_t* w) noexcept {
-  const __m128i h = _mm_load_si128(reinterpret_cast<const __m128i*>(w));
-  return _mm256_castsi256_ps(_mm256_slli_epi32(_mm256_cvtepu16_epi32(h), 16));
+#define HDC_AVX2 __attribute__((target("avx2,fma")))
+#define HDC_AVX512 __attribute__((target("avx512f,avx2,fma")))
+
+// Calls f.template run<NT, NV>() for runtime 1 <= nt, nv <= 4.
+template <int NV, typename F>
+inline void dispatch_nt(int nt, const F& f) noexcept {
+  switch (nt) {
+    case 4: f.template run<4, NV>(); break;
+    case 3: f.template run<3, NV>(); break;
+    case 2: f.template run<2, NV>(); break;
+    default: f.template run<1, NV>(); break;
+  }
+}
+template <typename F>
+inline void dispatch(int nt, int nv, const F& f) noexcept {
+  switch (nv) {
+    case 4: dispatch_nt<4>(nt, f); break;
+    case 3: dispatch_nt<3>(nt, f); break;
+    case 2: dispatch_nt<2>(nt, f); break;
+    default: dispatch_nt<1>(nt, f); break;
+  }
 }
 
-__attribute__((target("avx2,fma"))) inline float hsum(__m256 v) noexcept {
-  const __m128 s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps(v, 1));
-  const __m128 h = _mm_add_ps(s, _mm_movehl_ps(s, s));
-  return _mm_cvtss_f32(_mm_add_ss(h, _mm_shuffle_ps(h, h, 1)));
+// One panel against up to four tokens: NV vectors of 16 outputs × NT tokens of accumulators.
+struct Panel512 {
+  const Lin& l;
+  const float* x;
+  int ldx;
+  float* y;
+  int ldy;
+  bool acc;
+  Panel pn;
+  size_t off;
+
+  template <int NT, int NV>
+  HDC_AVX512 void run() const noexcept {
+    __m512 a[NT][NV];
+    for (int t = 0; t < NT; ++t)
+      for (int v = 0; v < NV; ++v) a[t][v] = _mm512_setzero_ps();
+    const float* xs[NT];
+    for (int t = 0; t < NT; ++t) xs[t] = x + static_cast<ptrdiff_t>(t) * ldx;
+    const int in = l.in;
+    if (l.wh) {
+      const __m512i* w = reinterpret_cast<const __m512i*>(l.wh + off);
+      const __m512i hi_mask = _mm512_set1_epi32(static_cast<int>(0xFFFF0000u));
+      int i = 0;
+      for (; i + 2 <= in; i += 2, w += NV) {
+        __m512 w0[NV], w1[NV];
+        for (int v = 0; v < NV; ++v) {
+          const __m512i raw = _mm512_load_si512(w + v);
+          // maskz: the plain form passes _mm512_undefined_epi32() that GCC 12 flags (-Wuninitialized).
+          w0[v] = _mm512_castsi512_ps(_mm512_maskz_slli_epi32(0xFFFF, raw, 16));
+          w1[v] = _mm512_castsi512_ps(_mm512_and_si512(raw, hi_mask));
+        }
+        for (int t = 0; t < NT; ++t) {
+          const __m512 x0 = _mm512_set1_ps(xs[t][i]);
+          for (int v = 0; v < NV; ++v) a[t][v] = _mm512_fmadd_ps(w0[v], x0, a[t][v]);
+          const __m512 x1 = _mm512_set1_ps(xs[t][i + 1]);
+          for (int v = 0; v < NV; ++v) a[t][v] = _mm512_fmadd_ps(w1[v], x1, a[t][v]);
+        }
+      }
+      if (i < in) {  // odd input count: the last pair's upper halves are padding
+        for (int v = 0; v < NV; ++v) {
+          const __m512 w0 = _mm512_castsi512_ps(_mm512_maskz_slli_epi32(0xFFFF, _mm512_load_si512(w + v), 16));
+          for (int t = 0; t < NT; ++t) a[t][v] = _mm512_fmadd_ps(w0, _mm512_set1_ps(xs[t][i]), a[t][v]);
+        }
+      }
+    } else {
+      const float* w = l.w + off;
+      for (int i = 0; i < in; ++i, w += NV * 16) {
+        __m512 wv[NV];
+        for (int v = 0; v < NV; ++v) wv[v] = _mm512_load_ps(w + 16 * v);
+        for (int t = 0; t < NT; ++t) {
+          const __m512 xb = _mm512_set1_ps(xs[t][i]);
+          for (int v = 0; v < NV; ++v) a[t][v] = _mm512_fmadd_ps(wv[v], xb, a[t][v]);
+        }
+      }
+    }
+    for (int v = 0; v < NV; ++v) {
+      const int n = pn.width - 16 * v;
+      const __mmask16 m = static_cast<__mmask16>(n >= 16 ? 0xFFFF : (1u << n) - 1);
+      const __m512 bias = _mm512_maskz_loadu_ps(m, l.b + pn.col + 16 * v);
+      for (int t = 0; t < NT; ++t) {
+        float* yt = y + static_cast<ptrdiff_t>(t) * ldy + pn.col + 16 * v;
+        __m512 r = _mm512_add_ps(a[t][v], bias);
+        if (acc) r = _mm512_add_ps(_mm512_maskz_loadu_ps(m, yt), r);
+        _mm512_mask_storeu_ps(yt, m, r);
+      }
+    }
+  }
+};
+
+HDC_AVX512 void linear_avx512(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool acc) noexcept {
+  for (int p = 0; p < num_panels(l); ++p) {
+    const Panel pn = panel(l, p);
+    for (int t = 0; t < T; t += 4) {
+      const Panel512 k{l, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, acc, pn,
+                       panel_offset(l, p)};
+      dispatch(T - t < 4 ? T - t : 4, pn.wp / 16, k);
+    }
+  }
 }
 
-// R rows × NT tokens of accumulators; ldw is a multiple of 8 (rows are padded to 16).
-template <int R, int NT, typename W>
-__attribute__((target("avx2,fma"))) inline void block(const W* w, int ldw, const float* x, int ldx, float* y,
-                                                      int ldy, const float* b, bool acc) noexcept {
-  __m256 a[R][NT];
-  for (int r = 0; r < R; ++r)
-    for (int t = 0; t < NT; ++t) a[r][t] = _mm256_setzero_ps();
-  for (int i = 0; i < ldw; i += 8) {
-    __m256 wv[R];
-    for (int r = 0; r < R; ++r) wv[r] = load8(w + static_cast<ptrdiff_t>(r) * ldw + i);
+// AVX2: 8 lanes and 16 registers, so a panel is walked in slices of 16 outputs (two vectors)
+// × up to four tokens; a slice is one 64-byte line of each panel row.
+struct Slice256 {
+  const Lin& l;
+  const float* x;
+  int ldx;
+  float* y;
+  int ldy;
+  bool acc;
+  Panel pn;
+  size_t off;
+  int s;  // slice: outputs [16 s, 16 s + 16) of the panel
+
+  template <int NT, int NV>
+  HDC_AVX2 void run() const noexcept {
+    static_assert(NV == 2, "a slice is two 8-lane vectors");
+    __m256 a[NT][2];
+    for (int t = 0; t < NT; ++t) a[t][0] = a[t][1] = _mm256_setzero_ps();
+    const float* xs[NT];
+    for (int t = 0; t < NT; ++t) xs[t] = x + static_cast<ptrdiff_t>(t) * ldx;
+    const int in = l.in;
+    if (l.wh) {
+      const uint16_t* w = l.wh + off + 32 * s;  // the slice's 16 words of each input pair
+      const __m256i hi_mask = _mm256_set1_epi32(static_cast<int>(0xFFFF0000u));
+      int i = 0;
+      for (; i + 2 <= in; i += 2, w += 2 * pn.wp) {
+        __m256 w0[2], w1[2];
+        for (int v = 0; v < 2; ++v) {
+          const __m256i raw = _mm256_load_si256(reinterpret_cast<const __m256i*>(w + 16 * v));
+          w0[v] = _mm256_castsi256_ps(_mm256_slli_epi32(raw, 16));
+          w1[v] = _mm256_castsi256_ps(_mm256_and_si256(raw, hi_mask));
+        }
+        for (int t = 0; t < NT; ++t) {
+          const __m256 x0 = _mm256_broadcast_ss(xs[t] + i), x1 = _mm256_broadcast_ss(xs[t] + i + 1);
+          for (int v = 0; v < 2; ++v) a[t][v] = _mm256_fmadd_ps(w0[v], x0, a[t][v]);
+          for (int v = 0; v < 2; ++v) a[t][v] = _mm256_fmadd_ps(w1[v], x1, a[t][v]);
+        }
+      }
+      if (i < in) {
+        for (int v = 0; v < 2; ++v) {
+          const __m256i raw = _mm256_load_si256(reinterpret_cast<const __m256i*>(w + 16 * v));
+          const __m256 w0 = _mm256_castsi256_ps(_mm256_slli_epi32(raw, 16));
+          for (int t = 0; t < NT; ++t) a[t][v] = _mm256_fmadd_ps(w0, _mm256_broadcast_ss(xs[t] + i), a[t][v]);
+        }
+      }
+    } else {
+      const float* w = l.w + off + 16 * s;
+      for (int i = 0; i < in; ++i, w += pn.wp) {
+        const __m256 w0 = _mm256_load_ps(w), w1 = _mm256_load_ps(w + 8);
+        for (int t = 0; t < NT; ++t) {
+          const __m256 xb = _mm256_broadcast_ss(xs[t] + i);
+          a[t][0] = _mm256_fmadd_ps(w0, xb, a[t][0]);
+          a[t][1] = _mm256_fmadd_ps(w1, xb, a[t][1]);
+        }
+      }
+    }
+    // The bf16 words of a slice hold outputs 0..7 in the first vector and 8..15 in the second.
+    alignas(32) float r[NT][16];
     for (int t = 0; t < NT; ++t) {
-      const __m256 xv = _mm256_loadu_ps(x + static_cast<ptrdiff_t>(t) * ldx + i);
-      for (int r = 0; r < R; ++r) a[r][t] = _mm256_fmadd_ps(wv[r], xv, a[r][t]);
+      _mm256_store_ps(r[t], a[t][0]);
+      _mm256_store_ps(r[t] + 8, a[t][1]);
     }
+    const int c0 = pn.col + 16 * s, n = pn.width - 16 * s < 16 ? pn.width - 16 * s : 16;
+    for (int t = 0; t < NT; ++t)
+      for (int c = 0; c < n; ++c) store(y + static_cast<ptrdiff_t>(t) * ldy + c0 + c, r[t][c] + l.b[c0 + c], acc);
   }
-  for (int t = 0; t < NT; ++t)
-    for (int r = 0; r < R; ++r) {
-      float* yy = y + static_cast<ptrdiff_t>(t) * ldy + r;
-      const float v = hsum(a[r][t]) + b[r];
-      *yy = acc ? *yy + v : v;
-    }
-}
+};
 
-template <int R, typename W>
-__attribute__((target("avx2,fma"))) inline void rows(const W* w, int ldw, const float* x, int ldx, int T,
-                                                     float* y, int ldy, const float* b, bool acc) noexcept {
-  int t = 0;
-  for (; t + 4 <= T; t += 4) block<R, 4, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc);
-  switch (T - t) {
-    case 3: block<R, 3, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
-    case 2: block<R, 2, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
-    case 1: block<R, 1, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
-    default: break;
-  }
-}
-
-template <typename W>
-__attribute__((target("avx2,fma"))) void linear_avx2(const W* w, const float* b, int out, int ldw,
-                                                      const float* x, int ldx, int T, float* y, int ldy,
-                                                      bool acc) noexcept {
-  int j = 0;
-  for (; j + 2 <= out; j += 2) rows<2, W>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc);
-  if (j < out) rows<1, W>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc);
-}
-
-template <typename W> inline __m512 load16(const W* w) noexcept;
-template <>
-__attribute__((target("avx512f,avx2,fma"))) inline __m512 load16(const float* w) noexcept { return _mm512_load_ps(w); }
-template <>
-__attribute__((target("avx512f,avx2,fma"))) inline __m512 load16(const uint16_t* w) noexcept {
-  const __m256i h = _mm256_load_si256(reinterpret_cast<const __m256i*>(w));
-  // maskz forms: the plain ones pass _mm512_undefined_epi32() that GCC 12 flags (-Wuninitialized).
-  return _mm512_castsi512_ps(_mm512_maskz_slli_epi32(0xFFFF, _mm512_maskz_cvtepu16_epi32(0xFFFF, h), 16));
-}
-
-// Lane sum through memory: GCC 12's 512-bit shuffle/extract/reduce intrinsics pass
-// _mm*_undefined_*() that it flags (-Wuninitialized); this runs once per output, not per weight.
-__attribute__((target("avx512f,avx2,fma"))) inline float hsum512(__m512 v) noexcept {
-  alignas(64) float lanes[16];
-  _mm512_store_ps(lanes, v);
-  return hsum(_mm256_add_ps(_mm256_load_ps(lanes), _mm256_load_ps(lanes + 8)));
-}
-
-// R rows × NT tokens of 16-lane accumulators; ldw is a multiple of 16.
-template <int R, int NT, typename W>
-__attribute__((target("avx512f,avx2,fma"))) inline void block512(const W* w, int ldw, const float* x, int ldx, float* y,
-                                                        int ldy, const float* b, bool acc) noexcept {
-  __m512 a[R][NT];
-  for (int r = 0; r < R; ++r)
-    for (int t = 0; t < NT; ++t) a[r][t] = _mm512_setzero_ps();
-  for (int i = 0; i < ldw; i += 16) {
-    __m512 wv[R];
-    for (int r = 0; r < R; ++r) wv[r] = load16(w + static_cast<ptrdiff_t>(r) * ldw + i);
-    for (int t = 0; t < NT; ++t) {
-      const __m512 xv = _mm512_loadu_ps(x + static_cast<ptrdiff_t>(t) * ldx + i);
-      for (int r = 0; r < R; ++r) a[r][t] = _mm512_fmadd_ps(wv[r], xv, a[r][t]);
-    }
-  }
-  for (int t = 0; t < NT; ++t)
-    for (int r = 0; r < R; ++r) {
-      float* yy = y + static_cast<ptrdiff_t>(t) * ldy + r;
-      const float v = hsum512(a[r][t]) + b[r];
-      *yy = acc ? *yy + v : v;
-    }
-}
-
-template <int R, typename W>
-__attribute__((target("avx512f,avx2,fma"))) inline void rows512(const W* w, int ldw, const float* x, int ldx, int T, float* y,
-                                                       int ldy, const float* b, bool acc) noexcept {
-  int t = 0;
-  for (; t + 4 <= T; t += 4) block512<R, 4, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc);
-  switch (T - t) {
-    case 3: block512<R, 3, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
-    case 2: block512<R, 2, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
-    case 1: block512<R, 1, W>(w, ldw, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, b, acc); break;
-    default: break;
-  }
-}
-
-template <typename W>
-__attribute__((target("avx512f,avx2,fma"))) void linear_avx512(const W* w, const float* b, int out, int ldw, const float* x,
-                                                      int ldx, int T, float* y, int ldy, bool acc) noexcept {
-  int j = 0;
-  for (; j + 4 <= out; j += 4) rows512<4, W>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc);
-  switch (out - j) {
-    case 3: rows512<3, W>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc); break;
-    case 2: rows512<2, W>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc); break;
-    case 1: rows512<1, W>(w + static_cast<ptrdiff_t>(j) * ldw, ldw, x, ldx, T, y + j, ldy, b + j, acc); break;
-    default: break;
+HDC_AVX2 void linear_avx2(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool acc) noexcept {
+  for (int p = 0; p < num_panels(l); ++p) {
+    const Panel pn = panel(l, p);
+    for (int s = 0; s < pn.wp / 16; ++s)
+      for (int t = 0; t < T; t += 4) {
+        const Slice256 k{l, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, acc, pn,
+                         panel_offset(l, p), s};
+        dispatch_nt<2>(T - t < 4 ? T - t : 4, k);
+      }
   }
 }
 #endif
@@ -203,20 +284,11 @@ __attribute__((target("avx512f,avx2,fma"))) void linear_avx512(const W* w, const
 
 LinearFn linear_kernel(Kernel k) noexcept {
 #ifdef HDC_HAVE_AVX2_KERNEL
-  if (k == Kernel::Avx512 || (k == Kernel::Auto && kernel_supported(Kernel::Avx512))) return linear_avx512<float>;
-  if (k == Kernel::Avx2 || (k == Kernel::Auto && kernel_supported(Kernel::Avx2))) return linear_avx2<float>;
+  if (k == Kernel::Avx512 || (k == Kernel::Auto && kernel_supported(Kernel::Avx512))) return linear_avx512;
+  if (k == Kernel::Avx2 || (k == Kernel::Auto && kernel_supported(Kernel::Avx2))) return linear_avx2;
 #endif
   (void)k;
   return linear_generic;
-}
-
-LinearBf16Fn linear_bf16_kernel(Kernel k) noexcept {
-#ifdef HDC_HAVE_AVX2_KERNEL
-  if (k == Kernel::Avx512 || (k == Kernel::Auto && kernel_supported(Kernel::Avx512))) return linear_avx512<uint16_t>;
-  if (k == Kernel::Avx2 || (k == Kernel::Auto && kernel_supported(Kernel::Avx2))) return linear_avx2<uint16_t>;
-#endif
-  (void)k;
-  return linear_bf16_generic;
 }
 
 }  // namespace detail

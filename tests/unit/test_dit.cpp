@@ -122,7 +122,7 @@ TEST_CASE("DiT rejects a missing or misshapen tensor and an unsupported kernel",
 
 TEST_CASE("DiT keeps BF16-stored matrices in BF16 with the float32 result of the same values", "[dit][bf16]") {
   hdc::HdcConfig cfg = small_config();
-  cfg.model.obs_dim = 37;  // padded rows
+  cfg.model.obs_dim = 37;  // odd input counts: a bf16 pair with one input
   cfg.model.ffn_dim = 33;
   // The same weights twice: a BF16 file, and its (exact) float32 values marked as F32.
   const std::vector<uint8_t> bytes16 = model_bytes(cfg, random_tensors(cfg.model, 9), hdc::DType::BF16);
@@ -134,7 +134,8 @@ TEST_CASE("DiT keeps BF16-stored matrices in BF16 with the float32 result of the
   for (auto& x : obs) x = float(r.normal());
   for (auto& x : noisy) x = float(r.normal());
   const int lv[4] = {2, 4, 6, 8};
-  for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Auto}) {
+  for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Avx2, hdc::Kernel::Avx512}) {
+    if (!hdc::kernel_supported(k)) continue;
     INFO("kernel " << hdc::kernel_name(k));
     const hdc::DiT h(cfg.model, 8, f16.tensors, k), f(cfg.model, 8, t32, k);
     CHECK(h.num_matrices() > 0);
@@ -152,10 +153,7 @@ TEST_CASE("DiT keeps BF16-stored matrices in BF16 with the float32 result of the
     f.forward(obs.data(), noisy.data(), lv, b.data(), wf);
     for (int i = 0; i < 12; ++i) {
       CHECK(std::isfinite(a[i]));
-      if (hdc::resolve_kernel(k) != hdc::Kernel::Generic)
-        CHECK(a[i] == b[i]);  // same products in the same order
-      else
-        CHECK(std::abs(a[i] - b[i]) <= 1e-5);
+      CHECK(a[i] == b[i]);  // same products in the same order
     }
   }
   // Through the model loader too.
