@@ -19,7 +19,6 @@ add_library(hdc::sim ALIAS hdc_sim)
 target_include_directories(hdc_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Tools write JSON manifests and reports.
 target_link_libraries(hdc_sim PUBLIC hdc::hdc mujoco::mujoco nlohmann_json::nlohmann_json)
-target_compile_definitions(hdc_sim PUBLIC HDC_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/robots")
 # Offscreen video (video.cpp): MuJoCo's renderer on a software OSMesa context.
 find_library(HDC_OSMESA_LIB OSMesa REQUIRED)
 target_link_libraries(hdc_sim PUBLIC ${HDC_OSMESA_LIB})

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "hdc/checked.h"
+#include "hdc/data_path.h"
 #include "hdc/error.h"
 #include "hdc/input_file.h"
 #include "hdc/json_intake.h"
@@ -190,7 +191,10 @@ ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<Moti
 }
 
 std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of) {
-  const bool is_file = spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0;
+  // A bare name ("h1-full": no '/', no '.') is a shipped model, found by data_path.
+  const bool is_name = spec != "oracle" && spec != "reference_pd" && !spec.empty() &&
+                       spec.find_first_of("/.") == std::string::npos;
+  const bool is_file = is_name || (spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0);
   if (!is_file && ctx.options.policy_sampling)
     throw Error(Status::InvalidArgument, "--sampling applies to a FILE.safetensors policy, not '" + spec + "'");
   if (spec == "oracle") {
@@ -207,9 +211,11 @@ std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyCont
     o.seed = ctx.options.seed;
     o.told_latency_s = ctx.options.policy_latency_s;
     o.sampling = ctx.options.policy_sampling;
-    return std::make_unique<ControllerPolicy>(spec, ctx.robot, shape_of, o);
+    return std::make_unique<ControllerPolicy>(is_name ? data_path("weights/" + spec + ".safetensors") : spec, ctx.robot,
+                                              shape_of, o);
   }
-  throw Error(Status::InvalidArgument, "unknown policy '" + spec + "' (expected oracle, reference_pd or FILE.safetensors)");
+  throw Error(Status::InvalidArgument,
+              "unknown policy '" + spec + "' (expected oracle, reference_pd, FILE.safetensors or a shipped model's name)");
 }
 
 namespace {

@@ -60,7 +60,8 @@ struct PolicyContext {
 };
 
 // "oracle" → the privileged oracle (oracle.h), "reference_pd" → ReferencePdPolicy, a path
-// ending in .safetensors → hdc::Controller + ObservationBuilder (controller_policy.h). The
+// ending in .safetensors → hdc::Controller + ObservationBuilder (controller_policy.h), and so is
+// a bare name such as "h1-full": weights/NAME.safetensors as hdc::data_path finds it. The
 // reference motion gives the sample shapes. Throws hdc::Error naming the spec or the file, and
 // for a policy_sampling set on oracle / reference_pd (they do not sample).
 std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of);
