@@ -55,12 +55,16 @@ struct Lin {
   int out = 0, in = 0;
   static size_t weight_elements(int out, int in, bool bf16) noexcept;  // packed size
   size_t bytes() const noexcept;  // weights + bias streamed by one call
+  int64_t macs() const noexcept { return static_cast<int64_t>(out) * in; }  // per token
 };
 
 // y[t][j] = (accumulate ? y[t][j] : 0) + b[j] + Σ_i W[j][i] x[t][i], t < T, j < out; reads
 // x[t][0..in) and writes y[t][0..out) only.
 using LinearFn = void (*)(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool accumulate) noexcept;
 LinearFn linear_kernel(Kernel k) noexcept;
+// x[i] = gelu(x[i]), i < n (the exact erf GELU).
+using GeluFn = void (*)(float* x, int n) noexcept;
+GeluFn gelu_kernel(Kernel k) noexcept;
 
 struct Norm {
   const float* g = nullptr;
@@ -94,6 +98,8 @@ struct DiTImpl {
 
   size_t encode_bytes() const noexcept;
   size_t decode_bytes() const noexcept;
+  int64_t encode_macs() const noexcept;
+  int64_t decode_macs() const noexcept;
   void encode(const float* obs, DiTWorkspaceImpl& ws) const noexcept;
   void decode(const float* noisy, const int* levels, float* out, DiTWorkspaceImpl& ws) const noexcept;
 
@@ -129,6 +135,7 @@ struct DiTImpl {
   int num_levels_ = 0;
   Kernel kernel_ = Kernel::Auto;
   LinearFn linear_ = nullptr;
+  GeluFn gelu_ = nullptr;
   int64_t num_params_ = 0;
   int bf16_matrices_ = 0, num_matrices_ = 0;
   int ld_d_ = 0, ld_f_ = 0, ld_t_ = 0, ld_obs_ = 0, ld_act_ = 0;  // padded row strides

@@ -165,6 +165,7 @@ DiTImpl::DiTImpl(const ModelConfig& config, int num_levels, const std::map<std::
     : config_(config), num_levels_(num_levels), kernel_(kernel) {
   check_arguments(num_levels, kernel);
   linear_ = linear_kernel(kernel);
+  gelu_ = gelu_kernel(kernel);
   set_strides();
   const std::vector<TensorSpec> specs = expected_tensors(config);
   const ArenaPlan plan = plan_arenas(specs, tensors, max_table_floats);
@@ -258,7 +259,6 @@ DiTImpl::Placement DiTImpl::copy_tensors(const std::vector<TensorSpec>& specs,
 // The layer views (Lin, Norm, Attn, Layer) into the arenas.
 void DiTImpl::bind_layers(const Placement& at) {
   const ModelConfig& c = config_;
-  const int d = c.d_model;
   obs_emb_ = bind_lin(at, "obs_emb");
   act_emb_ = bind_lin(at, "act_emb");
   time1_ = bind_lin(at, "time_mlp.0");
@@ -283,19 +283,47 @@ void DiTImpl::tabulate_levels(float* table) {
   time_table_ = table;
 }
 
+namespace {
+// The layers encode() and one decode() apply, each with its token count.
+template <typename F>
+void for_each_encode_layer(const DiTImpl& m, F f) {
+  const int to = m.config_.obs_horizon;
+  f(m.obs_emb_, to);
+  for (const Layer& l : m.enc_)
+    for (const Lin* x : {&l.self_attn.in_proj, &l.self_attn.out_proj, &l.linear1, &l.linear2}) f(*x, to);
+  for (const Layer& l : m.dec_) f(l.cross_attn.kv_proj, to);  // cross-attention K/V of the memory
+}
+template <typename F>
+void for_each_decode_layer(const DiTImpl& m, F f) {
+  const int ta = m.config_.action_horizon;
+  f(m.act_emb_, ta);
+  for (const Layer& l : m.dec_)
+    for (const Lin* x : {&l.self_attn.in_proj, &l.self_attn.out_proj, &l.cross_attn.q_proj, &l.cross_attn.out_proj,
+                         &l.linear1, &l.linear2})
+      f(*x, ta);
+  f(m.head_, ta);
+}
+}  // namespace
+
 size_t DiTImpl::encode_bytes() const noexcept {
-  size_t b = obs_emb_.bytes();
-  for (const Layer& l : enc_) b += l.self_attn.in_proj.bytes() + l.self_attn.out_proj.bytes() + l.linear1.bytes() + l.linear2.bytes();
-  for (const Layer& l : dec_) b += l.cross_attn.kv_proj.bytes();  // cross-attention K/V of the memory
+  size_t b = 0;
+  for_each_encode_layer(*this, [&](const Lin& l, int) { b += l.bytes(); });
   return b;
 }
-
 size_t DiTImpl::decode_bytes() const noexcept {
-  size_t b = act_emb_.bytes() + head_.bytes();
-  for (const Layer& l : dec_)
-    b += l.self_attn.in_proj.bytes() + l.self_attn.out_proj.bytes() + l.cross_attn.q_proj.bytes() +
-         l.cross_attn.out_proj.bytes() + l.linear1.bytes() + l.linear2.bytes();
+  size_t b = 0;
+  for_each_decode_layer(*this, [&](const Lin& l, int) { b += l.bytes(); });
   return b;
+}
+int64_t DiTImpl::encode_macs() const noexcept {
+  int64_t n = 0;
+  for_each_encode_layer(*this, [&](const Lin& l, int T) { n += l.macs() * T; });
+  return n;
+}
+int64_t DiTImpl::decode_macs() const noexcept {
+  int64_t n = 0;
+  for_each_decode_layer(*this, [&](const Lin& l, int T) { n += l.macs() * T; });
+  return n;
 }
 
 DiTWorkspaceImpl::DiTWorkspaceImpl(const DiTImpl& dit) {
@@ -326,28 +354,31 @@ DiTWorkspaceImpl::DiTWorkspaceImpl(const DiTImpl& dit) {
   }
 }
 
+// Mean and variance in double, eight partial sums each: one serial chain of 256 dependent
+// additions costs more than the rest of the norm.
 void DiTImpl::layer_norm(const Norm& n, const float* x, int T, float* y) const noexcept {
-  const int d = config_.d_model;
+  const int d = config_.d_model, d8 = d / 8 * 8;
   for (int t = 0; t < T; ++t) {
     const float* xt = x + static_cast<ptrdiff_t>(t) * ld_d_;
     float* yt = y + static_cast<ptrdiff_t>(t) * ld_d_;
-    double sum = 0.0;
-    for (int i = 0; i < d; ++i) sum += xt[i];
-    const double mean = sum / d;
-    double var = 0.0;
-    for (int i = 0; i < d; ++i) var += (xt[i] - mean) * (xt[i] - mean);
-    const float inv = static_cast<float>(1.0 / std::sqrt(var / d + 1e-5));
+    double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (int i = 0; i < d8; i += 8)
+      for (int k = 0; k < 8; ++k) s[k] += xt[i + k];
+    for (int i = d8; i < d; ++i) s[0] += xt[i];
+    const double mean = (((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))) / d;
+    double v[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (int i = 0; i < d8; i += 8)
+      for (int k = 0; k < 8; ++k) v[k] += (xt[i + k] - mean) * (xt[i + k] - mean);
+    for (int i = d8; i < d; ++i) v[0] += (xt[i] - mean) * (xt[i] - mean);
+    const double var = (((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]))) / d;
+    const float inv = static_cast<float>(1.0 / std::sqrt(var + 1e-5));
     const float m = static_cast<float>(mean);
     for (int i = 0; i < d; ++i) yt[i] = (xt[i] - m) * inv * n.g[i] + n.b[i];
   }
 }
 
 void DiTImpl::gelu(float* x, int T) const noexcept {
-  // Exact GELU 0.5 x (1 + erf(x/√2)); Eigen's vectorized float erf is accurate to a few ulp.
-  for (int t = 0; t < T; ++t) {
-    Eigen::Map<Eigen::ArrayXf> a(x + static_cast<ptrdiff_t>(t) * ld_f_, config_.ffn_dim);
-    a = 0.5f * a * (1.0f + (a * static_cast<float>(M_SQRT1_2)).erf());
-  }
+  for (int t = 0; t < T; ++t) gelu_(x + static_cast<ptrdiff_t>(t) * ld_f_, config_.ffn_dim);
 }
 
 void DiTImpl::attention(const float* q, int ldq, const float* k, const float* v, int ldkv, int T, int S, bool causal,
@@ -487,6 +518,8 @@ int DiT::bf16_matrices() const noexcept { return impl_->bf16_matrices_; }
 int DiT::num_matrices() const noexcept { return impl_->num_matrices_; }
 size_t DiT::encode_bytes() const noexcept { return impl_->encode_bytes(); }
 size_t DiT::decode_bytes() const noexcept { return impl_->decode_bytes(); }
+int64_t DiT::encode_macs() const noexcept { return impl_->encode_macs(); }
+int64_t DiT::decode_macs() const noexcept { return impl_->decode_macs(); }
 const float* DiT::obs_mean() const noexcept { return impl_->norm_[0]; }
 const float* DiT::obs_std() const noexcept { return impl_->norm_[1]; }
 const float* DiT::act_mean() const noexcept { return impl_->norm_[2]; }

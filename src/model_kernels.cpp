@@ -11,6 +11,10 @@
 // 32-bit word holds the same output for inputs i and i+1, so one shift and one mask give both.
 // Every kernel adds the products of one output in input order, so a BF16 matrix gives bitwise
 // the result of the float32 matrix of the same values within a kernel.
+#include <Eigen/Core>
+#include <unsupported/Eigen/SpecialFunctions>
+
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <new>
@@ -93,6 +97,12 @@ void linear_generic(const Lin& l, const float* x, int ldx, int T, float* y, int 
       for (int c = 0; c < pn.width; ++c) store(yt + c, a[c] + l.b[pn.col + c], acc);
     }
   }
+}
+
+// Exact GELU 0.5 x (1 + erf(x/√2)); Eigen's vectorized float erf is accurate to a few ulp.
+void gelu_generic(float* x, int n) noexcept {
+  Eigen::Map<Eigen::ArrayXf> a(x, n);
+  a = 0.5f * a * (1.0f + (a * static_cast<float>(M_SQRT1_2)).erf());
 }
 
 #ifdef HDC_HAVE_AVX2_KERNEL
@@ -278,9 +288,59 @@ HDC_AVX2 void linear_avx2(const Lin& l, const float* x, int ldx, int T, float* y
       }
   }
 }
+
+// The GELU of gelu_generic with Eigen's erf (SpecialFunctionsImpl.h, generic_fast_erf_float: a
+// 13/8-degree rational function of x clamped to [-4, 4]) at the kernel's width, Horner with FMA.
+constexpr float kErfP[] = {-2.72614225801306e-10f, 2.77068142495902e-08f, -2.10102402082508e-06f,
+                           -5.69250639462346e-05f, -7.34990630326855e-04f, -2.95459980854025e-03f,
+                           -1.60960333262415e-02f};  // x^13 .. x^1
+constexpr float kErfQ[] = {-1.45660718464996e-05f, -2.13374055278905e-04f, -1.68282697438203e-03f,
+                           -7.37332916720468e-03f, -1.42647390514189e-02f};  // x^8 .. x^0
+HDC_AVX512 inline __m512 gelu16(__m512 a) noexcept {
+  // maskz forms: the plain ones pass _mm512_undefined_ps() that GCC 12 flags (-Wuninitialized).
+  const __m512 x = _mm512_maskz_max_ps(
+      0xFFFF, _mm512_maskz_min_ps(0xFFFF, _mm512_mul_ps(a, _mm512_set1_ps(static_cast<float>(M_SQRT1_2))), _mm512_set1_ps(4.f)),
+      _mm512_set1_ps(-4.f));
+  const __m512 x2 = _mm512_mul_ps(x, x);
+  __m512 p = _mm512_set1_ps(kErfP[0]), q = _mm512_set1_ps(kErfQ[0]);
+  for (int k = 1; k < 7; ++k) p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(kErfP[k]));
+  for (int k = 1; k < 5; ++k) q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(kErfQ[k]));
+  const __m512 erf = _mm512_div_ps(_mm512_mul_ps(x, p), q);
+  return _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(0.5f), a), _mm512_add_ps(_mm512_set1_ps(1.0f), erf));
+}
+HDC_AVX2 inline __m256 gelu8(__m256 a) noexcept {
+  const __m256 x = _mm256_max_ps(_mm256_min_ps(_mm256_mul_ps(a, _mm256_set1_ps(static_cast<float>(M_SQRT1_2))),
+                                               _mm256_set1_ps(4.f)), _mm256_set1_ps(-4.f));
+  const __m256 x2 = _mm256_mul_ps(x, x);
+  __m256 p = _mm256_set1_ps(kErfP[0]), q = _mm256_set1_ps(kErfQ[0]);
+  for (int k = 1; k < 7; ++k) p = _mm256_fmadd_ps(x2, p, _mm256_set1_ps(kErfP[k]));
+  for (int k = 1; k < 5; ++k) q = _mm256_fmadd_ps(x2, q, _mm256_set1_ps(kErfQ[k]));
+  const __m256 erf = _mm256_div_ps(_mm256_mul_ps(x, p), q);
+  return _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), a), _mm256_add_ps(_mm256_set1_ps(1.0f), erf));
+}
+HDC_AVX512 void gelu_avx512(float* x, int n) noexcept {
+  for (int i = 0; i < n; i += 16) {
+    const __mmask16 m = static_cast<__mmask16>(n - i >= 16 ? 0xFFFF : (1u << (n - i)) - 1);
+    _mm512_mask_storeu_ps(x + i, m, gelu16(_mm512_maskz_loadu_ps(m, x + i)));
+  }
+}
+HDC_AVX2 void gelu_avx2(float* x, int n) noexcept {
+  int i = 0;
+  for (; i + 8 <= n; i += 8) _mm256_storeu_ps(x + i, gelu8(_mm256_loadu_ps(x + i)));
+  if (i < n) gelu_generic(x + i, n - i);
+}
 #endif
 
 }  // namespace
+
+GeluFn gelu_kernel(Kernel k) noexcept {
+#ifdef HDC_HAVE_AVX2_KERNEL
+  if (k == Kernel::Avx512 || (k == Kernel::Auto && kernel_supported(Kernel::Avx512))) return gelu_avx512;
+  if (k == Kernel::Avx2 || (k == Kernel::Auto && kernel_supported(Kernel::Avx2))) return gelu_avx2;
+#endif
+  (void)k;
+  return gelu_generic;
+}
 
 LinearFn linear_kernel(Kernel k) noexcept {
 #ifdef HDC_HAVE_AVX2_KERNEL

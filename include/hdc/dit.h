@@ -87,10 +87,14 @@ class DiT {
   // Weight matrices kept as BF16 (those the file stores as BF16), of all weight matrices.
   int bf16_matrices() const noexcept;
   int num_matrices() const noexcept;
-  // Weight bytes (padded rows and biases) that encode() and one decode() stream through:
+  // Weight bytes (padded panels and biases) that encode() and one decode() stream through:
   // a tick reads encode_bytes() + E × decode_bytes() — the memory-bandwidth bound.
   size_t encode_bytes() const noexcept;
   size_t decode_bytes() const noexcept;
+  // Multiply-adds of the linear layers in encode() and one decode() (attention's few
+  // thousand are left out): the compute bound.
+  int64_t encode_macs() const noexcept;
+  int64_t decode_macs() const noexcept;
 
   // Normalization statistics (norm.obs_mean, ...), unpadded.
   const float* obs_mean() const noexcept;

@@ -108,6 +108,23 @@ TEST_CASE("DiT kernels agree with each other", "[dit]") {
   CHECK(hdc::kernel_supported(hdc::resolve_kernel(hdc::Kernel::Auto)));
 }
 
+TEST_CASE("DiT counts the bytes and multiply-adds of its linear layers", "[dit]") {
+  hdc::HdcConfig cfg = small_config();
+  cfg.model.obs_dim = 37;
+  cfg.model.ffn_dim = 33;
+  const hdc::ModelConfig& c = cfg.model;
+  const hdc::DiT dit(c, 8, random_tensors(c, 10));
+  const int64_t d = c.d_model, f = c.ffn_dim, ne = c.n_enc_layers, nd = c.n_dec_layers;
+  const int64_t layer = 3 * d * d + d * d + f * d + d * f;
+  CHECK(dit.encode_macs() == c.obs_horizon * (d * c.obs_dim + ne * layer + nd * 2 * d * d));
+  CHECK(dit.decode_macs() == c.action_horizon * (d * c.action_dim + nd * (layer + 2 * d * d) + c.action_dim * d));
+  // float32 panels pad the outputs to 16; biases are read unpadded.
+  auto lin = [](int64_t out, int64_t in) { return size_t(((out + 15) / 16 * 16) * in * 4 + out * 4); };
+  const int64_t a = c.action_dim;
+  CHECK(dit.decode_bytes() ==
+        lin(d, a) + nd * (lin(3 * d, d) + 3 * lin(d, d) + lin(f, d) + lin(d, f)) + lin(a, d));
+}
+
 TEST_CASE("DiT rejects a missing or misshapen tensor and an unsupported kernel", "[dit]") {
   const auto cfg = small_config();
   auto t = random_tensors(cfg.model, 8);
