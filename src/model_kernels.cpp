@@ -129,6 +129,9 @@ inline void dispatch(int nt, int nv, const F& f) noexcept {
   }
 }
 
+// Software prefetch this many inputs ahead (8 KB for a full float32 panel): the hardware
+// prefetcher alone leaves the float32 loop waiting on loads (perf: ~60 % of its cycles).
+constexpr int kAhead = 32;
 // One panel against up to four tokens: NV vectors of 16 outputs × NT tokens of accumulators.
 struct Panel512 {
   const Lin& l;
@@ -177,6 +180,7 @@ struct Panel512 {
       const float* w = l.w + off;
       for (int i = 0; i < in; ++i, w += NV * 16) {
         __m512 wv[NV];
+        for (int v = 0; v < NV; ++v) _mm_prefetch(reinterpret_cast<const char*>(w + 16 * v + NV * 16 * kAhead), _MM_HINT_T0);
         for (int v = 0; v < NV; ++v) wv[v] = _mm512_load_ps(w + 16 * v);
         for (int t = 0; t < NT; ++t) {
           const __m512 xb = _mm512_set1_ps(xs[t][i]);
