@@ -1,7 +1,8 @@
 // hdc-bench — control-tick latency of hdc::Controller (one thread) for the tiny and the
 // paper-size model with E = 1 and E = 2, beside PyTorch eager on the same weights
 // (bench/torch_eager.py, torch.set_num_threads(1), no_grad), plus model/controller memory and
-// the memory-bandwidth bound (weight bytes streamed per tick / measured one-core read bandwidth).
+// the machine's limits measured in the same run (bench/bounds.h): weight bytes read per tick
+// against a streaming read of the arena's size, multiply-adds against a register-only loop.
 //
 //   hdc-bench [--ticks N] [--warmup N] [--torch-ticks N] [--model FILE]... [--no-torch]
 //             [--python PATH] [--kernel auto|generic|avx2|avx512] [--json FILE] [--keep DIR]
@@ -30,10 +31,8 @@
 #include "hdc/controller.h"
 #include "hdc/rng.h"
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#define HDC_BENCH_AVX2 1
-#endif
+#include "bounds.h"
+
 
 namespace {
 
@@ -64,51 +63,6 @@ Stats stats(std::vector<double> ms) {
   for (double v : ms) sum += v;
   s.mean = sum / ms.size();
   return s;
-}
-
-// ---- one-core read bandwidth --------------------------------------------------------
-#ifdef HDC_BENCH_AVX2
-__attribute__((target("avx2"))) float read_avx2(const float* p, size_t n) {
-  __m256 a0 = _mm256_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
-  for (size_t i = 0; i + 32 <= n; i += 32) {
-    a0 = _mm256_add_ps(a0, _mm256_load_ps(p + i));
-    a1 = _mm256_add_ps(a1, _mm256_load_ps(p + i + 8));
-    a2 = _mm256_add_ps(a2, _mm256_load_ps(p + i + 16));
-    a3 = _mm256_add_ps(a3, _mm256_load_ps(p + i + 24));
-  }
-  alignas(32) float o[8];
-  _mm256_store_ps(o, _mm256_add_ps(_mm256_add_ps(a0, a1), _mm256_add_ps(a2, a3)));
-  return o[0] + o[1] + o[2] + o[3] + o[4] + o[5] + o[6] + o[7];
-}
-#endif
-float read_plain(const float* p, size_t n) {
-  float a[8] = {0};
-  for (size_t i = 0; i + 8 <= n; i += 8)
-    for (int j = 0; j < 8; ++j) a[j] += p[i + j];
-  return a[0] + a[1] + a[2] + a[3] + a[4] + a[5] + a[6] + a[7];
-}
-
-// Best-of-`reps` GB/s reading a buffer of `bytes` (sequential, one thread).
-double read_bandwidth(size_t bytes, int reps) {
-  const size_t n = bytes / sizeof(float) / 32 * 32;
-  float* p = static_cast<float*>(std::aligned_alloc(64, n * sizeof(float)));
-  if (!p) die("out of memory for the bandwidth buffer");
-  for (size_t i = 0; i < n; ++i) p[i] = static_cast<float>(i & 7);
-  const bool avx2 = hdc::kernel_supported(hdc::Kernel::Avx2);
-  volatile float sink = 0;
-  double best = 1e30;
-  for (int r = 0; r < reps; ++r) {
-    const auto t0 = Clock::now();
-#ifdef HDC_BENCH_AVX2
-    sink = sink + (avx2 ? read_avx2(p, n) : read_plain(p, n));
-#else
-    (void)avx2;
-    sink = sink + read_plain(p, n);
-#endif
-    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
-  }
-  std::free(p);
-  return n * sizeof(float) / best / 1e9;
 }
 
 // ---- models ----------------------------------------------------------------------------
@@ -165,6 +119,7 @@ struct Row {
   Stats cpp, torch_tick, torch_net;
   bool has_torch = false;
   size_t model_bytes = 0, controller_bytes = 0, weight_bytes_per_tick = 0;
+  int64_t macs_per_tick = 0;
   int64_t params = 0;
   std::string kernel;
 };
@@ -275,7 +230,8 @@ int main(int argc, char** argv) {
   }
   const std::string load0 = loadavg();
   std::fprintf(stderr, "hdc-bench: load average %s; measuring read bandwidth...\n", load0.c_str());
-  const double bw_dram = read_bandwidth(size_t(512) << 20, 5);
+  const double bw_dram = hdc_bench::read_gbs(size_t(512) << 20, 5);
+  const double mac_rate = hdc_bench::mac_rate(kernel);
 
   const fs::path script = fs::path(HDC_SOURCE_DIR) / "bench" / "torch_eager.py";
   std::vector<Row> rows;
@@ -288,8 +244,9 @@ int main(int argc, char** argv) {
       die(e.what());
     }
     const int n_per = m->schedule().num_levels() / m->model_config().action_horizon;
-    // Read bandwidth of a buffer as large as this model's arena (cache effects included).
-    const double bw_model = read_bandwidth(std::max<size_t>(m->dit().weight_bytes(), size_t(1) << 20), 20);
+    // A streaming read of a buffer as large as this model's arena, right before its ticks: what
+    // the caches give a tick that reads the arena again and again.
+    const double bw_model = hdc_bench::read_gbs(m->dit().weight_bytes(), 20);
     for (int e : {1, 2}) {
       if (n_per % e != 0) continue;
       Row r;
@@ -301,6 +258,7 @@ int main(int argc, char** argv) {
       r.cpp = time_controller(m, e, warmup, ticks, &r.controller_bytes);
       r.model_bytes = m->memory_bytes();
       r.weight_bytes_per_tick = m->dit().encode_bytes() + e * m->dit().decode_bytes();
+      r.macs_per_tick = m->dit().encode_macs() + e * m->dit().decode_macs();
       if (torch) {
         std::fprintf(stderr, "hdc-bench: %s E=%d: %d PyTorch eager ticks...\n", r.model.c_str(), e, torch_ticks);
         const std::string cmd = python + " " + script.string() + " --model '" + path + "' --evals " +
@@ -335,30 +293,37 @@ int main(int argc, char** argv) {
 
   std::printf("hdc-bench: %d ticks after %d warm-up, one thread, kernel %s; load average %s -> %s\n", ticks, warmup,
               kernel_s.c_str(), load0.c_str(), load1.c_str());
-  std::printf("read bandwidth, one core: %.1f GB/s (512 MB buffer)\n\n", bw_dram);
-  std::printf("%-6s %2s %9s | %8s %8s %8s %8s | %10s %10s %7s | %9s %9s %9s | %8s %8s\n", "model", "E", "params",
-              "p50 ms", "p99 ms", "p99.9 ms", "max ms", "torch net", "torch tick", "ratio", "MB/tick", "bound DRAM",
-              "bound@size", "model MB", "ctrl KB");
+  std::printf("one core: read %.1f GB/s (512 MB buffer); multiply-adds %.1f G/s (registers only, kernel %s)\n\n",
+              bw_dram, mac_rate / 1e9, hdc::kernel_name(hdc::resolve_kernel(kernel)));
+  std::printf("%-10s %2s %9s | %8s %8s %8s %8s | %9s %10s %6s | %7s %6s %7s %5s | %6s %6s %4s | %8s %7s\n", "model", "E",
+              "params", "p50 ms", "p99 ms", "p99.9 ms", "max ms", "torch net", "torch tick", "ratio", "MB/tick",
+              "GB/s", "read ms", "%read", "MMAC", "mac ms", "%mac", "model MB", "ctrl KB");
   json jrows = json::array();
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     const double mb = r.weight_bytes_per_tick / 1e6;
+    const double achieved_gbs = r.weight_bytes_per_tick / (r.cpp.p50 * 1e-3) / 1e9;
     const double bound_dram = r.weight_bytes_per_tick / (bw_dram * 1e9) * 1e3;
-    const double bound_size = r.weight_bytes_per_tick / (bw_at_size[i] * 1e9) * 1e3;
+    const double read_ms = r.weight_bytes_per_tick / (bw_at_size[i] * 1e9) * 1e3;
+    const double mac_ms = r.macs_per_tick / mac_rate * 1e3;
     char tn[32] = "-", tt[32] = "-", ratio[32] = "-";
     if (r.has_torch) {
       std::snprintf(tn, sizeof tn, "%.3f", r.torch_net.p50);
       std::snprintf(tt, sizeof tt, "%.3f", r.torch_tick.p50);
       std::snprintf(ratio, sizeof ratio, "%.1fx", r.torch_net.p50 / r.cpp.p50);
     }
-    std::printf("%-6s %2d %9lld | %8.3f %8.3f %8.3f %8.3f | %10s %10s %7s | %9.2f %9.3f %9.3f | %8.2f %8.1f\n",
+    std::printf("%-10s %2d %9lld | %8.3f %8.3f %8.3f %8.3f | %9s %10s %6s | %7.2f %6.1f %7.3f %4.0f%% | %6.1f %6.3f %3.0f%% | "
+                "%8.2f %7.1f\n",
                 r.model.c_str(), r.evals, static_cast<long long>(r.params), r.cpp.p50, r.cpp.p99, r.cpp.p999, r.cpp.max,
-                tn, tt, ratio, mb, bound_dram, bound_size, r.model_bytes / 1e6, r.controller_bytes / 1e3);
+                tn, tt, ratio, mb, achieved_gbs, read_ms, 100 * read_ms / r.cpp.p50, r.macs_per_tick / 1e6, mac_ms,
+                100 * mac_ms / r.cpp.p50, r.model_bytes / 1e6, r.controller_bytes / 1e3);
     json jr = {{"model", r.model}, {"evals_per_tick", r.evals}, {"num_params", r.params}, {"kernel", r.kernel},
                {"cpp", stats_json(r.cpp)}, {"weight_bytes_per_tick", r.weight_bytes_per_tick},
-               {"bound_ms_dram", bound_dram}, {"bound_ms_at_model_size", bound_size},
-               {"read_bandwidth_gbs_at_model_size", bw_at_size[i]}, {"model_bytes", r.model_bytes},
-               {"controller_bytes", r.controller_bytes}};
+               {"achieved_gbs_at_p50", achieved_gbs}, {"bound_ms_dram", bound_dram},
+               {"read_bandwidth_gbs_at_model_size", bw_at_size[i]}, {"read_bound_ms", read_ms},
+               {"read_bound_fraction_of_p50", read_ms / r.cpp.p50}, {"macs_per_tick", r.macs_per_tick},
+               {"mac_bound_ms", mac_ms}, {"mac_bound_fraction_of_p50", mac_ms / r.cpp.p50},
+               {"model_bytes", r.model_bytes}, {"controller_bytes", r.controller_bytes}};
     if (r.has_torch) {
       jr["torch_network"] = stats_json(r.torch_net);
       jr["torch_tick"] = stats_json(r.torch_tick);
@@ -368,12 +333,14 @@ int main(int argc, char** argv) {
   }
   std::printf("\ntorch net = PyTorch eager encode + E decodes (no_grad, 1 thread), p50 over %d ticks; torch tick = "
               "the full reference streaming tick (hdc_training.streaming); ratio = torch net p50 / C++ p50.\n"
-              "bound = weight bytes streamed per tick / one-core read bandwidth (DRAM: 512 MB buffer; @size: a "
-              "buffer the size of the model's arena, i.e. what the caches give).\n",
+              "MB/tick = weight bytes a tick reads; GB/s = MB/tick / p50; read ms = MB/tick / the median streaming read "
+              "of a buffer the arena's size (what the caches give), %%read = read ms / p50; MMAC = multiply-adds of the "
+              "linear layers per tick, mac ms = MMAC / the register-only rate, %%mac = mac ms / p50.\n",
               torch_ticks);
   if (!json_out.empty()) {
     json j = {{"ticks", ticks}, {"warmup", warmup}, {"torch_ticks", torch_ticks}, {"load_average_start", load0},
-              {"load_average_end", load1}, {"read_bandwidth_gbs_dram", bw_dram}, {"rows", jrows}};
+              {"load_average_end", load1}, {"read_bandwidth_gbs_dram", bw_dram}, {"mac_rate_per_s", mac_rate},
+              {"rows", jrows}};
     std::ofstream f(json_out);
     f << j.dump(2) << "\n";
     if (!f) die("cannot write " + json_out);
