@@ -65,6 +65,11 @@ set_target_properties(hdc_capi PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DI
 # Installation: the CMake package hdc (hdc::hdc, hdc::capi) and pkg-config files.
 include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/install.cmake)
 
+# The command-line convention of every program (tools/cli: CLI11); the tools, hdc-bench and
+# the examples link it, hdc-h1-deploy also in the tests' build without the examples.
+if(HDC_WITH_MUJOCO OR HDC_BUILD_EXAMPLES OR HDC_BUILD_BENCH OR HDC_BUILD_TESTS)
+  add_subdirectory(tools/cli)
+endif()
 # The simulation and data pipeline (MuJoCo) and the command-line tools over it.
 if(HDC_WITH_MUJOCO)
   add_subdirectory(sim)

@@ -4,8 +4,7 @@
 // the machine's limits measured in the same run (bench/bounds.h): weight bytes read per tick
 // against a streaming read of the arena's size, multiply-adds against a register-only loop.
 //
-//   hdc-bench [--ticks N] [--warmup N] [--torch-ticks N] [--model FILE]... [--no-torch]
-//             [--python PATH] [--kernel auto|generic|avx2|avx512] [--json FILE] [--keep DIR]
+// `hdc-bench --help` lists the options (docs/tools.md, docs/performance.md).
 //
 // Without --model it writes three random models (the same weights go to PyTorch) to a temporary
 // directory: "tiny" (d 64, 4 heads, 2 + 2 layers, ffn 256), "paper" (d 256, 8 heads,
@@ -28,7 +27,9 @@
 
 #include <unistd.h>
 
+#include "cli.h"
 #include "hdc/controller.h"
+#include "hdc/error.h"
 #include "hdc/rng.h"
 
 #include "bounds.h"
@@ -39,10 +40,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-[[noreturn]] void die(const std::string& msg) {
-  std::fprintf(stderr, "hdc-bench: %s\n", msg.c_str());
-  std::exit(2);
-}
+// A failed measurement (exit 1 through hdc::cli::run_main).
+[[noreturn]] void fail(const std::string& msg) { throw hdc::Error(hdc::Status::Internal, msg); }
 
 struct Stats {
   double p50 = 0, p99 = 0, p999 = 0, max = 0, mean = 0;
@@ -110,7 +109,7 @@ void write_random_model(const hdc::HdcConfig& c, const std::string& path, uint64
   const std::vector<uint8_t> bytes = hdc::serialize_safetensors(t, {{"hdc.config", hdc::to_json(c)}}, dtype);
   std::ofstream f(path, std::ios::binary);
   f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!f) die("cannot write " + path);
+  if (!f) fail("cannot write " + path);
 }
 
 struct Row {
@@ -137,14 +136,14 @@ Stats time_controller(const std::shared_ptr<const hdc::Model>& m, int e, int war
       frames[static_cast<size_t>(f) * od + i] =
           m->dit().obs_mean()[i] + m->dit().obs_std()[i] * std::sin(0.1f * f + static_cast<float>(i));
   std::vector<float> action(static_cast<size_t>(c.action_dim()));
-  if (c.reset(frames.data()) != hdc::Status::Ok) die("controller reset failed");
+  if (c.reset(frames.data()) != hdc::Status::Ok) fail("controller reset failed");
   for (int t = 0; t < warmup; ++t) c.step(&frames[static_cast<size_t>(t % 64) * od], action.data());
   std::vector<double> ms(static_cast<size_t>(ticks));
   for (int t = 0; t < ticks; ++t) {
     const auto t0 = Clock::now();
     const hdc::Status s = c.step(&frames[static_cast<size_t>(t % 64) * od], action.data());
     ms[t] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    if (s != hdc::Status::Ok) die("controller step failed");
+    if (s != hdc::Status::Ok) fail("controller step failed");
   }
   *ctrl_bytes = c.memory_bytes();
   return stats(ms);
@@ -172,48 +171,58 @@ json stats_json(const Stats& s) {
   return {{"p50_ms", s.p50}, {"p99_ms", s.p99}, {"p999_ms", s.p999}, {"max_ms", s.max}, {"mean_ms", s.mean}, {"ticks", s.n}};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// What the command line asks for.
+struct BenchRun {
   int ticks = 5000, warmup = 500, torch_ticks = 1000;
   std::vector<std::string> models;
   bool torch = true;
   std::string python = "/usr/bin/python3", json_out, keep, kernel_s = "auto";
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) die("option " + a + " needs a value");
-      return argv[++i];
-    };
-    auto next_int = [&](int lo) {
-      const std::string v = next();
-      char* end = nullptr;
-      const long x = std::strtol(v.c_str(), &end, 10);
-      if (!end || *end || x < lo || x > 100000000) die("option " + a + ": bad value \"" + v + "\"");
-      return static_cast<int>(x);
-    };
-    if (a == "--ticks") ticks = next_int(1);
-    else if (a == "--warmup") warmup = next_int(0);
-    else if (a == "--torch-ticks") torch_ticks = next_int(1);
-    else if (a == "--model") models.push_back(next());
-    else if (a == "--no-torch") torch = false;
-    else if (a == "--python") python = next();
-    else if (a == "--json") json_out = next();
-    else if (a == "--keep") keep = next();
-    else if (a == "--kernel") kernel_s = next();
-    else if (a == "-h" || a == "--help") {
-      std::puts("usage: hdc-bench [--ticks N] [--warmup N] [--torch-ticks N] [--model FILE]... [--no-torch]\n"
-                "                 [--python PATH] [--kernel auto|generic|avx2|avx512] [--json FILE] [--keep DIR]");
-      return 0;
-    } else die("unknown option \"" + a + "\" (see --help)");
-  }
   hdc::Kernel kernel = hdc::Kernel::Auto;
-  if (kernel_s == "generic") kernel = hdc::Kernel::Generic;
-  else if (kernel_s == "avx2") kernel = hdc::Kernel::Avx2;
-  else if (kernel_s == "avx512") kernel = hdc::Kernel::Avx512;
-  else if (kernel_s != "auto") die("--kernel must be auto, generic, avx2 or avx512, got \"" + kernel_s + "\"");
-  if (!hdc::kernel_supported(kernel)) die("--kernel " + kernel_s + " is not supported on this CPU");
+};
 
+std::vector<hdc::cli::Option> options() {
+  const BenchRun d;
+  return {
+      {"ticks", "N", "timed controller ticks per model and E, in [1, 100000000]", std::to_string(d.ticks)},
+      {"warmup", "N", "untimed ticks first, in [0, 100000000]", std::to_string(d.warmup)},
+      {"torch-ticks", "N", "PyTorch eager ticks per model and E, in [1, 100000000]", std::to_string(d.torch_ticks)},
+      {"model", "FILE", "a model to time (repeatable)", "three random models: tiny, paper, paper-bf16", false, false, true},
+      {"no-torch", "", "skip the PyTorch comparison"},
+      {"python", "PATH", "the Python with torch for bench/torch_eager.py", d.python},
+      {"kernel", "KERNEL", "auto, generic, avx2 or avx512", d.kernel_s},
+      {"json", "FILE", "also write the results as JSON to FILE"},
+      {"keep", "DIR", "write the random models to DIR and keep them", "a temporary folder, removed"},
+  };
+}
+
+BenchRun parse_run(const hdc::cli::Args& args) {
+  BenchRun r;
+  r.ticks = args.get_int("ticks", r.ticks, 1, 100000000);
+  r.warmup = args.get_int("warmup", r.warmup, 0, 100000000);
+  r.torch_ticks = args.get_int("torch-ticks", r.torch_ticks, 1, 100000000);
+  r.models = args.get_all("model");
+  r.torch = !args.has("no-torch");
+  r.python = args.get_or("python", r.python);
+  r.json_out = args.get_or("json", r.json_out);
+  r.keep = args.get_or("keep", r.keep);
+  r.kernel_s = args.get_or("kernel", r.kernel_s);
+  if (r.kernel_s == "generic") r.kernel = hdc::Kernel::Generic;
+  else if (r.kernel_s == "avx2") r.kernel = hdc::Kernel::Avx2;
+  else if (r.kernel_s == "avx512") r.kernel = hdc::Kernel::Avx512;
+  else if (r.kernel_s != "auto")
+    throw hdc::Error(hdc::Status::InvalidArgument, "--kernel must be auto, generic, avx2 or avx512, got '" + r.kernel_s + "'");
+  if (!hdc::kernel_supported(r.kernel))
+    throw hdc::Error(hdc::Status::InvalidArgument, "--kernel " + r.kernel_s + " is not supported on this CPU");
+  return r;
+}
+
+// The measurements, the table, the JSON.
+int run(const BenchRun& opt) {
+  const int ticks = opt.ticks, warmup = opt.warmup, torch_ticks = opt.torch_ticks;
+  std::vector<std::string> models = opt.models;
+  const bool torch = opt.torch;
+  const std::string &python = opt.python, &json_out = opt.json_out, &keep = opt.keep, &kernel_s = opt.kernel_s;
+  const hdc::Kernel kernel = opt.kernel;
   namespace fs = std::filesystem;
   fs::path dir;
   if (models.empty()) {
@@ -228,6 +237,9 @@ int main(int argc, char** argv) {
     write_random_model(bench_config(true), p16, 2, hdc::DType::BF16);
     models.push_back(p16);
   }
+  // Every model loaded (and so checked) before the first measurement.
+  std::vector<std::shared_ptr<const hdc::Model>> loaded;
+  for (const std::string& path : models) loaded.push_back(hdc::Model::load(path, kernel));
   const std::string load0 = loadavg();
   std::fprintf(stderr, "hdc-bench: load average %s; measuring read bandwidth...\n", load0.c_str());
   const double bw_dram = hdc_bench::read_gbs(size_t(512) << 20, 5);
@@ -236,13 +248,9 @@ int main(int argc, char** argv) {
   const fs::path script = fs::path(HDC_SOURCE_DIR) / "bench" / "torch_eager.py";
   std::vector<Row> rows;
   std::vector<double> bw_at_size;
-  for (const std::string& path : models) {
-    std::shared_ptr<const hdc::Model> m;
-    try {
-      m = hdc::Model::load(path, kernel);
-    } catch (const hdc::Error& e) {
-      die(e.what());
-    }
+  for (size_t mi = 0; mi < models.size(); ++mi) {
+    const std::string& path = models[mi];
+    const std::shared_ptr<const hdc::Model>& m = loaded[mi];
     const int n_per = m->schedule().num_levels() / m->model_config().action_horizon;
     // A streaming read of a buffer as large as this model's arena, right before its ticks: what
     // the caches give a tick that reads the arena again and again.
@@ -343,8 +351,19 @@ int main(int argc, char** argv) {
               {"rows", jrows}};
     std::ofstream f(json_out);
     f << j.dump(2) << "\n";
-    if (!f) die("cannot write " + json_out);
+    if (!f) fail("cannot write " + json_out);
   }
   if (!dir.empty() && keep.empty()) fs::remove_all(dir);
-  return 0;
+  return hdc::cli::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  hdc::cli::Args args("hdc-bench",
+                      "Control-tick latency of hdc::Controller (one thread) beside PyTorch eager on the same weights, "
+                      "model and controller memory and the memory-bandwidth bound.",
+                      options());
+  BenchRun r;
+  return hdc::cli::run_main(args, argc, argv, [&] { r = parse_run(args); }, [&] { return run(r); });
 }

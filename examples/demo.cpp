@@ -1,24 +1,34 @@
 // hdc-demo — the streaming action buffer of HDC running a control loop at 50 Hz rates.
 //
-// Until a trained model ships, this is the most complete demo there is: it runs Algorithm 1
-// (partial denoising per tick, pop the clean action, append a fresh one) with an analytic
-// "denoiser" that predicts a smooth joint-space wave, and prints actions and tick latency.
+// It runs Algorithm 1 (partial denoising per tick, pop the clean action, append a fresh one)
+// with an analytic "denoiser" that predicts a smooth joint-space wave, and prints actions and
+// tick latency: the buffer alone, without a trained model (hdc-track runs the shipped ones).
+// `hdc-demo --help` lists the options.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
+#include "cli.h"
 #include "hdc/action_buffer.h"
 
-int main() {
+namespace {
+
+struct DemoRun {
+  int ticks = 250;
+  uint64_t seed = 1;
+};
+
+// The loop: every 25th tick's action printed, then the tick latency.
+int run(const DemoRun& r) {
   hdc::ScheduleConfig sc;  // docs/design.md defaults: N = 16, squaredcos_cap_v2
   const hdc::NoiseSchedule schedule(sc);
   hdc::ActionBufferConfig bc;
   bc.action_dim = 19;
   bc.action_horizon = 4;
   bc.evals_per_tick = 1;
-  bc.seed = 1;
+  bc.seed = r.seed;
   hdc::ActionBuffer buffer(schedule, bc);
 
   const double dt = 0.02;
@@ -31,10 +41,11 @@ int main() {
   };
 
   std::vector<double> us;
+  us.reserve(static_cast<size_t>(r.ticks));
   float action[19];
-  std::printf("hdc-demo: streaming action buffer (N=16, T_a=4, E=1) with an analytic denoiser\n");
-  std::printf("(no trained model yet; see README)\n\n tick   a[0]     a[3]     a[11]    a[15]\n");
-  for (tick = 0; tick < 250; ++tick) {
+  std::printf("hdc-demo: streaming action buffer (N=16, T_a=4, E=1) with an analytic denoiser\n\n");
+  std::printf(" tick   a[0]     a[3]     a[11]    a[15]\n");
+  for (tick = 0; tick < r.ticks; ++tick) {
     const auto t0 = std::chrono::steady_clock::now();
     buffer.tick(denoise, action);
     us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
@@ -44,5 +55,24 @@ int main() {
   std::sort(us.begin(), us.end());
   std::printf("\ntick latency (buffer only): p50 %.2f us, p99 %.2f us, max %.2f us over %zu ticks\n",
               us[us.size() / 2], us[us.size() * 99 / 100], us.back(), us.size());
-  return 0;
+  return hdc::cli::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const DemoRun d;
+  hdc::cli::Args args("hdc-demo",
+                      "The streaming action buffer (Algorithm 1) in a 50 Hz loop with an analytic denoiser: actions and "
+                      "tick latency, no model.",
+                      {{"ticks", "N", "control ticks, in [1, 1000000]", std::to_string(d.ticks)},
+                       {"seed", "S", "seed of the buffer's noise, an integer >= 0", std::to_string(d.seed)}});
+  DemoRun r;
+  return hdc::cli::run_main(
+      args, argc, argv,
+      [&] {
+        r.ticks = args.get_int("ticks", d.ticks, 1, 1000000);
+        r.seed = args.get_u64("seed", d.seed);
+      },
+      [&] { return run(r); });
 }

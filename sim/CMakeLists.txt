@@ -17,8 +17,8 @@ file(GLOB HDC_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(hdc_sim STATIC ${HDC_SIM_SOURCES})
 add_library(hdc::sim ALIAS hdc_sim)
 target_include_directories(hdc_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# Tools write JSON manifests and reports.
-target_link_libraries(hdc_sim PUBLIC hdc::hdc mujoco::mujoco nlohmann_json::nlohmann_json)
+# Tools write JSON manifests and reports; tool_support reads their command lines (hdc::cli).
+target_link_libraries(hdc_sim PUBLIC hdc::hdc hdc::cli mujoco::mujoco nlohmann_json::nlohmann_json)
 # Offscreen video (video.cpp): MuJoCo's renderer on a software OSMesa context.
 find_library(HDC_OSMESA_LIB OSMesa REQUIRED)
 target_link_libraries(hdc_sim PUBLIC ${HDC_OSMESA_LIB})

@@ -93,7 +93,7 @@ DrRanges DrRanges::with_ranges(const std::string& spec) const {
     const std::string name = item.substr(0, eq);
     double lo = 0, hi = 0;
     const auto stod = [](const std::string& v, std::size_t* n) { return std::stod(v, n); };
-    if (!parse_whole(item.substr(eq + 1, colon - eq - 1), stod, lo) || !parse_whole(item.substr(colon + 1), stod, hi))
+    if (!cli::parse_whole(item.substr(eq + 1, colon - eq - 1), stod, lo) || !cli::parse_whole(item.substr(colon + 1), stod, hi))
       bad("LO and HI must be numbers");
     if (!(std::isfinite(lo) && std::isfinite(hi) && lo <= hi)) bad("need finite LO <= HI");
     const DrLimit* limit = nullptr;

@@ -19,91 +19,31 @@
 #include "hdc/json_intake.h"
 #include "controller_policy.h"
 #include "oracle_policy.h"
-#include "parse_whole.h"
 #include "track.h"
 
 namespace hdc::sim {
 
-Args::Args(int argc, char** argv, const std::set<std::string>& options, const std::set<std::string>& flags) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a.rfind("--", 0) != 0) throw Error(Status::InvalidArgument, "unexpected argument '" + a + "'");
-    const std::string key = a.substr(2);
-    if (values_.count(key)) throw Error(Status::InvalidArgument, "option " + a + " given twice");
-    if (flags.count(key)) {
-      values_[key] = "1";
-    } else if (options.count(key)) {
-      if (i + 1 >= argc) throw Error(Status::InvalidArgument, "option " + a + " needs a value");
-      values_[key] = argv[++i];
-    } else {
-      throw Error(Status::InvalidArgument, "unknown option " + a);
-    }
-  }
-}
-
-const std::string& Args::get(const std::string& key) const {
-  const auto it = values_.find(key);
-  if (it == values_.end()) throw Error(Status::InvalidArgument, "missing --" + key);
-  return it->second;
-}
-
-std::string Args::get_or(const std::string& key, const std::string& fallback) const {
-  return has(key) ? get(key) : fallback;
-}
-
-double Args::get_double(const std::string& key) const {
-  const std::string& v = get(key);
-  double out = 0;
-  if (!parse_whole(v, [](const std::string& s, size_t* n) { return std::stod(s, n); }, out) || !std::isfinite(out))
-    throw Error(Status::InvalidArgument, "--" + key + " needs a number, got '" + v + "'");
-  return out;
-}
-
-double Args::get_double_or(const std::string& key, double fallback) const {
-  return has(key) ? get_double(key) : fallback;
-}
-
-long Args::get_long(const std::string& key, long fallback, long lo, long hi) const {
-  if (!has(key)) return fallback;
-  const std::string& v = get(key);
-  long out = 0;
-  if (!parse_whole(v, [](const std::string& s, size_t* n) { return std::stol(s, n); }, out) || out < lo || out > hi)
-    throw Error(Status::InvalidArgument,
-                "--" + key + " needs an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + v + "'");
-  return out;
-}
-
-int Args::get_int(const std::string& key, int fallback, int lo, int hi) const {
-  return checked_int<int>(get_long(key, fallback, lo, hi), ("--" + key).c_str(), lo, hi);
-}
-
-namespace {
-std::string num_text(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
-}
-}  // namespace
-
-double Args::get_double_in(const std::string& key, double fallback, double lo, double hi) const {
-  if (!has(key)) return fallback;
-  const std::string& v = get(key);
-  double out = 0;
-  if (!parse_whole(v, [](const std::string& s, size_t* n) { return std::stod(s, n); }, out) || !(out >= lo && out <= hi))
-    throw Error(Status::InvalidArgument,
-                "--" + key + " needs a number in [" + num_text(lo) + ", " + num_text(hi) + "], got '" + v + "'");
-  return out;
-}
-
-uint64_t Args::get_u64(const std::string& key, uint64_t fallback) const {
-  if (!has(key)) return fallback;
-  const std::string& v = get(key);
-  uint64_t out = 0;
-  // stoull accepts " -1" (and wraps it), so any minus sign is rejected up front
-  if (v.find('-') != std::string::npos || !parse_whole(v, [](const std::string& s, size_t* n) { return std::stoull(s, n); }, out))
-    throw Error(Status::InvalidArgument,
-                "--" + key + " needs an integer in [0, 18446744073709551615], got '" + v + "'");
-  return out;
+cli::Option shared_option(const std::string& name) {
+  static const std::vector<cli::Option> kShared = {
+      {"policy", "SPEC", "FILE.safetensors or a shipped model's name (h1-full, h1-3point), oracle (the privileged expert) or "
+       "reference_pd (PD on the reference)", "", true},
+      {"env", "ENV", "clean, dr (domain randomization) or dr_noise (dr and observation noise)", "clean"},
+      {"seed", "S", "seed of the episodes' randomization and sampling, an integer >= 0", "0"},
+      {"max-seconds", "T", "score only the first T seconds of each motion, in [" + cli::num(kMinMaxSeconds) + ", " +
+                               cli::num(kMaxMaxSeconds) + "]", "the whole motion"},
+      {"json", "F", "also write the report as JSON to F (checked before the run)"},
+      {"fps", "F", "frame rate of the motion CSV, in [1, 10000]", cli::num(kDefaultMotionFps)},
+      {"obs-noise-level", "L", "with --env dr_noise: the paper's observation noise times L, in [0, 10]", "1"},
+      {"obs-noise-terms", "T,...", "with --env dr_noise: noise only these of dof_pos, dof_vel, ang_vel, gravity, goal", "all"},
+      {"policy-latency-ms", "MS", "tell a latency-term model MS, in [0, 1000], instead of each episode's true latency",
+       "the true one"},
+      {"sampling", "MODE", "stochastic or deterministic: how a model's controller samples", "the model's own"},
+      {"oracle-reference", "REF", "conditioned or raw: the reference --policy oracle follows", "conditioned"},
+      {"dr-terms", "TERMS", "with --env dr or dr_noise: all, latency (only) or no-latency (every DR term but it)", "all"},
+  };
+  for (const cli::Option& o : kShared)
+    if (o.name == name) return o;
+  throw Error(Status::Internal, "no shared option --" + name);
 }
 
 std::optional<double> max_seconds_arg(const Args& args) {

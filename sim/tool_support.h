@@ -1,4 +1,4 @@
-// tool_support.h — shared parts of the MuJoCo tools: command-line parsing (all of them), the policy
+// tool_support.h — shared parts of the MuJoCo tools: the options they share (over hdc::cli::Args), the policy
 // factory, motion discovery, the report (table row and JSON fields of design.md).
 #pragma once
 
@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli.h"
 #include "hdc/kinematics.h"
 #include "metrics.h"
 #include "policy.h"
@@ -18,28 +19,13 @@
 
 namespace hdc::sim {
 
-// --key value options; `flags` take no value. Unknown options, a missing value, a repeated
-// option or a missing required one throw hdc::Error(InvalidArgument) with a one-line reason.
-class Args {
- public:
-  Args(int argc, char** argv, const std::set<std::string>& options, const std::set<std::string>& flags = {});
-  bool has(const std::string& key) const { return values_.count(key) > 0; }
-  const std::string& get(const std::string& key) const;  // throws if absent ("missing --key")
-  std::string get_or(const std::string& key, const std::string& fallback) const;
-  uint64_t get_u64(const std::string& key, uint64_t fallback) const;  // throws on a non-number
-  double get_double(const std::string& key) const;                      // throws if absent or not a finite number
-  double get_double_or(const std::string& key, double fallback) const;  // throws on a non-number
-  // An integer in [lo, hi]; throws naming the option and the range otherwise.
-  long get_long(const std::string& key, long fallback, long lo, long hi) const;
-  // The same as an int (the range must lie within int; narrowed by hdc::checked_int).
-  int get_int(const std::string& key, int fallback, int lo, int hi) const;
-  // A finite number in [lo, hi] (fallback when absent); throws "--KEY needs a number in [LO, HI],
-  // got 'V'" otherwise. Every numeric flag of the tools is read through this or get_long/get_int.
-  double get_double_in(const std::string& key, double fallback, double lo, double hi) const;
-
- private:
-  std::map<std::string, std::string> values_;
-};
+// The tools' command lines: hdc::cli::Args (tools/cli/cli.h, CLI11), read by the *_arg helpers.
+using cli::Args;
+// The declaration (value name, meaning, default) of an option several tools share, so that
+// their --help says the same: policy, env, seed, max-seconds, json, fps, obs-noise-level,
+// obs-noise-terms, policy-latency-ms, sampling, oracle-reference, dr-terms. Throws
+// hdc::Error(Internal) for another name.
+cli::Option shared_option(const std::string& name);
 
 // The range of --max-seconds (hdc-track, hdc-eval; hdc-collect also takes 0): a tenth of a
 // second (a few control ticks) to one day.

@@ -4,7 +4,7 @@ include(Catch)
 # All C++ unit tests: tests/unit/test_*.cpp into one Catch2 binary, one ctest entry per case.
 file(GLOB HDC_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
 add_executable(hdc_unit_tests main.cpp alloc_counter.cpp ${HDC_UNIT_TESTS})
-target_link_libraries(hdc_unit_tests PRIVATE hdc::hdc Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_link_libraries(hdc_unit_tests PRIVATE hdc::hdc hdc::cli Catch2::Catch2 nlohmann_json::nlohmann_json)
 target_compile_definitions(hdc_unit_tests PRIVATE
   HDC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   HDC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -34,7 +34,19 @@ if(TARGET hdc-h1-deploy)
       "-DEXPECT_OUT=ticks per phase: zero_torque [0-9]+  blend [0-9]+  control [1-9][0-9]*  damping 0\n"
       -P ${CMAKE_CURRENT_LIST_DIR}/examples/run_example.cmake)
   add_test(NAME "examples: h1 deploy usage error"
-    COMMAND ${CMAKE_COMMAND} "-DCMD=${_deploy};--bogus" "-DEXPECT_ERR=unknown argument '--bogus'"
+    COMMAND ${CMAKE_COMMAND} "-DCMD=${_deploy};--bogus" "-DEXPECT_ERR=unknown option '--bogus'"
       -P ${CMAKE_CURRENT_LIST_DIR}/examples/run_example.cmake)
-  set_tests_properties("examples: h1 deploy dry run" "examples: h1 deploy usage error" PROPERTIES LABELS examples)
+  # The shipped models observe the control latency: without --latency-ms a usage error saying so
+  # (no -1 sentinel), with it docs/training.md's deploy check runs the phases to control.
+  set(_shipped "--policy;${PROJECT_SOURCE_DIR}/weights/h1-3point.safetensors;--motion;${PROJECT_SOURCE_DIR}/examples/motions/train_00002_wave.csv")
+  add_test(NAME "examples: h1 deploy shipped model without --latency-ms"
+    COMMAND ${CMAKE_COMMAND} "-DCMD=${_deploy};--dry-run;1;${_shipped}"
+      "-DEXPECT_ERR=h1-3point.safetensors observes the control latency: give the robot's measured control latency (hdc-h1-deploy --latency-ms MS) (run hdc-h1-deploy --help)"
+      -P ${CMAKE_CURRENT_LIST_DIR}/examples/run_example.cmake)
+  add_test(NAME "examples: h1 deploy shipped model"
+    COMMAND ${CMAKE_COMMAND} "-DCMD=${_deploy};--dry-run;1;--zero-torque;0.2;--blend;0.3;--latency-ms;40;${_shipped}"
+      "-DEXPECT_OUT=ticks per phase: zero_torque [0-9]+  blend [0-9]+  control [1-9][0-9]*  damping 0\n"
+      -P ${CMAKE_CURRENT_LIST_DIR}/examples/run_example.cmake)
+  set_tests_properties("examples: h1 deploy dry run" "examples: h1 deploy usage error"
+    "examples: h1 deploy shipped model without --latency-ms" "examples: h1 deploy shipped model" PROPERTIES LABELS examples)
 endif()

@@ -1,10 +1,5 @@
 // hdc-collect — oracle rollouts in MuJoCo → an offline dataset (hdc-dataset-v1, docs/data.md).
-//
-//   hdc-collect --motions DIR --out DIR --stage pretrain|posttrain [--seed S] [--jobs J]
-//               [--episodes-per-shard K] [--repeats R] [--max-episodes N] [--max-seconds T]
-//               [--action-noise RAD] [--action-noise-tau S] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel V]
-//               [--dr-range NAME=LO:HI,...] [--executor WEIGHTS.safetensors [--executor-mix B]]
-//               [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml] [--overwrite]
+// `hdc-collect --help` lists the options (docs/tools.md).
 //
 // DIR holds motion CSVs (all *.csv, sorted by name; in a folder with hdc-motions' manifest.json
 // exactly the files it lists). Rerunning with the same settings resumes: finished shards are
@@ -17,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "collect.h"
 #include "hdc/error.h"
 #include "tool_support.h"
@@ -25,31 +21,43 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kHelp =
-    "usage: hdc-collect --motions DIR --out DIR --stage pretrain|posttrain [--seed S] [--jobs J]\n"
-    "                   [--episodes-per-shard K] [--repeats R] [--max-episodes N] [--max-seconds T]\n"
-    "                   [--action-noise RAD] [--action-noise-tau S] [--obs-noise-level L] [--no-dr] [--no-pushes] [--push-max-vel 0.3]\n"
-    "                   [--dr-range NAME=LO:HI,...]  (friction, mass, gain, latency_ms, com_offset=0:HI)\n"
-    "                   [--executor WEIGHTS.safetensors [--executor-mix B]]  (the learned policy acts, the oracle labels)\n"
-    "                   [--drop-fallen] [--fall-trim-s S] [--robot SPEC.json] [--scene MJCF.xml]\n"
-    "                   [--overwrite]  (replace the dataset in --out instead of resuming it; removes only\n"
-    "                                   manifest.json and shard-*, a folder with other files is refused)\n";
-
-void bar(const hdc::sim::CollectProgress& p) {
-  const double frac = p.episodes_total > 0 ? static_cast<double>(p.episodes_done) / p.episodes_total : 1.0;
-  const int width = 30, fill = static_cast<int>(frac * width);
-  const double fps = p.elapsed_s > 0 ? p.frames / p.elapsed_s : 0.0;
-  std::fprintf(stderr, "\r[%.*s%*s] %ld/%ld episodes  %ld frames  %.0f frames/s  %.0f s", fill,
-               "##############################", width - fill, "", p.episodes_done, p.episodes_total, p.frames, fps,
-               p.elapsed_s);
-  std::fflush(stderr);
-}
-
 // What the command line asks for.
 struct CollectRun {
   std::string motions_dir, out_dir, stage;
   hdc::sim::CollectOptions opt;
 };
+
+std::vector<hdc::cli::Option> options() {
+  using hdc::cli::num;
+  const hdc::sim::CollectOptions d;
+  return {
+      {"motions", "DIR", "the motion folder: its manifest.json's files (hdc-motions), else every *.csv", "", true},
+      {"out", "DIR", "the dataset folder (a rerun with the same settings resumes it)", "", true},
+      {"stage", "STAGE", "pretrain or posttrain (the stage's action and observation noise)", "", true},
+      {"seed", "S", "seed of the episodes' DR samples and noise, an integer >= 0", std::to_string(d.seed)},
+      {"jobs", "J", "collecting threads, in [1, 256]", std::to_string(d.jobs)},
+      {"episodes-per-shard", "K", "episodes per shard folder, in [1, 1000000]", std::to_string(d.episodes_per_shard)},
+      {"repeats", "R", "episodes per motion (each its own DR sample), in [1, 10000]", std::to_string(d.repeats)},
+      {"max-episodes", "N", "stop after N episodes, in [0, 100000000]; 0: motions x repeats", std::to_string(d.max_episodes)},
+      {"max-seconds", "T", "cut episodes to T seconds: 0 (the whole motion) or [0.1, 86400]", num(d.max_seconds)},
+      {"action-noise", "RAD", "per-episode action noise bound, in [-1, 0.5]; < 0: the stage's (pretrain 0.05, posttrain 0)",
+       num(d.action_noise_max)},
+      {"action-noise-tau", "S", "correlation time of the action noise [s], in [0, 60]; 0: white", num(d.action_noise_tau)},
+      {"obs-noise-level", "L", "observation noise level, in [-1, 10]; < 0: the stage's (pretrain 0, posttrain 1)",
+       num(d.obs_noise_level)},
+      {"no-dr", "", "no domain randomization (the nominal robot)"},
+      {"no-pushes", "", "no pushes"},
+      {"push-max-vel", "V", "push strength |dv| per horizontal axis [m/s], in [0, 5]", num(d.push_max_vel)},
+      {"dr-range", "NAME=LO:HI,...", "DR ranges to change: friction, mass, gain, latency_ms, com_offset=0:HI", "the data ranges"},
+      {"executor", "F.safetensors", "a model acts in the loop (the oracle still labels), DAgger-style", "the oracle acts"},
+      {"executor-mix", "B", "share of the executor's action in the executed targets, in (0, 1]", num(d.executor_mix)},
+      {"drop-fallen", "", "drop the episodes in which the robot fell"},
+      {"fall-trim-s", "S", "seconds dropped before a fall, in [0, 60]", num(d.fall_trim_s)},
+      {"robot", "SPEC.json", "robot spec", "the shipped robots/h1/h1.json"},
+      {"scene", "MJCF.xml", "MuJoCo scene", "the shipped robots/h1/h1.xml"},
+      {"overwrite", "", "replace the dataset in --out instead of resuming it (removes only manifest.json and shard-*)"},
+  };
+}
 
 CollectRun parse_run(const hdc::sim::Args& args) {
   CollectRun r;
@@ -83,51 +91,38 @@ CollectRun parse_run(const hdc::sim::Args& args) {
   if (args.has("no-pushes")) opt.pushes = false;
   if (args.has("drop-fallen")) opt.drop_fallen = true;
   if (args.has("overwrite")) opt.overwrite = true;
+  opt.stage = hdc::sim::parse_collect_stage(r.stage);
+  opt.validate();
   return r;
 }
 
-// The collection with a progress bar, then its one-line summary.
-void run(CollectRun r) {
-  r.opt.stage = hdc::sim::parse_collect_stage(r.stage);
+// The collection with its progress, then its one-line summary.
+int run(CollectRun r) {
   // The tools' one listing: by the folder's manifest when it has one, a non-regular *.csv an error.
   const std::vector<hdc::sim::MotionFile> listed = hdc::sim::list_motion_files(r.motions_dir);
   const std::vector<std::string> files = hdc::sim::motion_paths(listed);
   for (const auto& f : listed) r.opt.motion_fps.push_back(f.fps);  // each motion at its manifest's rate
-  const auto res = hdc::sim::collect_dataset(files, r.out_dir, r.opt, bar);
-  std::fprintf(stderr, "\n");
+  hdc::cli::Progress progress("hdc-collect");
+  const auto res = hdc::sim::collect_dataset(files, r.out_dir, r.opt, [&](const hdc::sim::CollectProgress& p) {
+    char text[128];
+    std::snprintf(text, sizeof text, "episodes  %ld frames  %.0f frames/s  %.0f s", p.frames,
+                  p.elapsed_s > 0 ? p.frames / p.elapsed_s : 0.0, p.elapsed_s);
+    progress.update(p.episodes_done, p.episodes_total, text);
+  });
   long resumed = 0;
   for (const auto& s : res.shards) resumed += s.resumed ? 1 : 0;
   std::printf("hdc-collect: %s: %ld frames, %ld episodes (%ld fell, %ld dropped) in %zu shards (%ld resumed); "
               "%ld frames this run in %.1f s = %.0f frames/s with %d jobs -> %s\n",
               r.stage.c_str(), res.frames, res.episodes, res.fallen, res.dropped, res.shards.size(), resumed,
               res.frames_this_run, res.wall_s, res.frames_per_s, r.opt.jobs, r.out_dir.c_str());
+  return hdc::cli::kExitOk;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
+  hdc::cli::Args args("hdc-collect", "Oracle rollouts in MuJoCo recorded as an offline dataset (hdc-dataset-v1, docs/data.md).",
+                      options());
   CollectRun r;
-  try {
-    const hdc::sim::Args args(argc, argv,
-                              {"motions", "out", "stage", "seed", "jobs", "episodes-per-shard", "repeats", "max-episodes",
-                               "max-seconds", "action-noise", "action-noise-tau", "obs-noise-level", "push-max-vel", "fall-trim-s", "robot", "dr-range",
-                               "executor", "executor-mix",
-                               "scene"},
-                              {"no-dr", "no-pushes", "drop-fallen", "overwrite"});
-    r = parse_run(args);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hdc-collect: %s (see --help)\n", e.what());
-    return 2;
-  }
-  try {
-    run(std::move(r));
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "\nhdc-collect: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+  return hdc::cli::run_main(args, argc, argv, [&] { r = parse_run(args); }, [&] { return run(std::move(r)); });
 }

@@ -1,9 +1,5 @@
 // hdc-motions — procedural reference motions for the H1 (LAFAN1 H1 CSV schema, 30 fps).
-//
-//   hdc-motions --out DIR [--count N] [--seed S] [--split train|val|holdout]
-//               [--families a,b,...] [--min-seconds 5] [--max-seconds 60] [--jobs J]
-//               [--artifacts FRACTION] [--robot robots/h1/h1.json] [--scene robots/h1/h1.xml]
-//               [--list-families] [--overwrite]
+// `hdc-motions --help` lists the options (docs/tools.md, docs/motions.md).
 //
 // Writes DIR/<name>.csv per motion and DIR/manifest.json (family, parameters and measured
 // quality of every motion). --artifacts F (0..1, default 0) writes that fraction of the kept
@@ -33,6 +29,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli.h"
 #include "hdc/error.h"
 #include "hdc/kinematics.h"
 #include "hdc/motion.h"
@@ -47,15 +44,6 @@ using hdc::sim::GeneratedMotion;
 using hdc::sim::MotionGenerator;
 
 namespace {
-
-const char* kHelp =
-    "usage: hdc-motions --out DIR [--count N] [--seed S] [--split train|val|holdout]\n"
-    "                   [--families a,b,...] [--min-seconds 5] [--max-seconds 60] [--jobs J]\n"
-    "                   [--artifacts FRACTION]  (0..1, default 0: that fraction of the motions written with\n"
-    "                                           retargeting artifacts, see docs/motions.md)\n"
-    "                   [--robot SPEC.json] [--scene MJCF.xml] [--list-families]\n"
-    "                   [--overwrite]  (replace an earlier hdc-motions output in --out: removes the CSVs its\n"
-    "                                   manifest lists and the manifest; any other file is refused)\n";
 
 std::vector<std::string> split_csv(const std::string& s) {
   std::vector<std::string> out;
@@ -117,7 +105,7 @@ nlohmann::json motion_json(const GeneratedMotion& g, int index) {
 
 // What the command line asks for.
 struct MotionsRun {
-  std::string out_dir, robot = hdc::sim::default_spec_path(), scene = hdc::sim::default_scene_path();
+  std::string out_dir, robot, scene;  // robot, scene: --robot, --scene or the shipped H1's
   long count = 10, jobs = 1;
   uint64_t seed = 0;
   std::string split_name = "train";
@@ -138,10 +126,38 @@ MotionsRun parse_run(const hdc::sim::Args& args) {
   r.opt.max_seconds = args.get_double_in("max-seconds", r.opt.max_seconds, 1, 600);
   r.jobs = args.get_long("jobs", r.jobs, 1, 256);
   r.artifacts = args.get_double_in("artifacts", r.artifacts, 0, 1);
-  r.robot = args.get_or("robot", r.robot);
-  r.scene = args.get_or("scene", r.scene);
   r.overwrite = args.has("overwrite");
+  (void)hdc::sim::parse_motion_split(r.split_name);  // the values checked here: a usage error, not a failed run
+  r.opt.validate();
+  for (const auto& f : r.families) {
+    const auto& all = hdc::sim::motion_families();
+    if (std::find(all.begin(), all.end(), f) == all.end())
+      throw hdc::Error(hdc::Status::InvalidArgument, "unknown family '" + f + "' (see --list-families)");
+  }
+  r.robot = args.has("robot") ? args.get("robot") : hdc::sim::default_spec_path();
+  r.scene = args.has("scene") ? args.get("scene") : hdc::sim::default_scene_path();
   return r;
+}
+
+std::vector<hdc::cli::Option> options() {
+  using hdc::cli::num;
+  const hdc::sim::MotionGenOptions d;
+  return {
+      {"out", "DIR", "the output folder, new or empty (required unless --list-families)"},
+      {"count", "N", "motions to write, in [1, 1000000]", "10"},
+      {"seed", "S", "seed of the motion set, an integer >= 0", "0"},
+      {"split", "SPLIT", "train, val or holdout (holdout: the held-out families only)", "train"},
+      {"families", "A,B,...", "only these motion families (see --list-families)", "the split's"},
+      {"min-seconds", "T", "shortest motion [s], in [1, 600]", num(d.min_seconds)},
+      {"max-seconds", "T", "longest motion [s], in [1, 600]", num(d.max_seconds)},
+      {"jobs", "J", "generating threads, in [1, 256]", "1"},
+      {"artifacts", "FRACTION", "that fraction of the motions written with retargeting artifacts, in [0, 1] (docs/motions.md)",
+       "0"},
+      {"robot", "SPEC.json", "robot spec", "the shipped robots/h1/h1.json"},
+      {"scene", "MJCF.xml", "MuJoCo scene", "the shipped robots/h1/h1.xml"},
+      {"list-families", "", "print the motion families and exit"},
+      {"overwrite", "", "replace an earlier hdc-motions output in --out (removes the CSVs its manifest lists and the manifest)"},
+  };
 }
 
 void list_families() {
@@ -207,6 +223,7 @@ MotionSet generate_set(const MotionsRun& r, hdc::sim::MotionSplit split,
                        std::vector<std::unique_ptr<MotionGenerator>>& gens,
                        const std::shared_ptr<const hdc::RobotModel>& robot) {
   MotionSet set;
+  hdc::cli::Progress progress("hdc-motions");
   long next_index = 0;
   const long max_index = 3 * r.count + 10;
   while (set.n_kept < r.count && next_index < max_index) {
@@ -234,10 +251,8 @@ MotionSet generate_set(const MotionsRun& r, hdc::sim::MotionSplit split,
       }
     }
     next_index += batch;
-    std::fprintf(stderr, "\rhdc-motions %s: %ld/%ld kept, %zu rejected", r.split_name.c_str(), set.n_kept, r.count,
-                 set.rejected.size());
+    progress.update(set.n_kept, r.count, r.split_name + ": kept, " + std::to_string(set.rejected.size()) + " rejected");
   }
-  std::fprintf(stderr, "\n");
   return set;
 }
 
@@ -338,16 +353,9 @@ void prepare_output(const MotionsRun& r) {
 
 // The whole run: checks, the motions, DIR/manifest.json. 1 when fewer than --count passed.
 int run(const MotionsRun& r) {
-  hdc::sim::MotionGenOptions opt = r.opt;
+  const hdc::sim::MotionGenOptions& opt = r.opt;
   const auto split = hdc::sim::parse_motion_split(r.split_name);
-  opt.validate();
   const hdc::RobotSpec spec = hdc::RobotSpec::load(r.robot);
-  if (!r.families.empty()) {
-    const auto& all = hdc::sim::motion_families();
-    for (const auto& f : r.families)
-      if (std::find(all.begin(), all.end(), f) == all.end())
-        throw hdc::Error(hdc::Status::InvalidArgument, "unknown family '" + f + "' (see --list-families)");
-  }
   // One generator per thread (each owns its MuJoCo data); a bad scene fails here, before the
   // output folder is touched.
   std::vector<std::unique_ptr<MotionGenerator>> gens;
@@ -372,29 +380,21 @@ int run(const MotionsRun& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2 && (std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h")) {
-    std::fputs(kHelp, stdout);
-    return 0;
-  }
+  hdc::cli::Args args("hdc-motions", "Procedural reference motions for the H1 (LAFAN1 H1 CSV schema, 30 fps) and their manifest.json.",
+                      options(),
+                      "exit status: 0 written, 1 the run failed (a bad file, I/O, fewer motions than --count passed the "
+                      "checks), 2 a usage error");
   MotionsRun r;
-  try {
-    const hdc::sim::Args args(argc, argv,
-                              {"out", "count", "seed", "split", "families", "min-seconds", "max-seconds", "jobs", "robot",
-                               "scene", "artifacts"},
-                              {"list-families", "overwrite"});
-    if (args.has("list-families")) {
-      list_families();
-      return 0;
-    }
-    r = parse_run(args);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hdc-motions: %s (see --help)\n", e.what());
-    return 2;
-  }
-  try {
-    return run(r);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hdc-motions: %s\n", e.what());
-    return 1;
-  }
+  bool list = false;
+  return hdc::cli::run_main(
+      args, argc, argv,
+      [&] {
+        list = args.has("list-families");
+        if (!list) r = parse_run(args);
+      },
+      [&] {
+        if (!list) return run(r);
+        list_families();
+        return hdc::cli::kExitOk;
+      });
 }

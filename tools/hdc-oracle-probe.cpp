@@ -1,15 +1,14 @@
 // hdc-oracle-probe — runs the oracle on the built-in demo references in a bare MuJoCo loop
 // (PD at every sim step, optional latency and crude perturbations) and prints per-motion
 // tracking figures. A development probe for docs/oracle.md; hdc-eval is the real evaluation.
-//   hdc-oracle-probe [--robot SPEC] [--scene XML] [--seconds S] [--latency-ms L] [--oracle-latency-ms L]
-//                    [--mass-scale F] [--kp-scale F] [--push N] [--r-action R] [--w-joint W]
-//                    [--w-tilt W] [--dob T]
+// `hdc-oracle-probe --help` lists the options (docs/tools.md).
 #include <cmath>
 #include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "cli.h"
 #include "demo_references.h"
 #include "hdc/error.h"
 #include "hdc/input_file.h"
@@ -19,24 +18,18 @@
 
 using namespace hdc::sim;
 
-static const char* kUsage =
-    "usage: hdc-oracle-probe [--robot SPEC] [--scene XML] [--seconds S] [--latency-ms L] [--oracle-latency-ms L] "
-    "[--mass-scale F] [--kp-scale F] [--push N] [--r-action R] [--w-joint W] [--w-tilt W] [--dob T]";
-
 namespace {
 
 // What the command line asks for. Tuning values <= 0 (--dob: < 0) keep the oracle's defaults;
 // --oracle-latency-ms < 0 = the plant's latency.
 struct ProbeRun {
-  std::string robot = default_spec_path(), scene = default_scene_path();
+  std::string robot, scene;  // --robot, --scene or the shipped H1's
   double seconds = 15, latency_ms = 0, oracle_latency_ms = -1, mass_scale = 1, kp_scale = 1, push = 0;
   double dob = -1, r_action = -1, w_joint = -1, w_tilt = -1;
 };
 
 ProbeRun parse_run(const Args& args) {
   ProbeRun r;
-  r.robot = args.get_or("robot", r.robot);
-  r.scene = args.get_or("scene", r.scene);
   // Every number with its range, checked here (docs/reliability.md, "Value ranges").
   r.seconds = args.get_double_in("seconds", r.seconds, 0.1, 3600);
   r.latency_ms = args.get_double_in("latency-ms", r.latency_ms, 0, 1000);
@@ -48,7 +41,28 @@ ProbeRun parse_run(const Args& args) {
   r.w_joint = args.get_double_in("w-joint", r.w_joint, -1e6, 1e6);
   r.dob = args.get_double_in("dob", r.dob, -1e6, 1e6);
   r.w_tilt = args.get_double_in("w-tilt", r.w_tilt, -1e6, 1e6);
+  r.robot = args.has("robot") ? args.get("robot") : default_spec_path();
+  r.scene = args.has("scene") ? args.get("scene") : default_scene_path();
   return r;
+}
+
+std::vector<hdc::cli::Option> options() {
+  using hdc::cli::num;
+  const ProbeRun d;
+  return {
+      {"robot", "SPEC.json", "robot spec", "the shipped robots/h1/h1.json"},
+      {"scene", "MJCF.xml", "MuJoCo scene", "the shipped robots/h1/h1.xml"},
+      {"seconds", "S", "seconds per demo motion, in [0.1, 3600]", num(d.seconds)},
+      {"latency-ms", "L", "the plant's control latency [ms], in [0, 1000]", num(d.latency_ms)},
+      {"oracle-latency-ms", "L", "the latency the oracle models [ms], in [-1000, 1000]; < 0: the plant's", num(d.oracle_latency_ms)},
+      {"mass-scale", "F", "the plant's masses and inertias times F, in [0.01, 100]", num(d.mass_scale)},
+      {"kp-scale", "F", "the plant's PD stiffness times F, in [0, 100]", num(d.kp_scale)},
+      {"push", "N", "a crude velocity kick every 5 s, in [0, 100]", num(d.push)},
+      {"r-action", "R", "the oracle's action weight; <= 0: its default", num(d.r_action)},
+      {"w-joint", "W", "the oracle's joint-tracking weight; <= 0: its default", num(d.w_joint)},
+      {"w-tilt", "W", "the oracle's root tilt and height weight; <= 0: its default", num(d.w_tilt)},
+      {"dob", "T", "the disturbance observer's time constant [s]; < 0: the oracle's default", num(d.dob)},
+  };
 }
 
 struct ModelDeleter {
@@ -166,7 +180,7 @@ void probe_motion(const ProbeRun& r, const mjModel* m, mjModel* plant, mjData* d
 }
 
 // The oracle built on the nominal scene, then the three demo motions on the perturbed plant.
-void run(const ProbeRun& r) {
+int run(const ProbeRun& r) {
   char err[1000] = "";
   (void)hdc::check_input_file(r.scene, "MuJoCo scene", hdc::kMaxSceneFileBytes);  // never a FIFO to MuJoCo
   ModelPtr m(mj_loadXML(r.scene.c_str(), nullptr, err, sizeof err));
@@ -195,29 +209,16 @@ void run(const ProbeRun& r) {
   DataPtr d(mj_makeData(plant.get())), refd(mj_makeData(plant.get()));
   for (DemoMotion mo : {DemoMotion::ArmWaves, DemoMotion::KneeBends, DemoMotion::BoxingTwist})
     probe_motion(r, m.get(), plant.get(), d.get(), refd.get(), oracle, demos, set, mo, lat);
+  return hdc::cli::kExitOk;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 2 && std::string(argv[1]) == "--help") {
-    std::puts(kUsage);
-    return 0;
-  }
+  hdc::cli::Args args("hdc-oracle-probe",
+                      "Runs the oracle on the three built-in demo references in a bare MuJoCo loop (a development probe; "
+                      "hdc-eval is the evaluation) and prints per-motion figures.",
+                      options());
   ProbeRun r;
-  try {
-    const Args args(argc, argv, {"robot", "scene", "seconds", "latency-ms", "oracle-latency-ms", "mass-scale", "kp-scale", "push",
-                                 "r-action", "w-joint", "dob", "w-tilt"});
-    r = parse_run(args);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hdc-oracle-probe: %s (see --help)\n", e.what());
-    return 2;
-  }
-  try {
-    run(r);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hdc-oracle-probe: %s\n", e.what());
-    return 1;
-  }
+  return hdc::cli::run_main(args, argc, argv, [&] { r = parse_run(args); }, [&] { return run(r); });
 }

@@ -1,10 +1,6 @@
 // hdc-soak — a long run: a policy tracks reference motions in MuJoCo for M simulated minutes,
 // to show there is no drift, no NaN/Inf and no memory growth, and that a seed fixes the
-// trajectory.
-//
-//   hdc-soak --policy FILE.safetensors|oracle|reference_pd (--motions DIR | --motion CSV [--fps F])
-//            [--minutes M (10)] [--env clean|dr|dr_noise] [--seed S] [--json F] [--skip-failed]
-//            [--obs-noise-level L] [--sampling stochastic|deterministic]
+// trajectory. `hdc-soak --help` lists the options (docs/tools.md, docs/reliability.md).
 //
 // The motions (a folder's, name-sorted) are chained and looped: each runs from its first frame
 // (track_motion, episode e of the seed); when the robot falls or loses the motion (design.md
@@ -26,16 +22,13 @@
 #include <memory>
 #include <optional>
 
+#include "cli.h"
 #include "controller_policy.h"
 #include "hdc/error.h"
 #include "tool_support.h"
 #include "track.h"
 
 using namespace hdc::sim;
-
-static const char* kUsage =
-    "usage: hdc-soak --policy FILE.safetensors|oracle|reference_pd (--motions DIR | --motion CSV [--fps F]) "
-    "[--minutes M] [--env clean|dr|dr_noise] [--seed S] [--json F] [--skip-failed] [--obs-noise-level L] [--sampling stochastic|deterministic]";
 
 namespace {
 
@@ -155,11 +148,12 @@ SoakRun parse_run(const Args& args) {
   r.seed = args.get_u64("seed", 0);
   if (args.has("motions") && args.has("fps"))
     throw hdc::Error(hdc::Status::InvalidArgument, "--fps applies to --motion CSV (a folder's frame rates come from its manifest)");
-  r.files = args.has("motions") ? list_motion_files(args.get("motions"))
-                                 : std::vector<MotionFile>{{args.get("motion"), motion_fps_arg(args)}};
   r.sim_options = sim_options_from_args(args);
   r.sampling = args.get_or("sampling", "model");
   if (args.has("json")) r.json_path = args.get("json");
+  // The values above (a usage error), then the files (a failed run).
+  r.files = args.has("motions") ? list_motion_files(args.get("motions"))
+                                 : std::vector<MotionFile>{{args.get("motion"), motion_fps_arg(args)}};
   if (r.json_path) check_output_file(*r.json_path, "--json");  // before the run, not after it
   return r;
 }
@@ -289,7 +283,7 @@ void print_summary(const nlohmann::json& j, const SoakRun& r, const Probe& probe
 }
 
 // The soak: setup, the stats sized before the first tick, the episodes, the report.
-void run(const SoakRun& r, double rss_start) {
+int run(const SoakRun& r, double rss_start) {
   ToolSetup setup = make_tool_setup(r.policy_spec, r.files, r.sim_options);
   const double dt = setup.sim->control_dt();
   SoakLength len;
@@ -316,25 +310,36 @@ void run(const SoakRun& r, double rss_start) {
   const nlohmann::json j = soak_json(r, setup, probe, s, len, t, rss_start, hash);
   print_summary(j, r, probe, s, len, t, rss_start, hash);
   if (r.json_path) write_json(*r.json_path, j);
+  return hdc::cli::kExitOk;
+}
+
+std::vector<hdc::cli::Option> options() {
+  std::vector<hdc::cli::Option> o = {
+      shared_option("policy"),
+      {"motions", "DIR", "the motions, chained and looped (one of --motions and --motion)"},
+      {"motion", "CSV", "one motion, looped"},
+      shared_option("fps"),
+      {"minutes", "M", "simulated minutes, in [0.001, 1440]", "10"},
+      shared_option("env"),
+      shared_option("seed"),
+      shared_option("json"),
+      {"skip-failed", "", "after a fall start the next motion, not the same one again"},
+      shared_option("obs-noise-level"),
+      shared_option("sampling")};
+  o[3].help += " (with --motion)";
+  return o;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool parsing = true;  // a bad command line (an option or its value out of range) exits 2, a failed run 1
-  try {
-    if (argc == 2 && std::string(argv[1]) == "--help") {
-      std::puts(kUsage);
-      return 0;
-    }
-    const double rss_start = rss_bytes();
-    const Args args(argc, argv, {"policy", "motions", "motion", "fps", "minutes", "env", "seed", "json", "obs-noise-level", "sampling"}, {"skip-failed"});
-    const SoakRun r = parse_run(args);
-    parsing = false;
-    run(r, rss_start);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hdc-soak: %s\n", e.what());
-    return parsing ? 2 : 1;
-  }
+  const double rss_start = rss_bytes();
+  hdc::cli::Args args("hdc-soak",
+                      "A long run: a policy tracks motions in MuJoCo for M simulated minutes; reports falls, non-finite "
+                      "values, tick latency and RSS over time and a trajectory hash.",
+                      options(),
+                      "exit status: 0 done (falls are counted, not failures), 1 the run failed (a missing or bad file, "
+                      "I/O, the simulation), 2 a usage error");
+  SoakRun r;
+  return hdc::cli::run_main(args, argc, argv, [&] { r = parse_run(args); }, [&] { return run(r, rss_start); });
 }

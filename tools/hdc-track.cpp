@@ -1,27 +1,22 @@
 // hdc-track — one reference motion tracked by a policy in MuJoCo; prints the PHC metrics,
 // optionally writes them as JSON, the joint trajectories as CSV (robot vs reference, for plots)
-// and renders a video with the reference as ghost markers. --fps F is the CSV's frame rate
-// (1..10000, default 30).
-//
-//   hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV [--fps F]
-//             [--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--oracle-reference conditioned|raw] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]
+// and renders a video with the reference as ghost markers. `hdc-track --help` lists the
+// options; exit status 3 when the motion is not tracked (docs/tools.md).
 #include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "cli.h"
 #include "hdc/error.h"
 #include "tool_support.h"
 #include "track.h"
 #include "video.h"
 
 using namespace hdc::sim;
-
-static const char* kUsage =
-    "usage: hdc-track --policy FILE.safetensors|oracle|reference_pd --motion CSV [--fps F] "
-    "[--env clean|dr|dr_noise] [--obs-noise-level L] [--sampling stochastic|deterministic] [--oracle-reference conditioned|raw] [--seed S] [--max-seconds T] [--json F] [--trajectory F.csv] [--video F.mp4]";
 
 namespace {
 
@@ -87,8 +82,9 @@ FrameHook frame_hook(std::optional<VideoRecorder>& video, std::ofstream& traj, c
   };
 }
 
-// The motion tracked, the video and trajectory written, the metrics printed (and as JSON).
-void run(const TrackRun& r) {
+// The motion tracked, the video and trajectory written, the metrics printed (and as JSON);
+// kExitNotTracked when the robot fell or lost the motion.
+int run(const TrackRun& r) {
   ToolSetup setup = make_tool_setup(r.policy_spec, {{r.motion_path, r.fps}}, r.sim_options);
   const hdc::ReferenceMotion& ref = setup.motions.front();
   Sim& sim = *setup.sim;
@@ -114,25 +110,27 @@ void run(const TrackRun& r) {
   std::fputs(report_table(report).c_str(), stdout);
   if (video) std::printf("video: %s (%d frames)\n", r.video_path->c_str(), video->frames());
   if (r.json_path) write_json(*r.json_path, report_json(report));
+  return m.success ? hdc::cli::kExitOk : hdc::cli::kExitNotTracked;
+}
+
+std::vector<hdc::cli::Option> options() {
+  std::vector<hdc::cli::Option> o = {shared_option("policy"),
+                                     {"motion", "CSV", "the reference motion (LAFAN1 H1 CSV)", "", true},
+                                     shared_option("fps")};
+  for (const char* n : {"env", "obs-noise-level", "sampling", "oracle-reference", "seed", "max-seconds", "json"})
+    o.push_back(shared_option(n));
+  o.push_back({"trajectory", "F.csv", "also write t, the robot's q and the reference q per frame to F.csv"});
+  o.push_back({"video", "F.mp4", "also render a video with the reference as ghost markers (ffmpeg)"});
+  return o;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);  // a dying ffmpeg must give a write error, not kill us
-  bool parsing = true;  // a bad command line (an option or its value out of range) exits 2, a failed run 1
-  try {
-    if (argc == 2 && std::string(argv[1]) == "--help") {
-      std::puts(kUsage);
-      return 0;
-    }
-    const Args args(argc, argv, {"policy", "motion", "fps", "env", "seed", "max-seconds", "json", "obs-noise-level", "trajectory", "video", "sampling", "oracle-reference"});
-    const TrackRun r = parse_run(args);
-    parsing = false;
-    run(r);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "hdc-track: %s\n", e.what());
-    return parsing ? 2 : 1;
-  }
+  hdc::cli::Args args("hdc-track", "Tracks one reference motion with a policy in MuJoCo and prints the metrics.", options(),
+                      "exit status: 0 tracked, 1 the run failed (a missing or bad file, I/O, the simulation), "
+                      "2 a usage error, 3 not tracked (the robot fell or lost the motion)");
+  TrackRun r;
+  return hdc::cli::run_main(args, argc, argv, [&] { r = parse_run(args); }, [&] { return run(r); });
 }

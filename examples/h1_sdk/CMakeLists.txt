@@ -17,8 +17,7 @@ target_include_directories(hdc_h1_sdk PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lib)
 target_link_libraries(hdc_h1_sdk PUBLIC hdc::hdc Threads::Threads)
 
 add_executable(hdc-h1-deploy hdc-h1-deploy.cpp)
-target_link_libraries(hdc-h1-deploy PRIVATE hdc_h1_sdk)
-target_compile_definitions(hdc-h1-deploy PRIVATE HDC_ROBOTS_DIR="${PROJECT_SOURCE_DIR}/robots")
+target_link_libraries(hdc-h1-deploy PRIVATE hdc_h1_sdk hdc::cli)
 if(HDC_WITH_UNITREE_SDK2)
   # unitree_sdk2 installs a CMake package with the target unitree_sdk2 (CycloneDDS inside).
   find_package(unitree_sdk2 QUIET)

@@ -2,24 +2,23 @@
 //
 //   hdc-h1-deploy --dry-run SECONDS [options]      against the built-in fake robot (no SDK)
 //   hdc-h1-deploy --net IFACE [options]            on the robot (needs -DHDC_WITH_UNITREE_SDK2=ON)
-// Options: --policy FILE.safetensors --motion CSV (the HDC controller tracking a reference motion;
-//          without them the control phase holds the pose), --seed N,
-//          --latency-ms MS (the robot's measured control latency; required by models with the
-//          latency observation term), --spec FILE (robot spec, default robots/h1/h1.json), --period S (loop period, 0.02),
-//          --zero-torque S (1.0), --blend S (3.0), --manual-start (wait for Enter before the blend)
+// `hdc-h1-deploy --help` lists the options (docs/deployment.md). --policy FILE --motion CSV run the
+// HDC controller tracking a motion (without them the control phase holds the pose); a model with
+// the latency observation term needs --latency-ms, the robot's measured control latency.
 // Phases: zero torque → blend to the home pose → control → damping on any fault. Ctrl-C: e-stop (damping) for 0.5 s, then exit.
 // Prints phase changes and safety flags as they happen, then the loop statistics.
-#include <cerrno>
+#include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
+#include "cli.h"
 #include "h1_adapter.h"
 #include "hdc_policy.h"
+#include "hdc/data_path.h"
 #include "hdc/model.h"
 #include "hdc/motion.h"
 #include "hdc/error.h"
@@ -34,67 +33,56 @@ namespace {
 std::atomic<bool> g_interrupted{false};
 void on_signal(int) { g_interrupted = true; }
 
-[[noreturn]] void die(const std::string& msg) {
-  std::fprintf(stderr, "hdc-h1-deploy: %s\n", msg.c_str());
-  std::exit(2);
-}
-
-double parse_seconds(const char* flag, const char* text) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !(v >= 0.0) || v > 1e6) die(std::string(flag) + ": not a duration: '" + text + "'");
-  return v;
-}
-
-uint64_t parse_seed(const char* text) {
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long v = std::strtoull(text, &end, 10);
-  if (end == text || *end != '\0' || errno == ERANGE || text[0] == '-' || text[0] == '+' || text[0] == ' ')
-    die(std::string("--seed needs an integer in [0, 18446744073709551615], got '") + text + "'");
-  return static_cast<uint64_t>(v);
-}
-
 // What the command line asks for.
 struct DeployOptions {
-  std::string spec_path = std::string(HDC_ROBOTS_DIR) + "/h1/h1.json", net, policy_path, motion_path;
+  std::string spec_path, net, policy_path, motion_path;  // spec_path "": robots/h1/h1.json by hdc::data_path
   uint64_t seed = 0;
-  double dry_run = -1.0, latency_ms = -1.0;
+  double dry_run = -1.0, latency_ms = -1.0;  // < 0: not given
   bool manual = false;
   hdc::h1::AdapterConfig config;
 };
 
-const char* kUsage =
-    "usage: hdc-h1-deploy (--dry-run SECONDS | --net IFACE) [--policy FILE --motion CSV] "
-    "[--seed N] [--latency-ms MS] [--spec FILE] [--period S] [--zero-torque S] [--blend S] [--manual-start]\n";
+std::vector<hdc::cli::Option> options() {
+  using hdc::cli::num;
+  const hdc::h1::AdapterConfig d;
+  return {
+      {"dry-run", "SECONDS", "run against the built-in fake robot for SECONDS, in [0, 86400] (one of --dry-run and --net)"},
+      {"net", "IFACE", "run on the robot through the Unitree SDK2 on network interface IFACE"},
+      {"policy", "FILE", "the HDC model (.safetensors) that tracks --motion", "hold the pose"},
+      {"motion", "CSV", "the reference motion the model tracks (with --policy)"},
+      {"seed", "N", "the controller's sampling seed, an integer >= 0", "0"},
+      {"latency-ms", "MS", "the robot's measured control latency (state read to target applied), in [0, 1000]; "
+                           "required by models with the latency observation term"},
+      {"spec", "FILE", "robot spec", "the shipped robots/h1/h1.json"},
+      {"period", "S", "loop period [s], in [0.001, 1]", num(d.dt)},
+      {"zero-torque", "S", "least time limp before the blend [s], in [0, 600]", num(d.zero_torque_s)},
+      {"blend", "S", "duration of the blend to the home pose [s], in [0.01, 600]", num(d.blend_s)},
+      {"manual-start", "", "wait for Enter before the blend"},
+  };
+}
 
-// Parses argv (exits 2 with a one-line reason on a usage error, 0 after --help).
-DeployOptions parse_options(int argc, char** argv) {
+DeployOptions parse_options(const hdc::cli::Args& args) {
   DeployOptions o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) die(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--spec") o.spec_path = value();
-    else if (a == "--policy") o.policy_path = value();
-    else if (a == "--motion") o.motion_path = value();
-    else if (a == "--seed") o.seed = parse_seed(value());
-    else if (a == "--latency-ms") o.latency_ms = parse_seconds("--latency-ms", value());
-    else if (a == "--net") o.net = value();
-    else if (a == "--dry-run") o.dry_run = parse_seconds("--dry-run", value());
-    else if (a == "--period") o.config.dt = parse_seconds("--period", value());
-    else if (a == "--zero-torque") o.config.zero_torque_s = parse_seconds("--zero-torque", value());
-    else if (a == "--blend") o.config.blend_s = parse_seconds("--blend", value());
-    else if (a == "--manual-start") o.manual = true;
-    else if (a == "-h" || a == "--help") {
-      std::printf("%s", kUsage);
-      std::exit(0);
-    } else die("unknown argument '" + a + "' (try --help)");
-  }
-  if ((o.dry_run >= 0.0) == !o.net.empty()) die("give exactly one of --dry-run SECONDS and --net IFACE");
-  if (o.policy_path.empty() != o.motion_path.empty()) die("--policy and --motion go together");
+  o.spec_path = args.get_or("spec", o.spec_path);
+  o.policy_path = args.get_or("policy", o.policy_path);
+  o.motion_path = args.get_or("motion", o.motion_path);
+  o.seed = args.get_u64("seed", o.seed);
+  o.latency_ms = args.get_double_in("latency-ms", o.latency_ms, 0, 1000);
+  o.net = args.get_or("net", o.net);
+  o.dry_run = args.get_double_in("dry-run", o.dry_run, 0, 86400);
+  o.config.dt = args.get_double_in("period", o.config.dt, 0.001, 1);
+  o.config.zero_torque_s = args.get_double_in("zero-torque", o.config.zero_torque_s, 0, 600);
+  o.config.blend_s = args.get_double_in("blend", o.config.blend_s, 0.01, 600);
+  o.manual = args.has("manual-start");
+  if ((o.dry_run >= 0.0) == args.has("net"))
+    throw hdc::Error(hdc::Status::InvalidArgument, "give exactly one of --dry-run SECONDS and --net IFACE");
+  if (o.policy_path.empty() != o.motion_path.empty())
+    throw hdc::Error(hdc::Status::InvalidArgument, "--policy and --motion go together");
+#ifndef HDC_WITH_UNITREE_SDK2
+  if (args.has("net"))
+    throw hdc::Error(hdc::Status::InvalidArgument,
+                     "built without the Unitree SDK2: reconfigure with -DHDC_WITH_UNITREE_SDK2=ON, or use --dry-run");
+#endif
   o.config.auto_start = !o.manual;
   return o;
 }
@@ -122,7 +110,7 @@ std::unique_ptr<hdc::h1::Transport> make_transport(const DeployOptions& o, hdc::
 #ifdef HDC_WITH_UNITREE_SDK2
   return std::make_unique<hdc::h1::UnitreeTransport>(o.net);
 #else
-  die("built without the Unitree SDK2: reconfigure with -DHDC_WITH_UNITREE_SDK2=ON, or use --dry-run");
+  throw hdc::Error(hdc::Status::Internal, "no transport for --net without the Unitree SDK2");  // refused by parse_options
 #endif
 }
 
@@ -174,12 +162,25 @@ void print_stats(const hdc::h1::RtStats& s, const hdc::h1::H1Adapter& adapter, u
               static_cast<unsigned long long>(pt[2]), static_cast<unsigned long long>(pt[3]));
 }
 
-// Loads everything, runs the phases in the loop, prints the statistics. Throws hdc::Error.
-void run(const DeployOptions& o) {
-  const auto model = hdc::RobotModel::load(o.spec_path);
+// What runs: the robot model and the HDC controller (none: the control phase holds the pose),
+// loaded before the loop, so that a model that needs --latency-ms is a usage error.
+struct Loaded {
+  std::shared_ptr<const hdc::RobotModel> model;
+  std::unique_ptr<hdc::h1::HdcPolicy> hdc_policy;
+};
+
+Loaded load(const DeployOptions& o) {
+  Loaded l;
+  l.model = hdc::RobotModel::load(o.spec_path.empty() ? hdc::data_path("robots/h1/h1.json") : o.spec_path);
+  l.hdc_policy = make_hdc_policy(o, l.model);
+  return l;
+}
+
+// Runs the phases in the loop, prints the statistics. Throws hdc::Error.
+int run(const DeployOptions& o, const Loaded& l) {
+  const auto& model = l.model;
   hdc::h1::HoldPosePolicy hold;
-  std::unique_ptr<hdc::h1::HdcPolicy> hdc_policy = make_hdc_policy(o, model);
-  hdc::Policy& policy = hdc_policy ? static_cast<hdc::Policy&>(*hdc_policy) : hold;
+  hdc::Policy& policy = l.hdc_policy ? static_cast<hdc::Policy&>(*l.hdc_policy) : hold;
   hdc::h1::H1Adapter adapter(model, policy, o.config);
   hdc::h1::FakeRobot* fake = nullptr;
   std::unique_ptr<hdc::h1::Transport> transport = make_transport(o, &fake);
@@ -197,16 +198,18 @@ void run(const DeployOptions& o) {
   hdc::h1::RtLoop loop(o.config.dt);
   const uint64_t no_state_ticks = run_loop(o, adapter, *transport, fake, loop);
   print_stats(loop.stats(), adapter, no_state_ticks);
+  return hdc::cli::kExitOk;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const DeployOptions options = parse_options(argc, argv);
-  try {
-    run(options);
-  } catch (const hdc::Error& e) {
-    die(e.what());
-  }
-  return 0;
+  hdc::cli::Args args("hdc-h1-deploy",
+                      "Runs the H1 deployment phases (zero torque, blend to the home pose, control, damping on any "
+                      "fault) in a real-time loop, against the built-in fake robot (--dry-run) or the robot (--net).",
+                      options());
+  DeployOptions o;
+  Loaded loaded;
+  return hdc::cli::run_main(
+      args, argc, argv, [&] { o = parse_options(args); loaded = load(o); }, [&] { return run(o, loaded); });
 }

@@ -16,11 +16,16 @@ done
 PYTHON=$py TRAIN_ARGS="--threads 1 --no-progress" \
   "$src/training/scripts/train_h1.sh" 3point "$tmp/pretrain" "$tmp/posttrain" "$src/training/configs/tiny.json" "$tmp/runs" > /dev/null
 motion=$(ls "$tmp/motions"/*.csv | head -n 1)
-"$tools/hdc-track" --policy "$tmp/runs/h1-3point.safetensors" --motion "$motion" --max-seconds 1 --json "$tmp/track.json"
-"$py" - "$tmp/track.json" <<'PY'
+# The CI-sized model may fall within the second: hdc-track then exits 3 (not tracked), still a
+# complete run with its JSON; any other failure ends the test.
+rc=0
+"$tools/hdc-track" --policy "$tmp/runs/h1-3point.safetensors" --motion "$motion" --max-seconds 1 --json "$tmp/track.json" || rc=$?
+[ "$rc" -eq 0 ] || [ "$rc" -eq 3 ] || { echo "e2e: hdc-track exited $rc" >&2; exit 1; }
+"$py" - "$tmp/track.json" "$rc" <<'PY'
 import json, math, sys
 d = json.load(open(sys.argv[1]))
 m = d["per_motion"][0]
+assert (sys.argv[2] == "0") == m["success"], (sys.argv[2], m["success"])  # exit 3 exactly when not tracked
 assert d["policy"].endswith("h1-3point.safetensors") or "h1-3point" in d["policy"], d["policy"]
 assert m["total_frames"] == 51, m  # one simulated second at 50 Hz
 assert m["frames"] >= 2, m

@@ -272,12 +272,23 @@ TEST_CASE("track: weights for another robot or observation are refused by name",
   fs::remove_all(dir);
 }
 
+namespace {
+// `words` parsed as hdc-eval's command line with the options `names` declared.
+Args parsed_args(std::vector<std::string> words, const std::vector<std::string>& names) {
+  std::vector<hdc::cli::Option> options;
+  for (const auto& n : names) options.push_back({n, "V", "an option under test"});
+  Args a("hdc-eval", "The tools' shared options under test.", options);
+  words.insert(words.begin(), "hdc-eval");
+  std::vector<char*> argv;
+  for (auto& w : words) argv.push_back(w.data());
+  REQUIRE(a.parse(static_cast<int>(argv.size()), argv.data()) == std::nullopt);
+  return a;
+}
+}  // namespace
+
 TEST_CASE("tools: --sampling picks the controllers' sampling, the model's without the flag", "[sim][tools]") {
   auto parse = [](std::vector<std::string> words) {
-    words.insert(words.begin(), "hdc-eval");
-    std::vector<char*> argv;
-    for (auto& w : words) argv.push_back(w.data());
-    return sim_options_from_args(Args(static_cast<int>(argv.size()), argv.data(), {"sampling", "env", "seed"}));
+    return sim_options_from_args(parsed_args(std::move(words), {"sampling", "env", "seed"}));
   };
   CHECK_FALSE(parse({}).policy_sampling.has_value());
   CHECK(parse({"--sampling", "deterministic"}).policy_sampling == hdc::Sampling::Deterministic);
@@ -307,10 +318,7 @@ TEST_CASE("tools: --sampling picks the controllers' sampling, the model's withou
 
 TEST_CASE("tools: --obs-noise-terms keeps the paper's scale for the named terms only", "[sim][tools]") {
   auto parse = [](std::vector<std::string> words, Env env) {
-    words.insert(words.begin(), "hdc-eval");
-    std::vector<char*> argv;
-    for (auto& w : words) argv.push_back(w.data());
-    return obs_noise_scales_arg(Args(static_cast<int>(argv.size()), argv.data(), {"obs-noise-terms"}), env);
+    return obs_noise_scales_arg(parsed_args(std::move(words), {"obs-noise-terms"}), env);
   };
   const hdc::ObservationNoiseScales paper;
   const hdc::ObservationNoiseScales all = parse({}, Env::DrNoise), all2 = parse({"--obs-noise-terms", "all"}, Env::Clean);
@@ -435,7 +443,7 @@ TEST_CASE("tools: hdc-track and hdc-eval run, write design.md's JSON, reject bad
     INFO(cmd << "\n" << out);
     CHECK(rc != 0);
     CHECK_THAT(out, Catch::Contains(needle));
-    CHECK(std::count(out.begin(), out.end(), '\n') <= 2);  // hdc-eval starts its line with '\n'
+    CHECK(std::count(out.begin(), out.end(), '\n') == 1);  // one line
   }
   fs::remove_all(dir);
 }

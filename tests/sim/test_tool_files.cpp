@@ -60,14 +60,14 @@ ToolRun run_timed(const std::string& tool, const std::string& args) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
 }
 
-// A failure: not a hang, non-zero, one line (hdc-eval's may start with '\n') naming `needle`.
+// A failure: not a hang, non-zero, one line naming `needle`.
 void check_refused(const std::string& tool, const std::string& args, const std::string& needle) {
   const ToolRun r = run_timed(tool, args);
   INFO(tool << " " << args << "\n" << r.out);
   CHECK(r.rc != 124);
   CHECK(r.rc != 0);
   CHECK_THAT(r.out, Catch::Contains(needle));
-  CHECK(std::count(r.out.begin(), r.out.end(), '\n') <= 2);
+  CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
 }
 
 // A copy of examples/motions (three CSVs and their hdc-motions manifest).
@@ -305,9 +305,9 @@ TEST_CASE("tools: output files are checked before any simulation runs", "[sim][t
     const auto sp = cmd.find(' ');
     const ToolRun r = run_timed(cmd.substr(0, sp), cmd.substr(sp + 1));
     INFO(cmd << "\n" << r.out);
-    CHECK((r.rc == 1 || r.rc == 2));  // the tool's usage or run error, never a hang (124)
+    CHECK(r.rc == 1);  // a file that cannot be written: a failed run (not a hang, 124), before any simulation
     CHECK_THAT(r.out, Catch::Contains(needle));
-    CHECK(std::count(r.out.begin(), r.out.end(), '\n') <= 2);
+    CHECK(std::count(r.out.begin(), r.out.end(), '\n') == 1);
     CHECK(r.seconds < 10);
   }
   // A writable new file in an existing folder is fine.

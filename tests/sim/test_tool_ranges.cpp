@@ -28,7 +28,7 @@ void expect_usage_errors(const std::vector<Bad>& cases) {
     INFO(b.tool << " " << b.args << "\n" << out);
     CHECK(rc == 2);
     CHECK_THAT(out, Catch::Contains(b.needle));
-    CHECK(std::count(out.begin(), out.end(), '\n') <= 2);  // hdc-eval starts its line with '\n'
+    CHECK(std::count(out.begin(), out.end(), '\n') == 1);  // one line
   }
 }
 

@@ -21,9 +21,14 @@ HdcPolicy::HdcPolicy(std::shared_ptr<const Model> model, const std::string& sour
       obs_(static_cast<size_t>(builder_.dim())),
       action_(static_cast<size_t>(controller_.action_dim())),
       dt_(motion_.dt()) {
-  if (builder_.has_latency_term() && builder_.set_latency(latency_s) != Status::Ok)
-    throw Error(Status::InvalidArgument, "hdc policy: the model has the latency observation term and needs the robot's "
-                                         "measured control latency (--latency-ms), got " + std::to_string(latency_s) + " s");
+  if (builder_.has_latency_term()) {
+    if (latency_s < 0)
+      throw Error(Status::InvalidArgument, "hdc policy: " + name_ + " observes the control latency: give the robot's "
+                                           "measured control latency (hdc-h1-deploy --latency-ms MS)");
+    if (builder_.set_latency(latency_s) != Status::Ok)
+      throw Error(Status::InvalidArgument, "hdc policy: control latency " + std::to_string(latency_s) +
+                                           " s is outside [0, 1] s");
+  }
 }
 
 bool HdcPolicy::observe(const RobotState& state, double t) noexcept {
