@@ -8,7 +8,8 @@
 
 The stage ("pretrain" | "posttrain") is the dataset manifest's; for "posttrain" the recipe's
 "posttrain" block overrides the "train" block. Writes under --out: config.json (the resolved
-run settings), metrics.jsonl, last.pt (resume point), best.pt (lowest EMA validation loss).
+run settings), metrics.jsonl, last.pt (resume point), best.pt (lowest EMA validation loss) and, at
+the end, training.png (the loss curves, hdc_training.plot_training; needs matplotlib).
 """
 from __future__ import annotations
 
@@ -32,6 +33,7 @@ import torch.nn.functional as F
 from torch import nn
 from tqdm import tqdm
 
+from . import plot_training
 from .config import ConfigError, Recipe, TrainConfig, load_recipe, recipe_from_dict, terms_of
 from .dataset import (DatasetError, HdcDataset, NormStats, WindowDataset, compute_norm_stats, split_episodes,
                       term_dims)
@@ -457,6 +459,8 @@ class Trainer:
             if is_ckpt:
                 self._save("last.pt", ck)
         bar.close()
+        if self.di.is_main:
+            plot_training.write_run_plot(self.out, f"{self.out.name}: {self.stage} {self.goal}, step {self.step}")
         self.di.barrier()
         return last
 
