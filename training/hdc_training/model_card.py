@@ -5,7 +5,7 @@ open-loop check (hdc_training.evaluate --json) and closed-loop results (hdc-eval
     /usr/bin/python3 -m hdc_training.model_card --weights weights/h1-3point.safetensors \\
         --run runs/h1-3point-pre --run runs/h1-3point-post --open-loop runs/h1-3point-post/open_loop.json \\
         --eval results/hdc-3point-clean.json --eval results/hdc-3point-dr.json --notes notes.md \\
-        --out docs/models/h1-3point.md
+        [--figure "CAPTION=docs/figures/tracking-h1-3point.png"] --out docs/models/h1-3point.md
 
 Every number in the card comes from one of those files; nothing is typed in by hand except the
 --notes text (limits, observations).
@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import os
 import sys
 from pathlib import Path
 from typing import List, Optional, Sequence
@@ -98,8 +99,24 @@ def _fmt(v, nd=4):
     return f"{v:.{nd}g}" if isinstance(v, float) else str(v)
 
 
+def figure_lines(figures: Sequence[str], out: Path) -> List[str]:
+    """The "Tracking" section: each CAPTION=FILE.png as a picture linked relative to the card, with
+    its caption (how it was made) under it. ValueError for a missing '=' or file."""
+    L: List[str] = []
+    for spec in figures:
+        caption, sep, file = spec.rpartition("=")  # a caption may hold "=" (a command line)
+        if not sep or not caption:
+            raise ValueError(f"--figure '{spec}': expected CAPTION=FILE.png")
+        if not Path(file).is_file():
+            raise ValueError(f"--figure: no file '{file}'")
+        rel = os.path.relpath(Path(file).resolve(), out.resolve().parent)
+        L += [f"![{Path(file).stem}]({rel})", "", caption, ""]
+    return ["## Tracking", ""] + L if L else []
+
+
 def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[Path] = None,
-               evals: Sequence[Path] = (), notes: Optional[Path] = None, data_root: Optional[Path] = None) -> str:
+               evals: Sequence[Path] = (), notes: Optional[Path] = None, data_root: Optional[Path] = None,
+               figures: Sequence[str] = ()) -> str:
     model, hcfg = load_safetensors(str(weights))
     blob = weights.read_bytes()
     L: List[str] = [f"# Model card: {weights.name}", ""]
@@ -173,6 +190,7 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
         L.append("")
     else:
         L += ["## Closed loop", "", "No closed-loop results were given to this card (pass hdc-eval --json files).", ""]
+    L += figure_lines(figures, out)
     L += ["## Limits and notes", ""]
     L += [Path(notes).read_text().rstrip(), ""] if notes is not None else \
          ["Trained and evaluated in simulation only (MuJoCo); see the tables above for what was measured.", ""]
@@ -190,12 +208,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--eval", action="append", default=[], help="hdc-eval --json output (repeatable)")
     ap.add_argument("--notes", help="markdown file for the 'Limits and notes' section")
     ap.add_argument("--data-root", help="folder the runs' relative --data paths resolve against (default: the current one)")
+    ap.add_argument("--figure", action="append", default=[],
+                    help="CAPTION=FILE.png for the 'Tracking' section (repeatable; the caption says how it was made)")
     ap.add_argument("--out", required=True)
     a = ap.parse_args(argv)
     try:
         write_card(Path(a.weights), [Path(r) for r in a.run], Path(a.out), Path(a.open_loop) if a.open_loop else None,
                    [Path(e) for e in a.eval], Path(a.notes) if a.notes else None,
-                   Path(a.data_root) if a.data_root else None)
+                   Path(a.data_root) if a.data_root else None, a.figure)
     except (TrainError, ValueError, KeyError, OSError) as e:
         print(f"hdc-model-card: error: {e!r}" if isinstance(e, KeyError) else f"hdc-model-card: error: {e}",
               file=sys.stderr)

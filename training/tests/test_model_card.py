@@ -1,7 +1,9 @@
 """The model card's dataset table: every dataset a run read, once, from its manifest."""
 import json
 
-from hdc_training.model_card import _collect_row, _run_summary
+import pytest
+
+from hdc_training.model_card import _collect_row, _run_summary, figure_lines
 
 COLLECT = {"episodes_kept": 2391, "episodes_fallen": 455, "frames": 1314040,
            "dr_ranges": {"enabled": True, "latency_s": [0.0, 0.09], "mass_scale": [0.7, 1.3],
@@ -43,3 +45,17 @@ def test_collect_row_names_the_acting_policy():
     assert "| none; `h1-3point.safetensors` acting |" in _collect_row("d", {**COLLECT, "settings": st})
     half = {**st, "executor_mix": 0.5}
     assert "| none; `h1-3point.safetensors` acting at 0.5 |" in _collect_row("d", {**COLLECT, "settings": half})
+
+
+def test_figures_link_relative_to_the_card(tmp_path):
+    (tmp_path / "docs" / "figures").mkdir(parents=True)
+    png = tmp_path / "docs" / "figures" / "t.png"
+    png.write_bytes(b"\x89PNG\r\n\x1a\n")
+    lines = figure_lines([f"made by X={png}"], tmp_path / "docs" / "models" / "m.md")
+    assert lines[:3] == ["## Tracking", "", "![t](../figures/t.png)"]
+    assert "made by X" in lines[4]
+    assert figure_lines([], tmp_path / "m.md") == []
+    with pytest.raises(ValueError, match="CAPTION=FILE.png"):
+        figure_lines([str(png)], tmp_path / "m.md")
+    with pytest.raises(ValueError, match="no file"):
+        figure_lines([f"c={tmp_path / 'missing.png'}"], tmp_path / "m.md")
