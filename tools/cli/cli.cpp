@@ -55,6 +55,7 @@ std::string Args::help() const {
     out += "arguments:\n";
     for (const Option& o : options_)
       if (o.positional) out += line(flag_text(o), o.help + (o.fallback.empty() ? "" : " (default: " + o.fallback + ")"));
+    out += "\n";
   }
   out += "options:\n";
   for (const Option& o : options_) {
@@ -99,8 +100,8 @@ std::optional<int> Args::parse(int argc, char** argv) {
   std::vector<std::pair<const Option*, CLI::Option*>> parsed;
   for (const Option& o : options_) {
     CLI::Option* p = nullptr;
-    if (o.positional)
-      p = app.add_option(o.name, o.help);
+    if (o.positional)  // named as the help shows it, for CLI11's "WEIGHTS.safetensors is required"
+      p = app.add_option(flag_text(o), o.help);
     else if (o.value.empty())
       p = app.add_flag("--" + o.name, o.help);
     else  // every occurrence is kept: a repeatable option's values, else an error below
