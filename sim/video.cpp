@@ -4,6 +4,8 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
+
 #include "hdc/error.h"
 
 namespace hdc::sim {
@@ -24,8 +26,11 @@ std::string shell_quote(const std::string& s) {
 VideoRecorder::VideoRecorder(const mjModel* m, const std::string& path, const VideoOptions& options)
     : opt_(options), path_(path) {
   if (path.empty()) throw Error(Status::IO, "video: empty output path");
-  if (opt_.width <= 0 || opt_.height <= 0 || opt_.width % 2 || opt_.height % 2 || !(opt_.fps > 0))
-    throw Error(Status::InvalidArgument, "video: width and height must be positive and even, fps positive");
+  if (opt_.width <= 0 || opt_.height <= 0 || opt_.width % 2 || opt_.height % 2 || !(opt_.tick_hz > 0) ||
+      opt_.ticks_per_frame < 1 || opt_.samples < 0 || opt_.slices < 3)
+    throw Error(Status::InvalidArgument,
+                "video: width and height must be positive and even, tick_hz positive, ticks_per_frame >= 1, "
+                "samples >= 0, slices >= 3");
   if (opt_.width > m->vis.global.offwidth || opt_.height > m->vis.global.offheight)
     throw Error(Status::InvalidArgument, "video: " + std::to_string(opt_.width) + "x" + std::to_string(opt_.height) +
                                              " exceeds the scene's offscreen buffer " + std::to_string(m->vis.global.offwidth) +
@@ -46,7 +51,22 @@ VideoRecorder::VideoRecorder(const mjModel* m, const std::string& path, const Vi
   // Software GL: shadows and reflections cost most of the frame time and add little here.
   scn_.flags[mjRND_SHADOW] = 0;
   scn_.flags[mjRND_REFLECTION] = 0;
-  mjr_makeContext(m, &con_, mjFONTSCALE_150);
+  {
+    // The context takes multisampling and the shapes' facets from the model: a copy with the
+    // video's settings, so the simulation's model stays as it is.
+    mjModel* vis = mj_copyModel(nullptr, m);
+    if (!vis) {
+      mjv_freeScene(&scn_);
+      OSMesaDestroyContext(gl_->ctx);
+      delete gl_;
+      throw Error(Status::Internal, "video: cannot copy the model for rendering");
+    }
+    vis->vis.quality.offsamples = opt_.samples;
+    vis->vis.quality.numslices = opt_.slices;
+    vis->vis.quality.numstacks = std::max(2, opt_.slices / 2);
+    mjr_makeContext(vis, &con_, mjFONTSCALE_150);
+    mj_deleteModel(vis);
+  }
   mjr_setBuffer(mjFB_OFFSCREEN, &con_);
   cam_.type = mjCAMERA_TRACKING;
   cam_.trackbodyid = opt_.track_body >= 0 ? opt_.track_body : (m->nbody > 1 ? 1 : 0);
@@ -57,7 +77,7 @@ VideoRecorder::VideoRecorder(const mjModel* m, const std::string& path, const Vi
 
   const std::string cmd = "ffmpeg -y -loglevel error -f rawvideo -pixel_format rgb24 -video_size " +
                           std::to_string(opt_.width) + "x" + std::to_string(opt_.height) + " -framerate " +
-                          std::to_string(opt_.fps) +
+                          std::to_string(fps()) +
                           " -i - -vf vflip -c:v libx264 -preset veryfast -pix_fmt yuv420p -crf 23 " + shell_quote(path);
   pipe_ = popen(cmd.c_str(), "w");
   if (!pipe_) {
@@ -85,6 +105,7 @@ VideoRecorder::~VideoRecorder() {
 void VideoRecorder::add_frame(const mjModel* m, mjData* d, const Eigen::Ref<const Eigen::Matrix3Xd>& ref_bodies,
                               const std::string& overlay) {
   if (!pipe_) throw Error(Status::State, "video: add_frame after close");
+  if (calls_++ % opt_.ticks_per_frame != 0) return;
   mjv_updateScene(m, d, &vopt_, nullptr, &cam_, mjCAT_ALL, &scn_);
   const float ghost[4] = {0.1f, 0.9f, 0.3f, 0.45f};
   const mjtNum size[3] = {opt_.ghost_radius, 0, 0};

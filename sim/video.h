@@ -1,6 +1,7 @@
 // video.h — offscreen rendering of a rollout to an H.264 video: MuJoCo's renderer on an
 // OSMesa (software OpenGL) context, raw RGB frames piped to ffmpeg. The reference motion is
-// drawn as translucent "ghost" spheres at its full-set body positions.
+// drawn as translucent "ghost" spheres at its full-set body positions. The defaults render
+// faster than real time on one software-GL core (docs/simulation.md "--video").
 #pragma once
 
 #include <cstdio>
@@ -14,7 +15,10 @@ namespace hdc::sim {
 
 struct VideoOptions {
   int width = 960, height = 540;  // must fit the scene's offscreen buffer (<visual><global offwidth>)
-  double fps = 50.0;              // one frame per control tick
+  double tick_hz = 50.0;          // how often add_frame is called (the control rate)
+  int ticks_per_frame = 2;        // a frame every 2nd call: 25 fps at 50 Hz, half the rendering
+  int samples = 0;                // multisampling; software GL pays about 2x the frame time for 4
+  int slices = 12;                // facets around spheres and capsules (MuJoCo's default is 28)
   int track_body = -1;            // camera follows this body (−1: body 1, the robot's root)
   double distance = 3.0, azimuth = 140.0, elevation = -15.0;
   double ghost_radius = 0.035;
@@ -30,10 +34,12 @@ class VideoRecorder {
   VideoRecorder& operator=(const VideoRecorder&) = delete;
 
   // Renders the current state of d plus ghost markers at ref_bodies (3 × n, world) and an
-  // overlay line. Throws hdc::Error(IO) if ffmpeg stopped accepting frames.
+  // overlay line, on every ticks_per_frame-th call (the first included; the others return at
+  // once). Throws hdc::Error(IO) if ffmpeg stopped accepting frames.
   void add_frame(const mjModel* m, mjData* d, const Eigen::Ref<const Eigen::Matrix3Xd>& ref_bodies,
                  const std::string& overlay = "");
-  int frames() const noexcept { return frames_; }
+  int frames() const noexcept { return frames_; }  // frames written
+  double fps() const noexcept { return opt_.tick_hz / opt_.ticks_per_frame; }
   // Finishes the file; throws hdc::Error(IO) if ffmpeg failed.
   void close();
 
@@ -49,6 +55,7 @@ class VideoRecorder {
   mjvOption vopt_;
   mjrContext con_;
   int frames_ = 0;
+  long calls_ = 0;
 };
 
 }  // namespace hdc::sim
