@@ -213,8 +213,8 @@ HDC_AVX512 void linear_avx512(const Lin& l, const float* x, int ldx, int T, floa
   }
 }
 
-// AVX2: 8 lanes and 16 registers, so a panel is walked in slices of 16 outputs (two vectors)
-// × up to four tokens; a slice is one 64-byte line of each panel row.
+// AVX2: 8 lanes and 16 registers. BF16: a panel is walked in slices of 16 outputs (two vectors)
+// × up to four tokens; a slice is one 64-byte line of each input pair's row.
 struct Slice256 {
   const Lin& l;
   const float* x;
@@ -234,7 +234,7 @@ struct Slice256 {
     const float* xs[NT];
     for (int t = 0; t < NT; ++t) xs[t] = x + static_cast<ptrdiff_t>(t) * ldx;
     const int in = l.in;
-    if (l.wh) {
+    {
       const uint16_t* w = l.wh + off + 32 * s;  // the slice's 16 words of each input pair
       const __m256i hi_mask = _mm256_set1_epi32(static_cast<int>(0xFFFF0000u));
       int i = 0;
@@ -258,16 +258,6 @@ struct Slice256 {
           for (int t = 0; t < NT; ++t) a[t][v] = _mm256_fmadd_ps(w0, _mm256_broadcast_ss(xs[t] + i), a[t][v]);
         }
       }
-    } else {
-      const float* w = l.w + off + 16 * s;
-      for (int i = 0; i < in; ++i, w += pn.wp) {
-        const __m256 w0 = _mm256_load_ps(w), w1 = _mm256_load_ps(w + 8);
-        for (int t = 0; t < NT; ++t) {
-          const __m256 xb = _mm256_broadcast_ss(xs[t] + i);
-          a[t][0] = _mm256_fmadd_ps(w0, xb, a[t][0]);
-          a[t][1] = _mm256_fmadd_ps(w1, xb, a[t][1]);
-        }
-      }
     }
     // The bf16 words of a slice hold outputs 0..7 in the first vector and 8..15 in the second.
     alignas(32) float r[NT][16];
@@ -281,15 +271,59 @@ struct Slice256 {
   }
 };
 
+// AVX2 float32: all of a panel's outputs × one token (NV8 accumulators), over chunks of kChunk
+// inputs, so a chunk (16 KB) comes from memory for the first token and from L1 for the others;
+// walking the panel in 16-output slices instead reads one line in four per pass and runs ~10×
+// slower. part[t] carries each token's sums from chunk to chunk.
+constexpr int kChunk = 64;
+template <int NV8>
+HDC_AVX2 void panel_f32_avx2(const float* w, int in, int wp, const float* x, int ldx, int nt,
+                             float (*part)[kPanel]) noexcept {
+  for (int t = 0; t < nt; ++t)
+    for (int v = 0; v < NV8; ++v) _mm256_store_ps(part[t] + 8 * v, _mm256_setzero_ps());
+  for (int i0 = 0; i0 < in; i0 += kChunk) {
+    const int i1 = in - i0 < kChunk ? in : i0 + kChunk;
+    for (int t = 0; t < nt; ++t) {
+      __m256 a[NV8];
+      for (int v = 0; v < NV8; ++v) a[v] = _mm256_load_ps(part[t] + 8 * v);
+      const float* xt = x + static_cast<ptrdiff_t>(t) * ldx;
+      const float* wi = w + static_cast<ptrdiff_t>(i0) * wp;
+      for (int i = i0; i < i1; ++i, wi += wp) {
+        const __m256 xb = _mm256_broadcast_ss(xt + i);
+        for (int v = 0; v < NV8; ++v) a[v] = _mm256_fmadd_ps(_mm256_load_ps(wi + 8 * v), xb, a[v]);
+      }
+      for (int v = 0; v < NV8; ++v) _mm256_store_ps(part[t] + 8 * v, a[v]);
+    }
+  }
+}
+
 HDC_AVX2 void linear_avx2(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool acc) noexcept {
   for (int p = 0; p < num_panels(l); ++p) {
     const Panel pn = panel(l, p);
-    for (int s = 0; s < pn.wp / 16; ++s)
-      for (int t = 0; t < T; t += 4) {
-        const Slice256 k{l, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, acc, pn,
-                         panel_offset(l, p), s};
-        dispatch_nt<2>(T - t < 4 ? T - t : 4, k);
+    if (l.wh) {
+      for (int s = 0; s < pn.wp / 16; ++s)
+        for (int t = 0; t < T; t += 4) {
+          const Slice256 k{l, x + static_cast<ptrdiff_t>(t) * ldx, ldx, y + static_cast<ptrdiff_t>(t) * ldy, ldy, acc,
+                           pn, panel_offset(l, p), s};
+          dispatch_nt<2>(T - t < 4 ? T - t : 4, k);
+        }
+      continue;
+    }
+    const float* w = l.w + panel_offset(l, p);
+    for (int t0 = 0; t0 < T; t0 += 4) {
+      const int nt = T - t0 < 4 ? T - t0 : 4;
+      const float* xt = x + static_cast<ptrdiff_t>(t0) * ldx;
+      alignas(32) float part[4][kPanel];
+      switch (pn.wp / 8) {
+        case 8: panel_f32_avx2<8>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+        case 6: panel_f32_avx2<6>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+        case 4: panel_f32_avx2<4>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+        default: panel_f32_avx2<2>(w, l.in, pn.wp, xt, ldx, nt, part); break;
       }
+      for (int t = 0; t < nt; ++t)
+        for (int c = 0; c < pn.width; ++c)
+          store(y + static_cast<ptrdiff_t>(t0 + t) * ldy + pn.col + c, part[t][c] + l.b[pn.col + c], acc);
+    }
   }
 }
 
