@@ -121,12 +121,14 @@ __attribute__((target("avx2,fma"))) inline float macs_avx2(float seed) {
   return o[0];
 }
 #endif
-inline float macs_plain(float seed) {  // what the compiler makes of a multiply-add at the build's ISA
-  float a[16];
-  for (int j = 0; j < 16; ++j) a[j] = seed + j;
+// What the compiler makes of multiply-adds at the build's ISA (baseline x86-64: SSE mul + add,
+// 64 lanes in 16 registers).
+inline float macs_plain(float seed) {
+  float a[64];
+  for (int j = 0; j < 64; ++j) a[j] = seed + j;
   for (int i = 0; i < kMacIters; ++i) {
-#pragma GCC unroll 16
-    for (int j = 0; j < 16; ++j) a[j] = a[j] * 0.999f + 1e-3f;
+#pragma GCC unroll 64
+    for (int j = 0; j < 64; ++j) a[j] = a[j] * 0.999f + 1e-3f;
   }
   float s = 0;
   for (float x : a) s += x;
@@ -136,7 +138,7 @@ inline float macs_plain(float seed) {  // what the compiler makes of a multiply-
 // Median multiply-adds per second (one thread) at the vector width of kernel `k` (resolved).
 inline double mac_rate(hdc::Kernel k, int reps = 21) {
   k = hdc::resolve_kernel(k);
-  double per_call = 16.0 * kMacIters;
+  double per_call = 64.0 * kMacIters;
   std::vector<double> s;
   volatile float sink = 0;
   for (int r = 0; r <= reps; ++r) {
