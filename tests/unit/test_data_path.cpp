@@ -38,7 +38,7 @@ TEST_CASE("data_path: the source tree's robot without $HDC_DATA_DIR") {
   CHECK(dirs.back().path == HDC_SOURCE_DIR);
 }
 
-TEST_CASE("data_path: $HDC_DATA_DIR goes first; a folder without the file is passed over") {
+TEST_CASE("data_path: $HDC_DATA_DIR goes first, a folder without the file is passed over") {
   const fs::path dir = fs::temp_directory_path() / ("hdc_data_path_" + std::to_string(::getpid()));
   fs::create_directories(dir / "robots/h1");
   std::ofstream(dir / "robots/h1/h1.json") << "{}";
