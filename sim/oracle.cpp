@@ -33,6 +33,10 @@ void OracleConfig::validate() const {
   for (double w : {w_joint, w_joint_vel, w_root_tilt, w_root_height, w_root_vel})
     if (!(w >= 0)) throw Error(Status::InvalidArgument, "OracleConfig: LQR weights must be >= 0");
   if (!(r_action > 0)) throw Error(Status::InvalidArgument, "OracleConfig: r_action must be > 0");
+  if (sensing) {
+    if (imu_body.empty()) throw Error(Status::InvalidArgument, "OracleConfig: a sensing oracle needs imu_body (the robot spec's)");
+    estimator.validate();
+  }
 }
 
 namespace {
@@ -78,7 +82,8 @@ Oracle::Oracle(const mjModel* m, const OracleConfig& config) : cfg_(config) {
   ref_ = mj_makeData(model_);
   pred_ = mj_makeData(model_);
   prev_ = mj_makeData(model_);
-  if (!model_ || !ref_ || !pred_ || !prev_) throw Error(Status::Internal, "Oracle: MuJoCo allocation failed");
+  est_ = mj_makeData(model_);
+  if (!model_ || !ref_ || !pred_ || !prev_ || !est_) throw Error(Status::Internal, "Oracle: MuJoCo allocation failed");
 
   qpos_ref_.setZero(nq_);
   qvel_ref_.setZero(nv_);
@@ -104,6 +109,7 @@ Oracle::Oracle(const mjModel* m, const OracleConfig& config) : cfg_(config) {
 }
 
 Oracle::~Oracle() {
+  mj_deleteData(est_);
   mj_deleteData(prev_);
   mj_deleteData(pred_);
   mj_deleteData(ref_);
@@ -120,6 +126,10 @@ void Oracle::reset(const mjData* d, int latency_steps) {
   for (int i = 0; i < nj_; ++i) cmd_(i, 0) = d->qpos[qadr_[i]];
   for (int c = 1; c < cmd_.cols(); ++c) cmd_.col(c) = cmd_.col(0);
   pushes_ = cmd_.cols();
+  if (estimator_) {
+    mj_copyData(est_, model_, d);
+    estimator_->reset(est_);
+  }
 }
 
 void Oracle::set_reference_state(const MotionSample& ref) {
@@ -264,9 +274,26 @@ void Oracle::linearize_and_solve() {
     B.col(i) = (dplus - dminus) / (2 * eps);
   }
   mj_deleteData(work);
-  mj_deleteData(base);
   model_->opt.iterations = iters;
   model_->opt.tolerance = tol;
+  if (cfg_.sensing) {
+    // The estimator predicts with the same period map the controller is designed on.
+    try {
+      EstimatorModel where;
+      where.qadr = qadr_;
+      where.dadr = dadr_;
+      where.root_dof = root_dof_;
+      where.imu_body = find_id(model_, mjOBJ_BODY, cfg_.imu_body, "body");
+      where.feet[0] = foot_[0];
+      where.feet[1] = foot_[1];
+      where.sole_offset = cfg_.sole_offset;
+      estimator_ = std::make_unique<StateEstimator>(model_, base, A, B, where, cfg_.estimator);
+    } catch (...) {
+      mj_deleteData(base);
+      throw;
+    }
+  }
+  mj_deleteData(base);
 
   // Cost: joints and their velocities, pelvis height/tilt and their rates. The pelvis x, y
   // and yaw are not penalised: with the feet planted they are fixed by the joint angles, and
@@ -306,22 +333,25 @@ void Oracle::linearize_and_solve() {
   rho_ = (A - B * K_).eigenvalues().cwiseAbs().maxCoeff();
 }
 
-// Replays the last control period on the nominal model (from the stored state, with the targets
-// the latency queue applied and the current estimate) and attributes the velocity mismatch to a
-// generalized force: d = M (v_measured − v_predicted) / T.
-void Oracle::observe_disturbance(const mjData* d) {
-  mj_copyData(pred_, model_, prev_);
+// Replays the last control period on the nominal model from the stored previous state, with the
+// targets the latency queue applied and the current disturbance estimate, into `out`.
+void Oracle::replay_last_period(mjData* out) const {
+  mj_copyData(out, model_, prev_);
   const long first = pushes_ - cfg_.decimation - latency_;
-  for (int s = 0; s < cfg_.decimation; ++s) pd_steps(pred_, commanded(first + s), 1);
-  for (int k = 0; k < nv_; ++k) resid_[k] = d->qvel[k] - pred_->qvel[k];
-  mj_mulM(model_, pred_, dres_.data(), resid_.data());
+  for (int s = 0; s < cfg_.decimation; ++s) pd_steps(out, commanded(first + s), 1);
+}
+
+// Attributes the velocity mismatch resid_ = v_measured − v_predicted of the last period to a
+// generalized force, d = M resid / T, low-passed (M of `predicted`).
+void Oracle::update_disturbance(const mjData* predicted) {
+  mj_mulM(model_, predicted, dres_.data(), resid_.data());
   const double T = model_->opt.timestep * cfg_.decimation;
   const double alpha = T / (cfg_.dob_time_constant + T);
   dist_ += (alpha / T) * dres_;
 }
 
-Status Oracle::act(const mjModel* m, const mjData* d, const MotionSample& ref, double* targets) {
-  if (!m || !d || !targets || m->nq != nq_ || m->nv != nv_ || m->ngeom != model_->ngeom) return Status::InvalidArgument;
+// The reference state of this tick and its acceleration from the previous tick's.
+Status Oracle::begin_tick(const MotionSample& ref) {
   if (ref.q.size() != nj_ || (ref.qd.size() != 0 && ref.qd.size() != nj_)) return Status::Shape;
   if (!ref.q.allFinite() || !ref.root_pos.allFinite() || !ref.root_quat.coeffs().allFinite()) return Status::NonFinite;
   set_reference_state(ref);
@@ -332,14 +362,51 @@ Status Oracle::act(const mjModel* m, const mjData* d, const MotionSample& ref, d
     qacc_ref_.setZero();
   }
   qvel_prev_ = qvel_ref_;
-  if (cfg_.dob_time_constant > 0 && have_prev_) observe_disturbance(d);
-  mj_copyData(prev_, model_, d);
-  feedforward_torque();
+  return Status::Ok;
+}
 
+Status Oracle::act(const mjModel* m, const mjData* d, const MotionSample& ref, double* targets) {
+  if (!m || !d || !targets || m->nq != nq_ || m->nv != nv_ || m->ngeom != model_->ngeom) return Status::InvalidArgument;
+  if (estimator_) return Status::State;  // a sensing oracle acts on a SensorReading
+  const Status st = begin_tick(ref);
+  if (st != Status::Ok) return st;
+  if (cfg_.dob_time_constant > 0 && have_prev_) {
+    replay_last_period(pred_);
+    for (int k = 0; k < nv_; ++k) resid_[k] = d->qvel[k] - pred_->qvel[k];
+    update_disturbance(pred_);
+  }
+  mj_copyData(prev_, model_, d);
+  control(d, ref, targets);
+  return Status::Ok;
+}
+
+Status Oracle::act(const SensorReading& y, const MotionSample& ref, double* targets) {
+  if (!estimator_) return Status::State;
+  if (!targets) return Status::InvalidArgument;
+  const Status st = begin_tick(ref);
+  if (st != Status::Ok) return st;
+  // Prior: the last period replayed from the previous estimate (at the first tick: the reset state).
+  if (have_prev_) replay_last_period(est_);
+  const Status cs = estimator_->correct(est_, y);
+  if (cs != Status::Ok) return cs;
+  // The disturbance observer sees the filter's velocity correction as the model's mismatch.
+  if (cfg_.dob_time_constant > 0 && have_prev_) {
+    resid_ = estimator_->correction().tail(nv_);
+    update_disturbance(est_);
+  }
+  mj_copyData(prev_, model_, est_);
+  control(est_, ref, targets);
+  return Status::Ok;
+}
+
+// The control law on the state x (the simulator's, or the estimate): feed-forward, the latency
+// prediction, a = q_ref + τ_ff / kp − K δx.
+void Oracle::control(const mjData* x_now, const MotionSample& ref, double* targets) {
+  feedforward_torque();
   // With latency, act on the state predicted for the moment this action starts to apply.
-  const mjData* x = d;
+  const mjData* x = x_now;
   if (latency_ > 0) {
-    mj_copyData(pred_, model_, d);
+    mj_copyData(pred_, model_, x_now);
     for (int s = 0; s < latency_; ++s) pd_steps(pred_, commanded(pushes_ - latency_ + s), 1);
     x = pred_;
   }
@@ -361,7 +428,6 @@ Status Oracle::act(const mjModel* m, const mjData* d, const MotionSample& ref, d
   }
   for (int s = 0; s < cfg_.decimation; ++s) cmd_.col(pushes_++ % cmd_.cols()) = a_;
   have_prev_ = true;
-  return Status::Ok;
 }
 
 }  // namespace hdc::sim

@@ -21,6 +21,7 @@
 // do not allocate. One Oracle per robot; it is not thread-safe, the mjModel may be shared.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,7 @@
 #include "hdc/error.h"
 #include "hdc/motion.h"
 #include "reference_conditioner.h"
+#include "state_estimator.h"
 
 namespace hdc::sim {
 
@@ -70,6 +72,13 @@ struct OracleConfig {
   bool condition_reference = true;
   ConditionerOptions conditioner;
 
+  // The sensing oracle: feedback on a state estimate (state_estimator.h) from the joint encoders
+  // and the IMU only, instead of the simulator's state; act() then takes a SensorReading. The
+  // estimator's gain is designed for `estimator`'s noise (normally the episode's sensor noise).
+  bool sensing = false;
+  std::string imu_body;  // the body the IMU is fixed to (the robot spec's imu_body; sensing only)
+  EstimatorOptions estimator;
+
   void validate() const;  // throws hdc::Error(InvalidArgument/Shape)
 };
 
@@ -86,7 +95,8 @@ class Oracle {
   // in flight, which are initialised to the current joint positions (as the adapter's reset
   // holds them). latency_steps >= 0 sets the control latency of this episode (privileged
   // knowledge of the simulator's latency queue), -1 keeps the configured one. Throws
-  // hdc::Error(InvalidArgument) beyond max_latency_steps.
+  // hdc::Error(InvalidArgument) beyond max_latency_steps. A sensing oracle starts its estimate at
+  // this state (the robot starts at rest in a known stance).
   void reset(const mjData* d, int latency_steps = -1);
   // The sim time offset of the reference that act() expects: (latency + decimation) sim steps.
   double lookahead() const noexcept { return model_->opt.timestep * (latency_ + cfg_.decimation); }
@@ -99,6 +109,13 @@ class Oracle {
   // throw: a model of another structure or a reference of the wrong size or with non-finite
   // values returns InvalidArgument / Shape / NonFinite and leaves `targets` untouched.
   Status act(const mjModel* m, const mjData* d, const MotionSample& ref, double* targets);
+  // The sensing oracle's tick (config().sensing): the estimate is predicted over the last period
+  // from the targets the latency queue applied, corrected with `y`, and the same control law acts
+  // on it. State when the oracle is not a sensing one; otherwise as act() above.
+  Status act(const SensorReading& y, const MotionSample& ref, double* targets);
+  // The sensing oracle's current estimate (qpos, qvel), null for a privileged oracle.
+  const mjData* estimate() const noexcept { return estimator_ ? est_ : nullptr; }
+  const StateEstimator* estimator() const noexcept { return estimator_.get(); }
 
   const OracleConfig& config() const noexcept { return cfg_; }
   int num_joints() const noexcept { return nj_; }
@@ -115,13 +132,18 @@ class Oracle {
   void pd_steps(mjData* d, const double* a, int steps) const;
   void linearize_and_solve();
   const double* commanded(long push) const { return cmd_.col(push % cmd_.cols()).data(); }
-  void observe_disturbance(const mjData* d);
+  void replay_last_period(mjData* out) const;
+  void update_disturbance(const mjData* predicted);
+  Status begin_tick(const MotionSample& ref);
+  void control(const mjData* x_now, const MotionSample& ref, double* targets);
 
   OracleConfig cfg_;
   mjModel* model_ = nullptr;  // private nominal copy
   mjData* ref_ = nullptr;     // reference state, inverse dynamics
   mjData* pred_ = nullptr;    // state prediction
   mjData* prev_ = nullptr;    // the state at the previous tick (disturbance observer)
+  mjData* est_ = nullptr;     // the sensing oracle's estimate
+  std::unique_ptr<StateEstimator> estimator_;
   int nj_ = 0, nv_ = 0, nq_ = 0, root_dof_ = 0, root_qpos_ = 0, root_body_ = 0, foot_[2] = {0, 0};
   std::vector<int> qadr_, dadr_;
   Eigen::VectorXd effort_;

@@ -19,6 +19,7 @@ OracleConfig oracle_config_for(const RobotConfig& r) {
   c.right_foot = r.right_foot;
   c.sole_offset = r.sole_offset;
   c.home_q = r.home_q;
+  c.imu_body = r.imu_body;
   c.home_height = r.home_root_pos.z();
   c.decimation = SimOptions{}.decimation;
   return c;
@@ -29,7 +30,8 @@ OraclePolicy::OraclePolicy(std::shared_ptr<const SimModel> sim_model, const Refe
     : sim_model_(std::move(sim_model)),
       oracle_(sim_model_->model(), config),
       conditioner_(shape_of.model().spec(), sim_model_->model(), config.conditioner),
-      sample_(shape_of.make_sample()) {}
+      sample_(shape_of.make_sample()),
+      reading_(static_cast<int>(config.joint_names.size())) {}
 
 Status OraclePolicy::reset(const RobotState&) {
   if (!bound()) return Status::State;
@@ -47,12 +49,17 @@ Status OraclePolicy::reset(const RobotState&) {
   return Status::Ok;
 }
 
-Status OraclePolicy::act(const RobotState&, double, Eigen::Ref<Eigen::VectorXd> targets) {
+Status OraclePolicy::act(const RobotState& state, double, Eigen::Ref<Eigen::VectorXd> targets) {
   if (!bound() || !tracked_) return Status::State;
   if (targets.size() != oracle_.num_joints()) return Status::Shape;
   Sim& s = sim();
   tracked_->sample(s.time() + oracle_.lookahead(), sample_);
-  return oracle_.act(s.model(), s.data(), sample_, targets.data());
+  if (!oracle_.config().sensing) return oracle_.act(s.model(), s.data(), sample_, targets.data());
+  // What the robot senses: the true readings with the episode's sensor noise.
+  if (state.q.size() != reading_.q.size() || state.qd.size() != reading_.qd.size()) return Status::Shape;
+  reading_.read(state);
+  SensorNoise{s.options().obs_noise_scales, s.options().obs_noise_level}.apply(reading_, s.obs_noise_rng());
+  return oracle_.act(reading_, sample_, targets.data());
 }
 
 }  // namespace hdc::sim

@@ -34,7 +34,7 @@ class OraclePolicy final : public SimPolicy {
   OraclePolicy(std::shared_ptr<const SimModel> sim_model, const ReferenceMotion& shape_of)
       : OraclePolicy(sim_model, shape_of, oracle_config_for(*sim_model)) {}
 
-  std::string name() const override { return "oracle"; }
+  std::string name() const override { return oracle_.config().sensing ? "sensing_oracle" : "oracle"; }
   void bind(Sim& sim, const ReferenceMotion& ref) override {
     SimPolicy::bind(sim, ref);
     tracked_ = nullptr;  // conditioned again at reset()
@@ -52,6 +52,7 @@ class OraclePolicy final : public SimPolicy {
   ReferenceConditioner conditioner_;
   const ReferenceMotion* tracked_ = nullptr;  // the conditioned reference (or the raw one)
   MotionSample sample_;
+  SensorReading reading_;  // the sensing oracle's noised sensors
 };
 
 }  // namespace hdc::sim

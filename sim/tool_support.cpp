@@ -25,8 +25,8 @@ namespace hdc::sim {
 
 cli::Option shared_option(const std::string& name) {
   static const std::vector<cli::Option> kShared = {
-      {"policy", "SPEC", "FILE.safetensors or a shipped model's name (h1-full, h1-3point), oracle (the privileged expert) or "
-       "reference_pd (PD on the reference)", "", true},
+      {"policy", "SPEC", "FILE.safetensors or a shipped model's name (h1-full, h1-3point), oracle (the privileged expert), "
+       "sensing_oracle (the oracle on an estimate from encoders and IMU; experimental) or reference_pd (PD on the reference)", "", true},
       {"env", "ENV", "clean, dr (domain randomization) or dr_noise (dr and observation noise)", "clean"},
       {"seed", "S", "seed of the episodes' randomization and sampling, an integer >= 0", "0"},
       {"max-seconds", "T", "score only the first T seconds of each motion, in [" + cli::num(kMinMaxSeconds) + ", " +
@@ -132,17 +132,26 @@ ToolSetup make_tool_setup(const std::string& policy_spec, const std::vector<Moti
 
 std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyContext& ctx, const ReferenceMotion& shape_of) {
   // A bare name ("h1-full": no '/', no '.') is a shipped model, found by data_path.
-  const bool is_name = spec != "oracle" && spec != "reference_pd" && !spec.empty() &&
+  const bool is_name = spec != "oracle" && spec != "sensing_oracle" && spec != "reference_pd" && !spec.empty() &&
                        spec.find_first_of("/.") == std::string::npos;
   const bool is_file = is_name || (spec.size() > 12 && spec.compare(spec.size() - 12, 12, ".safetensors") == 0);
   if (!is_file && ctx.options.policy_sampling)
     throw Error(Status::InvalidArgument, "--sampling applies to a FILE.safetensors policy, not '" + spec + "'");
-  if (spec == "oracle") {
+  if (spec == "oracle" || spec == "sensing_oracle") {
     OracleConfig c = oracle_config_for(*ctx.sim_model);
     c.condition_reference = ctx.options.oracle_conditioning;
+    if (spec == "sensing_oracle") {
+      // The filter is designed for the sensor noise of the episodes it runs. Its disturbance
+      // observer is off: fed by the filter's corrections it destabilized the estimate under
+      // noise (docs/experiments/sensing-oracle.md).
+      c.sensing = true;
+      c.estimator.level = ctx.options.obs_noise_level;
+      c.estimator.scales = ctx.options.obs_noise_scales;
+      c.dob_time_constant = 0;
+    }
     return std::make_unique<OraclePolicy>(ctx.sim_model, shape_of, c);
   }
-  if (!ctx.options.oracle_conditioning) throw Error(Status::InvalidArgument, "--oracle-reference applies to --policy oracle, not '" + spec + "'");
+  if (!ctx.options.oracle_conditioning) throw Error(Status::InvalidArgument, "--oracle-reference applies to --policy oracle or sensing_oracle, not '" + spec + "'");
   if (spec == "reference_pd") return std::make_unique<ReferencePdPolicy>(shape_of);
   if (is_file) {
     ControllerPolicyOptions o;
