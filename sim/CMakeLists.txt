@@ -22,3 +22,17 @@ target_link_libraries(hdc_sim PUBLIC hdc::hdc hdc::cli mujoco::mujoco nlohmann_j
 # Offscreen video (video.cpp): MuJoCo's renderer on a software OSMesa context.
 find_library(HDC_OSMESA_LIB OSMesa REQUIRED)
 target_link_libraries(hdc_sim PUBLIC ${HDC_OSMESA_LIB})
+# The live viewer (viewer/, hdc-track --viewer): a GLFW window, only when GLFW is found
+# (Debian: libglfw3-dev). Its own library, linked only into hdc-track: GLFW loads libGL at run
+# time, apart from the OSMesa that hdc_sim's video links.
+find_package(glfw3 3.3 QUIET)
+if(glfw3_FOUND)
+  add_library(hdc_viewer STATIC ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer.cpp)
+  add_library(hdc::viewer ALIAS hdc_viewer)
+  target_include_directories(hdc_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
+  target_link_libraries(hdc_viewer PUBLIC hdc::sim glfw)
+  target_compile_definitions(hdc_viewer PUBLIC HDC_HAVE_VIEWER=1)
+  message(STATUS "hdc-track --viewer: GLFW ${glfw3_VERSION}")
+else()
+  message(STATUS "hdc-track --viewer: off (GLFW not found; Debian: libglfw3-dev)")
+endif()

@@ -38,7 +38,7 @@ endfunction()
 
 set(_sim_shared --policy --env --seed --max-seconds --json --obs-noise-level --sampling)
 hdc_cli_tests(hdc-track hdc-track
-  OPTIONS ${_sim_shared} --motion --fps --oracle-reference --trajectory --video
+  OPTIONS ${_sim_shared} --motion --fps --oracle-reference --trajectory --video --viewer --screenshot
   MISSING --policy reference_pd --motion /nonexistent/motion.csv)
 hdc_cli_tests(hdc-eval hdc-eval
   OPTIONS ${_sim_shared} --motions --obs-noise-terms --policy-latency-ms --oracle-reference --dr-terms

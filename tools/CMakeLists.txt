@@ -6,3 +6,7 @@ foreach(src ${HDC_TOOLS})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE hdc::sim)
 endforeach()
+# hdc-track --viewer, where GLFW was found (sim/CMakeLists.txt).
+if(TARGET hdc::viewer)
+  target_link_libraries(hdc-track PRIVATE hdc::viewer)
+endif()
