@@ -287,7 +287,10 @@ void Oracle::linearize_and_solve() {
       where.feet[0] = foot_[0];
       where.feet[1] = foot_[1];
       where.sole_offset = cfg_.sole_offset;
-      estimator_ = std::make_unique<StateEstimator>(model_, base, A, B, where, cfg_.estimator);
+      // A generalized force on joint i acts like a target offset of 1 / kp_i.
+      Eigen::MatrixXd G(n, nu);
+      for (int i = 0; i < nu; ++i) G.col(i) = B.col(i) / cfg_.kp[i];
+      estimator_ = std::make_unique<StateEstimator>(model_, base, A, B, G, where, cfg_.estimator);
     } catch (...) {
       mj_deleteData(base);
       throw;
@@ -389,11 +392,9 @@ Status Oracle::act(const SensorReading& y, const MotionSample& ref, double* targ
   if (have_prev_) replay_last_period(est_);
   const Status cs = estimator_->correct(est_, y);
   if (cs != Status::Ok) return cs;
-  // The disturbance observer sees the filter's velocity correction as the model's mismatch.
-  if (cfg_.dob_time_constant > 0 && have_prev_) {
-    resid_ = estimator_->correction().tail(nv_);
-    update_disturbance(est_);
-  }
+  // The filter estimates the disturbance itself (in place of the observer of the privileged oracle).
+  const Eigen::VectorXd& dj = estimator_->disturbance();
+  for (int i = 0; i < nj_; ++i) dist_[dadr_[i]] = dj[i];
   mj_copyData(prev_, model_, est_);
   control(est_, ref, targets);
   return Status::Ok;

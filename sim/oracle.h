@@ -74,7 +74,8 @@ struct OracleConfig {
 
   // The sensing oracle: feedback on a state estimate (state_estimator.h) from the joint encoders
   // and the IMU only, instead of the simulator's state; act() then takes a SensorReading. The
-  // estimator's gain is designed for `estimator`'s noise (normally the episode's sensor noise).
+  // estimator's gain is designed for `estimator`'s noise (normally the episode's sensor noise);
+  // the filter estimates the joints' disturbance, so dob_time_constant is not used.
   bool sensing = false;
   std::string imu_body;  // the body the IMU is fixed to (the robot spec's imu_body; sensing only)
   EstimatorOptions estimator;

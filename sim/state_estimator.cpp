@@ -45,12 +45,14 @@ void EstimatorOptions::validate() const {
   need(root_pos_std, "root_pos_std");
   need(root_vel_std, "root_vel_std");
   need(input_std, "input_std");
+  need(disturbance_std, "disturbance_std");
   if (!(q_floor > 0 && qd_floor > 0 && gyro_floor > 0 && gravity_floor > 0))
     throw Error(Status::InvalidArgument, "EstimatorOptions: the sensor floors must be > 0 (R must be positive definite)");
 }
 
 StateEstimator::StateEstimator(const mjModel* m, const mjData* home, const Eigen::MatrixXd& A,
-                               const Eigen::MatrixXd& B, const EstimatorModel& where, const EstimatorOptions& o)
+                               const Eigen::MatrixXd& B, const Eigen::MatrixXd& G, const EstimatorModel& where,
+                               const EstimatorOptions& o)
     : m_(m), w_(where) {
   o.validate();
   if (!m || !home) throw Error(Status::InvalidArgument, "StateEstimator: null model or home state");
@@ -58,15 +60,18 @@ StateEstimator::StateEstimator(const mjModel* m, const mjData* home, const Eigen
   nj_ = static_cast<int>(w_.qadr.size());
   if (w_.dadr.size() != w_.qadr.size() || nj_ == 0)
     throw Error(Status::InvalidArgument, "StateEstimator: qadr and dadr need one entry per joint");
-  if (A.rows() != 2 * nv_ || A.cols() != 2 * nv_ || B.rows() != 2 * nv_ || B.cols() != nj_)
-    throw Error(Status::Shape, "StateEstimator: A must be 2nv × 2nv and B 2nv × joints (2nv = " + std::to_string(2 * nv_) + ")");
+  if (A.rows() != 2 * nv_ || A.cols() != 2 * nv_ || B.rows() != 2 * nv_ || B.cols() != nj_ || G.rows() != 2 * nv_ ||
+      G.cols() != nj_)
+    throw Error(Status::Shape, "StateEstimator: A must be 2nv × 2nv, B and G 2nv × joints (2nv = " +
+                                   std::to_string(2 * nv_) + ")");
   for (int b : {w_.imu_body, w_.feet[0], w_.feet[1]})
     if (b < 0 || b >= m->nbody) throw Error(Status::InvalidArgument, "StateEstimator: bad IMU or foot body id");
   if (w_.root_dof < 0 || w_.root_dof + 6 > nv_) throw Error(Status::InvalidArgument, "StateEstimator: bad root dof");
   ny_ = 2 * nj_ + 6 + 24;
   y_.setZero(ny_);
   h_.setZero(ny_);
-  dx_.setZero(2 * nv_);
+  dx_.setZero(2 * nv_ + nj_);
+  dist_.setZero(nj_);
 
   // C = ∂h/∂x at home, by central differences in tangent space (footholds: home's feet).
   const int n = 2 * nv_;
@@ -118,13 +123,24 @@ StateEstimator::StateEstimator(const mjModel* m, const mjData* home, const Eigen
   }
   const Eigen::MatrixXd R = rd.asDiagonal();
 
+  // The augmented state z = [x; d]: d (a generalized force on each joint) is a random walk that
+  // moves x through G. Q, C and A grow by the joints' block.
+  const int na = n + nj_;
+  Eigen::MatrixXd Aa = Eigen::MatrixXd::Zero(na, na), Ca = Eigen::MatrixXd::Zero(ny_, na), Qa = Eigen::MatrixXd::Zero(na, na);
+  Aa.topLeftCorner(n, n) = A;
+  Aa.topRightCorner(n, nj_) = G;
+  Aa.bottomRightCorner(nj_, nj_).setIdentity();
+  Ca.leftCols(n) = C;
+  Qa.topLeftCorner(n, n) = Q;
+  Qa.bottomRightCorner(nj_, nj_).diagonal().setConstant(o.disturbance_std * o.disturbance_std);
+
   // Filter Riccati equation (prior covariance P): P ← A (P − P Cᵀ S⁻¹ C P) Aᵀ + Q.
-  Eigen::MatrixXd P = Q, K(n, ny_);
+  Eigen::MatrixXd P = Qa, K(na, ny_);
   bool converged = false;
   for (int it = 0; it < 20000; ++it) {
-    const Eigen::MatrixXd S = C * P * C.transpose() + R;
-    K = S.ldlt().solve(C * P).transpose();  // P Cᵀ S⁻¹ (P, S symmetric)
-    Eigen::MatrixXd Pn = A * (P - K * C * P) * A.transpose() + Q;
+    const Eigen::MatrixXd S = Ca * P * Ca.transpose() + R;
+    K = S.ldlt().solve(Ca * P).transpose();  // P Cᵀ S⁻¹ (P, S symmetric)
+    Eigen::MatrixXd Pn = Aa * (P - K * Ca * P) * Aa.transpose() + Qa;
     Pn = 0.5 * (Pn + Pn.transpose());
     const double change = (Pn - P).cwiseAbs().maxCoeff();
     P = Pn;
@@ -135,13 +151,14 @@ StateEstimator::StateEstimator(const mjModel* m, const mjData* home, const Eigen
     }
   }
   if (!converged) throw Error(Status::Internal, "StateEstimator: the filter Riccati iteration did not converge");
-  const Eigen::MatrixXd S = C * P * C.transpose() + R;
-  L_ = S.ldlt().solve(C * P).transpose();
-  const Eigen::MatrixXd F = (Eigen::MatrixXd::Identity(n, n) - L_ * C) * A;
+  const Eigen::MatrixXd S = Ca * P * Ca.transpose() + R;
+  L_ = S.ldlt().solve(Ca * P).transpose();
+  const Eigen::MatrixXd F = (Eigen::MatrixXd::Identity(na, na) - L_ * Ca) * Aa;
   radius_ = F.eigenvalues().cwiseAbs().maxCoeff();
 }
 
 void StateEstimator::reset(mjData* d) noexcept {
+  dist_.setZero();
   mj_kinematics(m_, d);
   for (int f = 0; f < 2; ++f) {
     const int b = w_.feet[f];
@@ -191,6 +208,7 @@ Status StateEstimator::correct(mjData* d, const SensorReading& y) noexcept {
   dx_.noalias() = L_ * h_;
   mj_integratePos(m_, d->qpos, dx_.data(), 1.0);
   for (int k = 0; k < nv_; ++k) d->qvel[k] += dx_[nv_ + k];
+  dist_ += dx_.tail(nj_);
   return Status::Ok;
 }
 

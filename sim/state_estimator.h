@@ -60,14 +60,20 @@ struct EstimatorOptions {
   // Standard deviations floored into R: what the sensors and h get wrong even without noise.
   double q_floor = 1e-3, qd_floor = 1e-2, gyro_floor = 1e-2, gravity_floor = 2e-3;
   // The stance feet's slack: sole position [m], orientation [rad], linear [m/s] and angular
-  // [rad/s] velocity (foot rocking, slip, contact softness).
-  double foot_pos_std = 1e-2, foot_rot_std = 5e-2, foot_vel_std = 0.3, foot_ang_vel_std = 0.3;
+  // [rad/s] velocity (slip, contact softness). The orientation terms are loose: a foot that rocks
+  // onto its heel or toe breaks "the sole stays flat", and a tight one dragged the pelvis tilt
+  // estimate with it.
+  double foot_pos_std = 1e-2, foot_rot_std = 0.5, foot_vel_std = 0.3, foot_ang_vel_std = 3.0;
   // Process noise per control period (Q): position and velocity mismatch of the nominal model
   // (mass, gains, friction, pushes), joints and the pelvis.
   // Small: the mismatch is mostly modelled as input noise below.
   double joint_pos_std = 1e-4, joint_vel_std = 1e-2, root_pos_std = 1e-4, root_vel_std = 1e-2;
   // Noise on the joint targets as the robot executes them [rad per control period], through B.
   double input_std = 2.0;
+  // The disturbance on each joint (a generalized force the nominal model lacks: mass, COM, gain
+  // and friction mismatch, torque bias) is part of the state, a random walk of this step per
+  // control period [N m]; 0: not estimated.
+  double disturbance_std = 0.5;
   void validate() const;  // throws hdc::Error(InvalidArgument) naming the field
 };
 
@@ -84,25 +90,30 @@ class StateEstimator {
  public:
   // `m`: the nominal model; `home`: the standing state to linearize at (qpos, qvel valid); `A`: the
   // 2nv × 2nv tangent-space map of one control period of the owner's prediction at home, `B` its
-  // 2nv × joints map from the joint targets. Throws
+  // 2nv × joints map from the joint targets and `G` from a generalized force on each joint. Throws
   // hdc::Error(InvalidArgument) for bad options or ids, Shape for A, Internal if the Riccati
   // iteration does not converge.
   StateEstimator(const mjModel* m, const mjData* home, const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                 const EstimatorModel& where, const EstimatorOptions& options);
+                 const Eigen::MatrixXd& G, const EstimatorModel& where, const EstimatorOptions& options);
   StateEstimator(const StateEstimator&) = delete;
   StateEstimator& operator=(const StateEstimator&) = delete;
 
-  // Starts an episode at the state in `d` (qpos, qvel): its feet become the footholds. No allocation.
+  // Starts an episode at the state in `d` (qpos, qvel): its feet become the footholds, the
+  // disturbance estimate is zero. No allocation.
   void reset(mjData* d) noexcept;
   // Corrects the prior in `d` (qpos, qvel) in place into the posterior with reading `y`; returns
   // Shape for a reading of the wrong size, NonFinite for non-finite values (d untouched).
   Status correct(mjData* d, const SensorReading& y) noexcept;
-  // The last correction L (y − h(x⁻)) in tangent space (2 nv: positions, velocities).
+  // The estimated disturbance on each joint [N m], spec order (the owner's model applies it).
+  const Eigen::VectorXd& disturbance() const noexcept { return dist_; }
+  // The last correction L (y − h(x⁻)): tangent space (2 nv: positions, velocities), then the
+  // disturbance (joints).
   const Eigen::VectorXd& correction() const noexcept { return dx_; }
-  const Eigen::MatrixXd& gain() const noexcept { return L_; }  // 2nv × measurement_size()
+  const Eigen::MatrixXd& gain() const noexcept { return L_; }  // (2nv + joints) × measurement_size()
   // q, q̇ (2 × joints), gyro, gravity (6), per foot position, orientation, linear and angular velocity (24).
   int measurement_size() const noexcept { return ny_; }
-  // The spectral radius of the linear error dynamics (I − L C) A (< 1: the filter converges).
+  // The spectral radius of the linear error dynamics (I − L C) A of the state and disturbance
+  // (< 1: the filter converges; a disturbance with zero step stays at 1).
   double radius() const noexcept { return radius_; }
 
  private:
@@ -114,7 +125,7 @@ class StateEstimator {
   int nv_ = 0, nj_ = 0, ny_ = 0;
   double radius_ = 0;
   Eigen::MatrixXd L_;
-  Eigen::VectorXd y_, h_, dx_;
+  Eigen::VectorXd y_, h_, dx_, dist_;
   Eigen::Vector3d hold_pos_[2];
   Eigen::Quaterniond hold_rot_[2];
 };

@@ -141,13 +141,11 @@ std::unique_ptr<SimPolicy> make_policy(const std::string& spec, const PolicyCont
     OracleConfig c = oracle_config_for(*ctx.sim_model);
     c.condition_reference = ctx.options.oracle_conditioning;
     if (spec == "sensing_oracle") {
-      // The filter is designed for the sensor noise of the episodes it runs. Its disturbance
-      // observer is off: fed by the filter's corrections it destabilized the estimate under
-      // noise (docs/experiments/sensing-oracle.md).
+      // The filter is designed for the sensor noise of the episodes it runs (it also estimates
+      // the disturbance the privileged oracle's observer measures).
       c.sensing = true;
       c.estimator.level = ctx.options.obs_noise_level;
       c.estimator.scales = ctx.options.obs_noise_scales;
-      c.dob_time_constant = 0;
     }
     return std::make_unique<OraclePolicy>(ctx.sim_model, shape_of, c);
   }
