@@ -5,7 +5,9 @@
 // vectors; vectors and tables are stored flat. Weight matrices that the file
 // stores as BF16 stay BF16 in memory (a second, 16-bit arena) and are widened to float32 inside
 // the kernel: the arithmetic is unchanged (bf16 -> f32 is exact), the bytes streamed per tick
-// halve, and that is what bounds a tick of a large model. time_mlp(sinus(k)) depends only
+// halve, and that is what bounds a tick of a large model. I8 matrices (INT8 weight-only) stay
+// int8 in a third arena, a quarter of the float32 bytes, with their row scales in the float
+// arena: the kernel sums x·q in float32 and multiplies each output by its scale at the store. time_mlp(sinus(k)) depends only
 // on the level, so it is tabulated for k = 0..N at construction. encode() computes the
 // memory and every decoder layer's cross-attention K/V once; decode() (E times per tick)
 // reuses them. All activations live in a DiTWorkspaceImpl sized at construction: encode/decode
@@ -46,15 +48,19 @@ struct AlignedFloats {
 // (model_kernels.cpp says why). float32: element (output 64p + c, input i) at
 // p·64·in + i·wp + c (wp = the padded width). bf16: inputs 2k and 2k+1 of output c share one
 // 32-bit word (low half 2k, high half 2k+1) at word p·32·in2 + k·wp + c, in2 = in rounded up
-// to even, so a shift and a mask widen both.
+// to even, so a shift and a mask widen both. int8 (wq, row scales s): the float32 layout in
+// bytes, p·64·in + i·wp + c, so 16 outputs of one input are one 16-byte load.
 constexpr int kPanel = 64;
+enum class Packing { F32, BF16, I8 };
 struct Lin {
   const float* w = nullptr;
   const uint16_t* wh = nullptr;
+  const int8_t* wq = nullptr;
+  const float* s = nullptr;  // wq's scale per output, s[0..out)
   const float* b = nullptr;
   int out = 0, in = 0;
-  static size_t weight_elements(int out, int in, bool bf16) noexcept;  // packed size
-  size_t bytes() const noexcept;  // weights + bias streamed by one call
+  static size_t weight_elements(int out, int in, Packing k) noexcept;  // packed size
+  size_t bytes() const noexcept;  // weights + bias (+ scales) streamed by one call
   int64_t macs() const noexcept { return static_cast<int64_t>(out) * in; }  // per token
 };
 
@@ -115,7 +121,7 @@ struct DiTImpl {
 
   // The construction steps, in order (model_dit.cpp).
   struct ArenaPlan {
-    size_t floats = 0, bf16 = 0;  // arena sizes: float32 slots, bf16 values
+    size_t floats = 0, bf16 = 0, i8 = 0;  // arena sizes: float32 slots, bf16 values, int8 bytes
     bool tabulate = false;        // the level table fits max_table_floats (and is in `floats`)
   };
   void check_arguments(int num_levels, Kernel kernel) const;
@@ -137,10 +143,11 @@ struct DiTImpl {
   LinearFn linear_ = nullptr;
   GeluFn gelu_ = nullptr;
   int64_t num_params_ = 0;
-  int bf16_matrices_ = 0, num_matrices_ = 0;
+  int bf16_matrices_ = 0, int8_matrices_ = 0, num_matrices_ = 0;
   int ld_d_ = 0, ld_f_ = 0, ld_t_ = 0, ld_obs_ = 0, ld_act_ = 0;  // padded row strides
   AlignedFloats arena_;
   AlignedFloats arena16_;  // bf16 matrices, two per float slot (raw storage)
+  AlignedFloats arena8_;   // int8 matrices, four per float slot (raw storage)
   Lin obs_emb_, act_emb_, time1_, time2_, head_;
   const float *obs_pos_ = nullptr, *act_pos_ = nullptr;
   Norm enc_norm_, ln_f_;

@@ -63,6 +63,39 @@ std::vector<TensorSpec> expected_tensors(const ModelConfig& c) {
   return s;
 }
 
+// Not the *_pos_emb tables: those are added, not multiplied, and stay float32 like every vector.
+bool is_linear_weight(const TensorSpec& s) noexcept {
+  return s.shape.size() == 2 && s.name.size() >= 8 && s.name.compare(s.name.size() - 8, 8, "_pos_emb") != 0;
+}
+
+std::map<std::string, Tensor> quantize_int8(const ModelConfig& config, const std::map<std::string, Tensor>& tensors) {
+  std::map<std::string, Tensor> out = tensors;
+  for (const TensorSpec& spec : expected_tensors(config)) {
+    if (!is_linear_weight(spec)) continue;
+    auto it = out.find(spec.name);
+    if (it == out.end()) throw Error(Status::Format, "quantize_int8: missing tensor \"" + spec.name + "\"");
+    Tensor& w = it->second;
+    const size_t rows = static_cast<size_t>(spec.shape[0]), cols = static_cast<size_t>(spec.shape[1]);
+    if (w.data.size() != rows * cols)
+      throw Error(Status::Shape, "quantize_int8: tensor \"" + spec.name + "\" has shape " + shape_str(w.shape) +
+                                     ", expected " + shape_str(spec.shape));
+    Tensor scale;
+    scale.shape = {spec.shape[0]};
+    scale.data.resize(rows);
+    for (size_t r = 0; r < rows; ++r) {
+      float m = 0.0f;
+      for (size_t i = 0; i < cols; ++i) m = std::max(m, std::abs(w.data[r * cols + i]));
+      const float sc = m > 0.0f ? m / 127.0f : 1.0f;
+      scale.data[r] = sc;
+      for (size_t i = 0; i < cols; ++i)
+        w.data[r * cols + i] = std::clamp(std::nearbyint(w.data[r * cols + i] / sc), -127.0f, 127.0f);
+    }
+    w.stored = DType::I8;
+    out[spec.name + ".scale"] = std::move(scale);
+  }
+  return out;
+}
+
 namespace detail {
 namespace {
 
@@ -72,17 +105,15 @@ size_t padded_size(const TensorSpec& s) {
   for (int64_t d : s.shape) n *= static_cast<size_t>(d);
   return pad16(n);
 }
-// A linear layer's weight matrix: 2-D and not one of the *_pos_emb tables (those are added,
-// not multiplied, and stay float32 like every vector).
-bool is_weight_matrix(const TensorSpec& s) {
-  return s.shape.size() == 2 && s.name.size() >= 8 && s.name.compare(s.name.size() - 8, 8, "_pos_emb") != 0;
-}
-// Weight matrices the file stores as BF16 go to the 16-bit arena.
-bool stored_as_bf16(const TensorSpec& s, const std::map<std::string, Tensor>& tensors) {
-  if (!is_weight_matrix(s)) return false;
+// How a weight matrix is kept: as the file stores it (BF16, I8), float32 otherwise.
+Packing packing_of(const TensorSpec& s, const std::map<std::string, Tensor>& tensors) {
+  if (!is_linear_weight(s)) return Packing::F32;
   auto it = tensors.find(s.name);
-  return it != tensors.end() && it->second.stored == DType::BF16;
+  if (it == tensors.end()) return Packing::F32;
+  return it->second.stored == DType::BF16 ? Packing::BF16 : it->second.stored == DType::I8 ? Packing::I8 : Packing::F32;
 }
+// int8 parts start on a cache line (their sizes are multiples of 16 bytes only).
+size_t pad64(size_t n) { return (n + 63) / 64 * 64; }
 
 // The layers a weight matrix is packed as: cross-attention's in_proj is used as Q (per decode)
 // and as K/V (per encode), so its row ranges are two layers; every other matrix is one.
@@ -119,6 +150,15 @@ void pack_bf16(const float* src, int cols, int first, int rows, uint16_t* dst) {
       std::memcpy(&bits, s + i, sizeof bits);
       d[static_cast<size_t>(i / 2) * 2 * wp + (i & 1)] = static_cast<uint16_t>(bits >> 16);
     }
+  }
+}
+
+void pack_i8(const float* src, int cols, int first, int rows, int8_t* dst) {
+  for (int r = 0; r < rows; ++r) {
+    const int p = r / kPanel, c = r % kPanel, wp = pad16(std::min(kPanel, rows - p * kPanel));
+    int8_t* d = dst + static_cast<size_t>(p) * kPanel * cols + c;
+    const float* s = src + static_cast<size_t>(first + r) * cols;
+    for (int i = 0; i < cols; ++i) d[static_cast<size_t>(i) * wp] = static_cast<int8_t>(s[i]);  // integers (checked)
   }
 }
 
@@ -171,6 +211,7 @@ DiTImpl::DiTImpl(const ModelConfig& config, int num_levels, const std::map<std::
   const ArenaPlan plan = plan_arenas(specs, tensors, max_table_floats);
   arena_.allocate(plan.floats);
   if (plan.bf16) arena16_.allocate((plan.bf16 + 1) / 2);
+  if (plan.i8) arena8_.allocate(plan.i8 / 4);  // a multiple of 64 bytes
   const Placement at = copy_tensors(specs, tensors);
   bind_layers(at);
   if (plan.tabulate) tabulate_levels(at.end);
@@ -198,13 +239,19 @@ DiTImpl::ArenaPlan DiTImpl::plan_arenas(const std::vector<TensorSpec>& specs,
                                         const std::map<std::string, Tensor>& tensors, size_t max_table_floats) const {
   ArenaPlan plan;
   for (const auto& s : specs) {
-    if (!is_weight_matrix(s)) {
+    if (!is_linear_weight(s)) {
       plan.floats += padded_size(s);
       continue;
     }
-    const bool bf16 = stored_as_bf16(s, tensors);
-    for (const Part& p : parts(s))
-      (bf16 ? plan.bf16 : plan.floats) += Lin::weight_elements(p.rows, static_cast<int>(s.shape[1]), bf16);
+    const Packing k = packing_of(s, tensors);
+    if (k == Packing::I8) plan.floats += pad16(static_cast<size_t>(s.shape[0]));  // the row scales
+    for (const Part& p : parts(s)) {
+      const size_t n = Lin::weight_elements(p.rows, static_cast<int>(s.shape[1]), k);
+      if (k == Packing::I8)
+        plan.i8 += pad64(n);
+      else
+        (k == Packing::BF16 ? plan.bf16 : plan.floats) += n;
+    }
   }
   const size_t table_floats = static_cast<size_t>(num_levels_ + 1) * ld_d_;
   plan.tabulate = table_floats <= max_table_floats;
@@ -218,6 +265,7 @@ DiTImpl::Placement DiTImpl::copy_tensors(const std::vector<TensorSpec>& specs,
   Placement at;
   float* p = arena_.data();
   uint16_t* p16 = reinterpret_cast<uint16_t*>(arena16_.data());
+  int8_t* p8 = reinterpret_cast<int8_t*>(arena8_.data());
   for (const auto& s : specs) {
     auto it = tensors.find(s.name);
     if (it == tensors.end()) throw Error(Status::Format, "missing tensor \"" + s.name + "\"");
@@ -226,28 +274,56 @@ DiTImpl::Placement DiTImpl::copy_tensors(const std::vector<TensorSpec>& specs,
                                      ", expected " + shape_str(s.shape) + " = " + s.dims);
     const float* src = it->second.data.data();
     if (s.name.compare(0, 5, "norm.") != 0) num_params_ += it->second.numel();
-    if (!is_weight_matrix(s)) {
+    if (!is_linear_weight(s)) {
+      if (it->second.stored == DType::I8)  // its integers would be taken for the values
+        throw Error(Status::Format, "tensor \"" + s.name + "\" is I8 but is not a linear weight matrix");
       std::memcpy(p, src, it->second.data.size() * sizeof(float));
       at.f32[s.name] = p;
       p += padded_size(s);
       continue;
     }
     ++num_matrices_;
-    const bool bf16 = stored_as_bf16(s, tensors);
-    if (bf16) ++bf16_matrices_;
+    const Packing k = packing_of(s, tensors);
+    bf16_matrices_ += k == Packing::BF16;
+    int8_matrices_ += k == Packing::I8;
+    const float* scale = nullptr;
+    if (k == Packing::I8) {
+      auto sc = tensors.find(s.name + ".scale");
+      if (sc == tensors.end()) throw Error(Status::Format, "missing tensor \"" + s.name + ".scale\" (\"" + s.name +
+                                                               "\" is I8)");
+      if (sc->second.shape != std::vector<int64_t>{s.shape[0]})
+        throw Error(Status::Shape, "tensor \"" + s.name + ".scale\" has shape " + shape_str(sc->second.shape) +
+                                       ", expected [" + std::to_string(s.shape[0]) + "] (one per row of \"" +
+                                       s.name + "\")");
+      for (size_t i = 0; i < it->second.data.size(); ++i) {
+        const float v = it->second.data[i];
+        if (!(v >= -128.0f && v <= 127.0f && v == std::nearbyint(v)))
+          throw Error(Status::Format, "tensor \"" + s.name + "\" is I8 but holds " + std::to_string(v) +
+                                          " at flat index " + std::to_string(i));
+      }
+      std::memcpy(p, sc->second.data.data(), sc->second.data.size() * sizeof(float));
+      scale = p;
+      p += pad16(sc->second.data.size());
+    }
     const int cols = static_cast<int>(s.shape[1]);
     for (const Part& part : parts(s)) {
       Lin l;
       l.out = part.rows;
       l.in = cols;
-      if (bf16) {
+      const size_t n = Lin::weight_elements(part.rows, cols, k);
+      if (k == Packing::BF16) {
         pack_bf16(src, cols, part.first, part.rows, p16);
         l.wh = p16;
-        p16 += Lin::weight_elements(part.rows, cols, true);
+        p16 += n;
+      } else if (k == Packing::I8) {
+        pack_i8(src, cols, part.first, part.rows, p8);
+        l.wq = p8;
+        l.s = scale + part.first;
+        p8 += pad64(n);
       } else {
         pack_f32(src, cols, part.first, part.rows, p);
         l.w = p;
-        p += Lin::weight_elements(part.rows, cols, false);
+        p += n;
       }
       at.lin[part.name] = l;
     }
@@ -513,8 +589,11 @@ const ModelConfig& DiT::config() const noexcept { return impl_->config_; }
 int DiT::num_levels() const noexcept { return impl_->num_levels_; }
 Kernel DiT::kernel() const noexcept { return impl_->kernel_; }
 int64_t DiT::num_params() const noexcept { return impl_->num_params_; }
-size_t DiT::weight_bytes() const noexcept { return (impl_->arena_.size + impl_->arena16_.size) * sizeof(float); }
+size_t DiT::weight_bytes() const noexcept {
+  return (impl_->arena_.size + impl_->arena16_.size + impl_->arena8_.size) * sizeof(float);
+}
 int DiT::bf16_matrices() const noexcept { return impl_->bf16_matrices_; }
+int DiT::int8_matrices() const noexcept { return impl_->int8_matrices_; }
 int DiT::num_matrices() const noexcept { return impl_->num_matrices_; }
 size_t DiT::encode_bytes() const noexcept { return impl_->encode_bytes(); }
 size_t DiT::decode_bytes() const noexcept { return impl_->decode_bytes(); }

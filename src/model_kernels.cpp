@@ -10,7 +10,10 @@
 // for baseline x86-64. BF16 weights (the top half of a float32) are widened in registers: a
 // 32-bit word holds the same output for inputs i and i+1, so one shift and one mask give both.
 // Every kernel adds the products of one output in input order, so a BF16 matrix gives bitwise
-// the result of the float32 matrix of the same values within a kernel.
+// the result of the float32 matrix of the same values within a kernel. INT8 weights are the
+// float32 layout in bytes: 16 outputs of one input are a 16-byte load, sign-extended and
+// converted in registers; the sums are of x·q and each output is multiplied by its row scale
+// once, at the store (so it agrees with the dequantized float32 matrix to float32 rounding).
 #include <Eigen/Core>
 #include <unsupported/Eigen/SpecialFunctions>
 
@@ -40,13 +43,14 @@ void AlignedFloats::allocate(size_t n) {
   size = n;
 }
 
-size_t Lin::weight_elements(int out, int in, bool bf16) noexcept {
-  return static_cast<size_t>((out + 15) / 16 * 16) * static_cast<size_t>(bf16 ? (in + 1) / 2 * 2 : in);
+size_t Lin::weight_elements(int out, int in, Packing k) noexcept {
+  return static_cast<size_t>((out + 15) / 16 * 16) * static_cast<size_t>(k == Packing::BF16 ? (in + 1) / 2 * 2 : in);
 }
 
 size_t Lin::bytes() const noexcept {
-  return weight_elements(out, in, wh != nullptr) * (wh ? sizeof(uint16_t) : sizeof(float)) +
-         static_cast<size_t>(out) * sizeof(float);
+  const Packing k = wh ? Packing::BF16 : wq ? Packing::I8 : Packing::F32;
+  const size_t el = k == Packing::BF16 ? sizeof(uint16_t) : k == Packing::I8 ? sizeof(int8_t) : sizeof(float);
+  return weight_elements(out, in, k) * el + static_cast<size_t>(wq ? 2 : 1) * out * sizeof(float);
 }
 
 namespace {
@@ -73,6 +77,8 @@ inline size_t panel_offset(const Lin& l, int p) noexcept {  // elements before p
 }
 
 inline void store(float* y, float v, bool acc) noexcept { *y = acc ? *y + v : v; }
+// Output c (of the layer) from its sum: the row scale of an int8 matrix, then the bias.
+inline float finish(const Lin& l, int c, float sum) noexcept { return (l.wq ? sum * l.s[c] : sum) + l.b[c]; }
 
 void linear_generic(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool acc) noexcept {
   float a[kPanel];
@@ -88,13 +94,17 @@ void linear_generic(const Lin& l, const float* x, int ldx, int T, float* y, int 
           const uint16_t* wi = w + static_cast<ptrdiff_t>(i / 2) * 2 * pn.wp + (i & 1);
           for (int c = 0; c < pn.wp; ++c) a[c] += bf16_to_f32(wi[2 * c]) * xt[i];
         }
+      } else if (l.wq) {
+        const int8_t* w = l.wq + panel_offset(l, p);
+        for (int i = 0; i < l.in; ++i)
+          for (int c = 0; c < pn.wp; ++c) a[c] += static_cast<float>(w[static_cast<ptrdiff_t>(i) * pn.wp + c]) * xt[i];
       } else {
         const float* w = l.w + panel_offset(l, p);
         for (int i = 0; i < l.in; ++i)
           for (int c = 0; c < pn.wp; ++c) a[c] += w[static_cast<ptrdiff_t>(i) * pn.wp + c] * xt[i];
       }
       float* yt = y + static_cast<ptrdiff_t>(t) * ldy + pn.col;
-      for (int c = 0; c < pn.width; ++c) store(yt + c, a[c] + l.b[pn.col + c], acc);
+      for (int c = 0; c < pn.width; ++c) store(yt + c, finish(l, pn.col + c, a[c]), acc);
     }
   }
 }
@@ -176,6 +186,22 @@ struct Panel512 {
           for (int t = 0; t < NT; ++t) a[t][v] = _mm512_fmadd_ps(w0, _mm512_set1_ps(xs[t][i]), a[t][v]);
         }
       }
+    } else if (l.wq) {
+      // An input's row of the panel is at most one line: one prefetch per input, 8 KB ahead as
+      // for float32 (a prefetch past the arena's end does not fault).
+      const int8_t* w = l.wq + off;
+      for (int i = 0; i < in; ++i, w += NV * 16) {
+        _mm_prefetch(reinterpret_cast<const char*>(w + 8192), _MM_HINT_T0);
+        __m512 wv[NV];
+        for (int v = 0; v < NV; ++v) {  // maskz forms: see the bf16 branch
+          const __m128i q = _mm_load_si128(reinterpret_cast<const __m128i*>(w + 16 * v));
+          wv[v] = _mm512_maskz_cvtepi32_ps(0xFFFF, _mm512_maskz_cvtepi8_epi32(0xFFFF, q));
+        }
+        for (int t = 0; t < NT; ++t) {
+          const __m512 xb = _mm512_set1_ps(xs[t][i]);
+          for (int v = 0; v < NV; ++v) a[t][v] = _mm512_fmadd_ps(wv[v], xb, a[t][v]);
+        }
+      }
     } else {
       const float* w = l.w + off;
       for (int i = 0; i < in; ++i, w += NV * 16) {
@@ -192,9 +218,10 @@ struct Panel512 {
       const int n = pn.width - 16 * v;
       const __mmask16 m = static_cast<__mmask16>(n >= 16 ? 0xFFFF : (1u << n) - 1);
       const __m512 bias = _mm512_maskz_loadu_ps(m, l.b + pn.col + 16 * v);
+      const __m512 scale = l.wq ? _mm512_maskz_loadu_ps(m, l.s + pn.col + 16 * v) : _mm512_set1_ps(1.0f);
       for (int t = 0; t < NT; ++t) {
         float* yt = y + static_cast<ptrdiff_t>(t) * ldy + pn.col + 16 * v;
-        __m512 r = _mm512_add_ps(a[t][v], bias);
+        __m512 r = l.wq ? _mm512_fmadd_ps(a[t][v], scale, bias) : _mm512_add_ps(a[t][v], bias);
         if (acc) r = _mm512_add_ps(_mm512_maskz_loadu_ps(m, yt), r);
         _mm512_mask_storeu_ps(yt, m, r);
       }
@@ -297,6 +324,49 @@ HDC_AVX2 void panel_f32_avx2(const float* w, int in, int wp, const float* x, int
   }
 }
 
+// AVX2 int8: the chunked walk above, but each widened weight vector serves two tokens: groups
+// of G ≤ 4 vectors (up to 32 outputs) × 2 tokens keep 8 accumulators, G weights and 2
+// broadcasts in the 16 registers; widening (sign-extend + convert, two ops per 8 weights)
+// otherwise costs as much as the FMAs. The chunk's 4 KB stays in L1 across the groups.
+template <int G, int NT>
+HDC_AVX2 inline void group_i8_avx2(const int8_t* w, int i0, int i1, int wp, const float* x, int ldx,
+                                   float* part0, float* part1) noexcept {
+  __m256 a[NT][G];
+  float* part[2] = {part0, part1};
+  for (int t = 0; t < NT; ++t)
+    for (int v = 0; v < G; ++v) a[t][v] = _mm256_load_ps(part[t] + 8 * v);
+  const int8_t* wi = w + static_cast<ptrdiff_t>(i0) * wp;
+  for (int i = i0; i < i1; ++i, wi += wp) {
+    __m256 wv[G];
+    for (int v = 0; v < G; ++v)
+      wv[v] = _mm256_cvtepi32_ps(_mm256_cvtepi8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(wi + 8 * v))));
+    for (int t = 0; t < NT; ++t) {
+      const __m256 xb = _mm256_broadcast_ss(x + static_cast<ptrdiff_t>(t) * ldx + i);
+      for (int v = 0; v < G; ++v) a[t][v] = _mm256_fmadd_ps(wv[v], xb, a[t][v]);
+    }
+  }
+  for (int t = 0; t < NT; ++t)
+    for (int v = 0; v < G; ++v) _mm256_store_ps(part[t] + 8 * v, a[t][v]);
+}
+template <int NV8>
+HDC_AVX2 void panel_i8_avx2(const int8_t* w, int in, int wp, const float* x, int ldx, int nt,
+                            float (*part)[kPanel]) noexcept {
+  constexpr int G = NV8 > 4 ? NV8 / 2 : NV8;  // NV8 2, 4, 6, 8 -> groups of 2, 4, 3, 4
+  for (int t = 0; t < nt; ++t)
+    for (int v = 0; v < NV8; ++v) _mm256_store_ps(part[t] + 8 * v, _mm256_setzero_ps());
+  for (int i0 = 0; i0 < in; i0 += kChunk) {
+    const int i1 = in - i0 < kChunk ? in : i0 + kChunk;
+    for (int g = 0; g < NV8; g += G)
+      for (int t = 0; t < nt; t += 2) {
+        const float* xt = x + static_cast<ptrdiff_t>(t) * ldx;
+        if (nt - t >= 2)
+          group_i8_avx2<G, 2>(w + 8 * g, i0, i1, wp, xt, ldx, part[t] + 8 * g, part[t + 1] + 8 * g);
+        else
+          group_i8_avx2<G, 1>(w + 8 * g, i0, i1, wp, xt, ldx, part[t] + 8 * g, nullptr);
+      }
+  }
+}
+
 HDC_AVX2 void linear_avx2(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool acc) noexcept {
   for (int p = 0; p < num_panels(l); ++p) {
     const Panel pn = panel(l, p);
@@ -309,20 +379,31 @@ HDC_AVX2 void linear_avx2(const Lin& l, const float* x, int ldx, int T, float* y
         }
       continue;
     }
-    const float* w = l.w + panel_offset(l, p);
+    const size_t off = panel_offset(l, p);
     for (int t0 = 0; t0 < T; t0 += 4) {
       const int nt = T - t0 < 4 ? T - t0 : 4;
       const float* xt = x + static_cast<ptrdiff_t>(t0) * ldx;
       alignas(32) float part[4][kPanel];
-      switch (pn.wp / 8) {
-        case 8: panel_f32_avx2<8>(w, l.in, pn.wp, xt, ldx, nt, part); break;
-        case 6: panel_f32_avx2<6>(w, l.in, pn.wp, xt, ldx, nt, part); break;
-        case 4: panel_f32_avx2<4>(w, l.in, pn.wp, xt, ldx, nt, part); break;
-        default: panel_f32_avx2<2>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+      if (l.wq) {
+        const int8_t* w = l.wq + off;
+        switch (pn.wp / 8) {
+          case 8: panel_i8_avx2<8>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+          case 6: panel_i8_avx2<6>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+          case 4: panel_i8_avx2<4>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+          default: panel_i8_avx2<2>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+        }
+      } else {
+        const float* w = l.w + off;
+        switch (pn.wp / 8) {
+          case 8: panel_f32_avx2<8>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+          case 6: panel_f32_avx2<6>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+          case 4: panel_f32_avx2<4>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+          default: panel_f32_avx2<2>(w, l.in, pn.wp, xt, ldx, nt, part); break;
+        }
       }
       for (int t = 0; t < nt; ++t)
         for (int c = 0; c < pn.width; ++c)
-          store(y + static_cast<ptrdiff_t>(t0 + t) * ldy + pn.col + c, part[t][c] + l.b[pn.col + c], acc);
+          store(y + static_cast<ptrdiff_t>(t0 + t) * ldy + pn.col + c, finish(l, pn.col + c, part[t][c]), acc);
     }
   }
 }

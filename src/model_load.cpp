@@ -45,6 +45,31 @@ void check_model_tensors(const HdcConfig& config, const std::map<std::string, Te
                       ", obs_horizon " + std::to_string(m.obs_horizon) + ", action_horizon " +
                       std::to_string(m.action_horizon) + ") needs " + shape_str(s.shape) + " = " + s.dims);
   }
+  // INT8 weight-only (docs/design.md): an I8 linear weight matrix and its float32 row scales.
+  for (const TensorSpec& s : specs) {
+    const Tensor& w = tensors.at(s.name);
+    if (w.stored != DType::I8) continue;
+    if (!is_linear_weight(s))
+      throw Error(Status::Format, source + ": tensor \"" + s.name + "\" is I8 but only linear weight matrices may be " +
+                                      "INT8 (vectors, norms and *_pos_emb stay float)");
+    const std::string sn = s.name + ".scale";
+    auto it = tensors.find(sn);
+    if (it == tensors.end())
+      throw Error(Status::Format, source + ": missing tensor \"" + sn + "\" (the I8 matrix \"" + s.name +
+                                      "\" needs one F32 scale per row, [" + std::to_string(s.shape[0]) + "])");
+    const Tensor& sc = it->second;
+    if (sc.stored != DType::F32)
+      throw Error(Status::Format, source + ": tensor \"" + sn + "\" is " + dtype_name(sc.stored) + ", must be F32");
+    if (sc.shape != std::vector<int64_t>{s.shape[0]})
+      throw Error(Status::Shape, source + ": tensor \"" + sn + "\" has shape " + shape_str(sc.shape) + " but \"" +
+                                     s.name + "\" has " + std::to_string(s.shape[0]) + " rows (needs [" +
+                                     std::to_string(s.shape[0]) + "])");
+    for (size_t i = 0; i < sc.data.size(); ++i)
+      if (!(std::isfinite(sc.data[i]) && sc.data[i] > 0.0f))
+        throw Error(Status::Format, source + ": tensor \"" + sn + "\"[" + std::to_string(i) + "] = " +
+                                        std::to_string(sc.data[i]) + " must be finite and > 0");
+    names.insert(sn);
+  }
   for (const auto& kv : tensors)
     if (!names.count(kv.first))
       throw Error(Status::Format, source + ": unexpected tensor \"" + kv.first + "\" (not part of a model with " +

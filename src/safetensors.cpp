@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -27,7 +28,7 @@ struct Entry {
   size_t numel;
 };
 
-size_t dtype_size(DType t) { return t == DType::F32 ? 4 : 2; }
+size_t dtype_size(DType t) { return t == DType::F32 ? 4 : t == DType::I8 ? 1 : 2; }
 
 std::string entry_field(const std::string& name, const char* field) { return "tensor \"" + name + "\": " + field; }
 
@@ -38,6 +39,7 @@ const char* dtype_name(DType t) noexcept {
     case DType::F32: return "F32";
     case DType::F16: return "F16";
     case DType::BF16: return "BF16";
+    case DType::I8: return "I8";
   }
   return "?";
 }
@@ -167,8 +169,10 @@ SafetensorsFile parse_safetensors(const uint8_t* bytes, size_t size, const std::
       e.dtype = DType::F16;
     else if (d == "BF16")
       e.dtype = DType::BF16;
+    else if (d == "I8")
+      e.dtype = DType::I8;
     else
-      fail(entry_field(name, "unsupported dtype \"") + d + "\" (F32, F16 and BF16 are accepted)");
+      fail(entry_field(name, "unsupported dtype \"") + d + "\" (F32, F16, BF16 and I8 are accepted)");
     const json& sh = v.at("shape");
     if (!sh.is_array()) fail(entry_field(name, "shape is not an array"));
     uint64_t numel = 1;
@@ -228,6 +232,8 @@ SafetensorsFile parse_safetensors(const uint8_t* bytes, size_t size, const std::
     const uint8_t* src = data + e.begin;
     if (e.dtype == DType::F32) {
       if (e.numel) std::memcpy(t.data.data(), src, e.numel * 4);
+    } else if (e.dtype == DType::I8) {
+      for (size_t i = 0; i < e.numel; ++i) t.data[i] = static_cast<float>(static_cast<int8_t>(src[i]));
     } else {
       for (size_t i = 0; i < e.numel; ++i) {
         uint16_t h;
@@ -250,15 +256,21 @@ std::vector<uint8_t> serialize_safetensors(const std::map<std::string, Tensor>& 
   json header = json::object();
   if (!metadata.empty()) header["__metadata__"] = metadata;
   uint64_t offset = 0;
-  const size_t el = dtype_size(dtype);
+  auto dtype_of = [dtype](const Tensor& t) { return t.stored == DType::I8 ? DType::I8 : dtype; };
   for (const auto& [name, t] : tensors) {
     int64_t numel = 1;
     for (int64_t s : t.shape) numel *= s;
     if (numel != t.numel())
       throw Error(Status::Shape, "tensor \"" + name + "\": shape " + shape_str(t.shape) + " does not hold " +
                                      std::to_string(t.numel()) + " values");
-    const uint64_t bytes = static_cast<uint64_t>(numel) * el;
-    header[name] = {{"dtype", dtype_name(dtype)}, {"shape", t.shape}, {"data_offsets", {offset, offset + bytes}}};
+    const DType dt = dtype_of(t);
+    if (dt == DType::I8)
+      for (float v : t.data)
+        if (!(v >= -128.0f && v <= 127.0f && v == std::nearbyint(v)))
+          throw Error(Status::Format, "tensor \"" + name + "\": I8 value " + std::to_string(v) +
+                                          " is not an integer in [-128, 127]");
+    const uint64_t bytes = static_cast<uint64_t>(numel) * dtype_size(dt);
+    header[name] = {{"dtype", dtype_name(dt)}, {"shape", t.shape}, {"data_offsets", {offset, offset + bytes}}};
     offset += bytes;
   }
   std::string h = header.dump();
@@ -270,14 +282,17 @@ std::vector<uint8_t> serialize_safetensors(const std::map<std::string, Tensor>& 
   uint8_t* p = out.data() + 8 + h.size();
   for (const auto& kv : tensors) {
     const Tensor& t = kv.second;
+    const DType dt = dtype_of(t);
     for (float v : t.data) {
-      if (dtype == DType::F32) {
+      if (dt == DType::F32) {
         std::memcpy(p, &v, 4);
+      } else if (dt == DType::I8) {
+        *p = static_cast<uint8_t>(static_cast<int8_t>(v));
       } else {
-        const uint16_t b = dtype == DType::F16 ? float_to_f16(v) : float_to_bf16(v);
+        const uint16_t b = dt == DType::F16 ? float_to_f16(v) : float_to_bf16(v);
         std::memcpy(p, &b, 2);
       }
-      p += el;
+      p += dtype_size(dt);
     }
   }
   return out;

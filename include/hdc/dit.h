@@ -7,8 +7,8 @@
 // Pre-norm layers, exact-erf GELU, LayerNorm eps 1e-5, PyTorch MultiheadAttention layout.
 // Everything is in normalized space.
 //
-// The weights live in padded, 64-byte-aligned arenas (BF16-stored matrices stay BF16 and are
-// widened inside the kernel), time_mlp(sinus(k)) is tabulated for every level at construction,
+// The weights live in padded, 64-byte-aligned arenas (BF16- and I8-stored matrices stay so and
+// are widened inside the kernel; an I8 matrix's row scales multiply its outputs at the store), time_mlp(sinus(k)) is tabulated for every level at construction,
 // and encode() computes the memory and the cross-attention K/V once for the E decode() calls
 // of a tick. All activations live in a DiTWorkspace sized at construction: encode/decode never
 // allocate and never throw. The layout itself is private to the library (src/dit_impl.h).
@@ -41,6 +41,14 @@ struct TensorSpec {
   const char* dims;  // the shape in config terms, for messages: "[d_model, obs_dim]"
 };
 std::vector<TensorSpec> expected_tensors(const ModelConfig& config);
+// A linear layer's weight matrix (2-D, not one of the *_pos_emb tables): the tensors a file may
+// store as INT8 weight-only, I8 values q with the float32 tensor NAME.scale [rows] beside them,
+// W[r][i] = q[r][i] * scale[r] (docs/design.md, "INT8 weight-only").
+bool is_linear_weight(const TensorSpec& spec) noexcept;
+// The INT8 weight-only form of float tensors: every linear weight matrix becomes symmetric I8
+// (scale[r] = max_i |W[r][i]| / 127, 1 for an all-zero row; q = round(W / scale)) plus its
+// NAME.scale; every other tensor is copied. Throws Error(Format) naming a missing tensor.
+std::map<std::string, Tensor> quantize_int8(const ModelConfig& config, const std::map<std::string, Tensor>& tensors);
 
 namespace detail {
 struct DiTImpl;           // the weights and layer views (src/dit_impl.h)
@@ -84,8 +92,9 @@ class DiT {
   int64_t num_params() const noexcept;  // network parameters (not norm.*)
   // Both arenas incl. padding + level table.
   size_t weight_bytes() const noexcept;
-  // Weight matrices kept as BF16 (those the file stores as BF16), of all weight matrices.
+  // Weight matrices kept as BF16 / INT8 (those the file stores so), of all weight matrices.
   int bf16_matrices() const noexcept;
+  int int8_matrices() const noexcept;
   int num_matrices() const noexcept;
   // Weight bytes (padded panels and biases) that encode() and one decode() stream through:
   // a tick reads encode_bytes() + E × decode_bytes() — the memory-bandwidth bound.

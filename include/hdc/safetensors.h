@@ -22,12 +22,12 @@
 
 namespace hdc {
 
-enum class DType { F32, F16, BF16 };
+enum class DType { F32, F16, BF16, I8 };
 const char* dtype_name(DType t) noexcept;
 
 struct Tensor {
   std::vector<int64_t> shape;
-  std::vector<float> data;    // converted to float32, row-major
+  std::vector<float> data;    // converted to float32, row-major (I8: the integers themselves)
   DType stored = DType::F32;  // dtype in the file
   int64_t numel() const noexcept { return static_cast<int64_t>(data.size()); }
 };
@@ -50,7 +50,9 @@ SafetensorsFile parse_safetensors(const uint8_t* bytes, size_t size, const std::
 // Writes float32 tensors (sorted by name, contiguous) with string metadata. For tests/tools.
 void write_safetensors(const std::string& path, const std::map<std::string, Tensor>& tensors,
                        const std::map<std::string, std::string>& metadata);
-// The same file as bytes, optionally storing every tensor as `dtype` (F16/BF16 round to nearest even).
+// The same file as bytes, optionally storing every tensor as `dtype` (F16/BF16 round to nearest even);
+// tensors whose `stored` is I8 are written as I8 whatever `dtype` says (each value must be an integer in
+// [-128, 127], else Error(Format) naming the tensor), so quantized models round-trip.
 std::vector<uint8_t> serialize_safetensors(const std::map<std::string, Tensor>& tensors,
                                            const std::map<std::string, std::string>& metadata,
                                            DType dtype = DType::F32);

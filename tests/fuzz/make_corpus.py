@@ -117,6 +117,45 @@ def safetensors_cases() -> None:
     cfg["model"]["d_model"] = cfg["model"]["d_model"] * 2
     hh = dict(header); hh["__metadata__"] = dict(header["__metadata__"], **{"hdc.config": json.dumps(cfg)})
     put(K, "model_config_inconsistent.safetensors", join(hh, data), "shape", "obs_emb.weight")
+    # INT8 weight-only (docs/design.md): the same model with I8 matrices and NAME.scale beside them.
+    q = int8_model(header, data)
+    put(K, "model_int8.safetensors", q, "ok", "")
+    qh, qd = split(q)
+    bb, ee = qh["head.weight.scale"]["data_offsets"]
+    bad = bytearray(qd); bad[bb : bb + 4] = struct.pack("<f", 0.0)
+    put(K, "model_int8_zero_scale.safetensors", join(qh, bytes(bad)), "format",
+        "tensor \"head.weight.scale\"[0] = 0.000000 must be finite and > 0")
+    qh2 = dict(qh); qh2["head.weight.scale"] = dict(qh["head.weight.scale"], dtype="I8", shape=[4 * qh["head.weight.scale"]["shape"][0]])
+    put(K, "model_int8_scale_dtype.safetensors", join(qh2, qd), "format", "tensor \"head.weight.scale\" is I8, must be F32")
+
+
+def int8_model(header: dict, data: bytes) -> bytes:
+    """The F32 model as INT8 weight-only: each linear weight matrix I8 with its F32 NAME.scale."""
+    tensors: dict[str, tuple[str, list, bytes]] = {}
+    for name in tensors_in_order(header):
+        e = header[name]
+        bb, ee = e["data_offsets"]
+        raw = data[bb:ee]
+        if len(e["shape"]) != 2 or name.endswith("_pos_emb"):
+            tensors[name] = (e["dtype"], e["shape"], raw)
+            continue
+        rows, cols = e["shape"]
+        w = struct.unpack(f"<{rows * cols}f", raw)
+        q, scales = bytearray(), []
+        for r in range(rows):
+            row = w[r * cols:(r + 1) * cols]
+            m = max(abs(v) for v in row)
+            sc = m / 127.0 if m > 0 else 1.0
+            scales.append(sc)
+            q += struct.pack(f"<{cols}b", *(max(-127, min(127, round(v / sc))) for v in row))
+        tensors[name] = ("I8", e["shape"], bytes(q))
+        tensors[name + ".scale"] = ("F32", [rows], struct.pack(f"<{rows}f", *scales))
+    h, blobs, pos = {"__metadata__": header["__metadata__"]}, [], 0
+    for name in sorted(tensors):
+        dt, shape, raw = tensors[name]
+        h[name] = {"dtype": dt, "shape": shape, "data_offsets": [pos, pos + len(raw)]}
+        blobs.append(raw); pos += len(raw)
+    return join(h, b"".join(blobs))
 
 
 # ---- hdc.config -------------------------------------------------------------------------

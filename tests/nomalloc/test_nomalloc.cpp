@@ -1,4 +1,4 @@
-// Controller::step, Controller::reset and DiT::forward do not allocate: zero operator-new calls
+// Controller::step, Controller::reset and DiT::forward do not allocate (float32 and INT8 weights): zero operator-new calls
 // (alloc_counter) and no Eigen heap allocation while Eigen's runtime malloc guard is off.
 #include <catch2/catch.hpp>
 
@@ -31,9 +31,14 @@ TEST_CASE("the Eigen malloc guard is live in this binary", "[nomalloc]") {
 }
 
 TEST_CASE("Controller step/reset and DiT forward never allocate", "[nomalloc]") {
-  for (const char* name : {"tiny_x0", "tiny_eps"}) {
-    INFO(name);
-    const auto model = hdc::Model::load(std::string(HDC_TEST_DATA_DIR "/parity/") + name + ".safetensors");
+  for (int run = 0; run < 4; ++run) {
+    const char* name = run % 2 ? "tiny_eps" : "tiny_x0";
+    const bool int8 = run >= 2;
+    INFO(name << (int8 ? " INT8" : " float32"));
+    hdc::SafetensorsFile file = hdc::read_safetensors(std::string(HDC_TEST_DATA_DIR "/parity/") + name + ".safetensors");
+    if (int8) file.tensors = hdc::quantize_int8(hdc::parse_hdc_config(file.metadata.at("hdc.config")).model, file.tensors);
+    const auto model = hdc::Model::from_file(file, name);
+    CHECK(model->dit().int8_matrices() == (int8 ? model->dit().num_matrices() : 0));
     for (int stochastic = 0; stochastic < 2; ++stochastic) {
       hdc::ControllerParams p;
       p.seed = 3;

@@ -28,8 +28,9 @@ TEST_CASE("streaming matches PyTorch for 50 ticks: tiny x0 (E=1) and epsilon (E=
 }
 
 // Paper-size fixtures are generated at test time (tests/parity.cmake); hidden from discovery.
+// paper_x0_int8: INT8 weight-only, against PyTorch on its dequantized weights.
 TEST_CASE("DiT forward matches PyTorch: paper-size x0 and epsilon models", "[.paper]") {
-  for (const char* name : {"paper_x0", "paper_eps"})
+  for (const char* name : {"paper_x0", "paper_eps", "paper_x0_int8"})
     for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Auto}) {
       const double err = forward_parity(kPaperDir, name, k);
       INFO(name << " kernel " << hdc::kernel_name(k) << " max abs err " << err);
@@ -38,7 +39,7 @@ TEST_CASE("DiT forward matches PyTorch: paper-size x0 and epsilon models", "[.pa
 }
 
 TEST_CASE("streaming matches PyTorch for 50 ticks: paper-size models", "[.paper]") {
-  for (const char* name : {"paper_x0", "paper_eps"}) {
+  for (const char* name : {"paper_x0", "paper_eps", "paper_x0_int8"}) {
     const double err = stream_parity(kPaperDir, name);
     INFO(name << " max abs err " << err);
     CHECK(err <= 1e-4);
@@ -176,4 +177,124 @@ TEST_CASE("DiT keeps BF16-stored matrices in BF16 with the float32 result of the
   // Through the model loader too.
   const auto m = model_from_bytes(bytes16);
   CHECK(m->dit().bf16_matrices() == m->dit().num_matrices());
+}
+
+namespace {
+// The float32 tensors of an INT8 model: every I8 matrix times its row scales, marked F32.
+std::map<std::string, hdc::Tensor> dequantized(const std::map<std::string, hdc::Tensor>& q) {
+  std::map<std::string, hdc::Tensor> f;
+  for (const auto& [name, t] : q) {
+    if (name.size() > 6 && name.compare(name.size() - 6, 6, ".scale") == 0) continue;
+    hdc::Tensor x = t;
+    if (t.stored == hdc::DType::I8) {
+      const hdc::Tensor& s = q.at(name + ".scale");
+      const size_t cols = t.data.size() / s.data.size();
+      for (size_t i = 0; i < x.data.size(); ++i) x.data[i] *= s.data[i / cols];
+      x.stored = hdc::DType::F32;
+    }
+    f[name] = std::move(x);
+  }
+  return f;
+}
+}  // namespace
+
+TEST_CASE("DiT keeps I8-stored matrices in INT8 with the result of its dequantized float32 weights", "[dit][int8]") {
+  hdc::HdcConfig cfg = small_config();
+  cfg.model.obs_dim = 37;  // partial 16-output groups and an odd input count
+  cfg.model.d_model = 48;  // in_proj has 144 rows: three panels, the last one partial
+  cfg.model.n_heads = 4;
+  cfg.model.ffn_dim = 80;
+  cfg.model.obs_horizon = 7;  // more tokens than one 4-token block
+  const auto q = hdc::quantize_int8(cfg.model, random_tensors(cfg.model, 11));
+  const auto f32 = dequantized(q);
+  std::vector<float> obs(7 * 37), noisy(12);
+  hdc::Rng r(4);
+  for (auto& x : obs) x = float(r.normal());
+  for (auto& x : noisy) x = float(r.normal());
+  const int lv[4] = {1, 3, 6, 8};
+  for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Avx2, hdc::Kernel::Avx512}) {
+    if (!hdc::kernel_supported(k)) continue;
+    INFO("kernel " << hdc::kernel_name(k));
+    const hdc::DiT h(cfg.model, 8, q, k), f(cfg.model, 8, f32, k);
+    CHECK(h.num_matrices() > 0);
+    CHECK(h.int8_matrices() == h.num_matrices());
+    CHECK(h.bf16_matrices() == 0);
+    CHECK(f.int8_matrices() == 0);
+    CHECK(h.num_params() == f.num_params());
+    // A quarter of the matrix bytes per tick, plus a scale beside each bias.
+    const double ratio = double(h.encode_bytes() + h.decode_bytes()) / double(f.encode_bytes() + f.decode_bytes());
+    CHECK(ratio > 0.25);
+    CHECK(ratio < 0.35);
+    CHECK(h.weight_bytes() < f.weight_bytes());
+    hdc::DiTWorkspace wh(h), wf(f);
+    std::vector<float> a(12), b(12);
+    h.forward(obs.data(), noisy.data(), lv, a.data(), wh);
+    f.forward(obs.data(), noisy.data(), lv, b.data(), wf);
+    double scale = 1.0, err = 0.0;
+    for (int i = 0; i < 12; ++i) {
+      CHECK(std::isfinite(a[i]));
+      scale = std::max(scale, double(std::abs(b[i])));
+      err = std::max(err, double(std::abs(a[i] - b[i])));
+    }
+    INFO("max abs err " << err << ", output scale " << scale);
+    CHECK(err <= 1e-5 * scale);
+  }
+  // The constructor's own checks (Model checks files first, with the file's name).
+  auto bad = q;
+  bad.erase("encoder.layers.0.linear1.weight.scale");
+  CHECK_THROWS_WITH(hdc::DiT(cfg.model, 8, bad), Catch::Contains("encoder.layers.0.linear1.weight.scale"));
+  bad = q;
+  bad["head.weight.scale"].shape = {3, 1};
+  CHECK_THROWS_WITH(hdc::DiT(cfg.model, 8, bad), Catch::Contains("head.weight.scale") && Catch::Contains("[3, 1]"));
+  bad = q;
+  bad["head.bias"].stored = hdc::DType::I8;
+  CHECK_THROWS_WITH(hdc::DiT(cfg.model, 8, bad), Catch::Contains("\"head.bias\" is I8"));
+  bad = q;
+  bad["head.weight"].data[0] = 200.0f;
+  CHECK_THROWS_WITH(hdc::DiT(cfg.model, 8, bad), Catch::Contains("\"head.weight\" is I8 but holds 200"));
+  // Through a file and the model loader too: the same result as the DiT built directly.
+  const auto m = model_from_bytes(model_bytes(cfg, q));
+  CHECK(m->dit().int8_matrices() == m->dit().num_matrices());
+  const hdc::DiT direct(cfg.model, 8, q);
+  hdc::DiTWorkspace w1(m->dit()), w2(direct);
+  std::vector<float> a(12), b(12);
+  m->dit().forward(obs.data(), noisy.data(), lv, a.data(), w1);
+  direct.forward(obs.data(), noisy.data(), lv, b.data(), w2);
+  for (int i = 0; i < 12; ++i) CHECK(a[i] == b[i]);
+}
+
+TEST_CASE("quantize_int8: symmetric per-row scales, integers in [-127, 127], within half a step", "[dit][int8]") {
+  const auto cfg = small_config();
+  auto t = random_tensors(cfg.model, 12);
+  for (auto& v : t["head.weight"].data) v = 0.0f;  // an all-zero matrix gets scale 1, not 0
+  const auto q = hdc::quantize_int8(cfg.model, t);
+  int matrices = 0;
+  for (const auto& spec : hdc::expected_tensors(cfg.model)) {
+    const hdc::Tensor& w = q.at(spec.name);
+    if (!hdc::is_linear_weight(spec)) {
+      CHECK(w.stored == hdc::DType::F32);
+      CHECK(q.count(spec.name + ".scale") == 0);
+      CHECK(w.data == t.at(spec.name).data);
+      continue;
+    }
+    ++matrices;
+    INFO(spec.name);
+    CHECK(w.stored == hdc::DType::I8);
+    const hdc::Tensor& s = q.at(spec.name + ".scale");
+    REQUIRE(s.shape == std::vector<int64_t>{spec.shape[0]});
+    const size_t cols = size_t(spec.shape[1]);
+    for (size_t r = 0; r < s.data.size(); ++r) {
+      CHECK(s.data[r] > 0.0f);
+      float peak = 0.0f;
+      for (size_t i = 0; i < cols; ++i) {
+        const float v = w.data[r * cols + i], orig = t.at(spec.name).data[r * cols + i];
+        CHECK(v == std::nearbyint(v));
+        CHECK(std::abs(v) <= 127.0f);
+        CHECK(std::abs(v * s.data[r] - orig) <= 0.5f * s.data[r] * (1 + 1e-6f));
+        peak = std::max(peak, std::abs(v));
+      }
+      CHECK(peak == (spec.name == "head.weight" ? 0.0f : 127.0f));
+    }
+  }
+  CHECK(matrices == 2 + 4 * 1 + 6 * 2 + 3);  // embeddings, encoder, decoder, time MLP and head
 }

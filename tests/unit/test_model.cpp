@@ -171,3 +171,36 @@ TEST_CASE("model: hdc.config duplicate keys and deep nesting are refused (the JS
   for (int i = 0; i < 40000; ++i) deep_obs += "{\"a\":";
   rejects_model(with_config_text(deep_obs), hdc::Status::Format, {"nesting deeper than 64 levels", "\"observation.a.a"});
 }
+
+TEST_CASE("model: INT8 files are checked tensor by tensor", "[model][int8]") {
+  const auto cfg = small_config();
+  const auto q = hdc::quantize_int8(cfg.model, random_tensors(cfg.model, 4));
+  CHECK(model_from_bytes(model_bytes(cfg, q))->dit().int8_matrices() == 21);
+  auto t = q;
+  t.erase("head.weight.scale");
+  rejects_model(model_bytes(cfg, t), hdc::Status::Format, {"missing tensor \"head.weight.scale\"", "[3]"});
+  t = q;
+  t["head.weight.scale"].shape = {1, 3};
+  rejects_model(model_bytes(cfg, t), hdc::Status::Shape, {"tensor \"head.weight.scale\" has shape [1, 3]"});
+  t = q;
+  t["time_mlp.0.weight.scale"].data[5] = 0.0f;
+  rejects_model(model_bytes(cfg, t), hdc::Status::Format, {"tensor \"time_mlp.0.weight.scale\"[5]", "finite and > 0"});
+  t = q;
+  t["time_mlp.0.weight.scale"].data[2] = NAN;
+  rejects_model(model_bytes(cfg, t), hdc::Status::Format, {"tensor \"time_mlp.0.weight.scale\"[2]"});
+  // BF16 scales (every float tensor of the file BF16), an I8 vector, an I8 position table, a
+  // scale for a float matrix.
+  rejects_model(model_bytes(cfg, q, hdc::DType::BF16), hdc::Status::Format,
+                {"tensor \"obs_emb.weight.scale\" is BF16, must be F32"});
+  t = q;
+  for (auto& v : t["head.bias"].data) v = 1.0f;
+  t["head.bias"].stored = hdc::DType::I8;
+  rejects_model(model_bytes(cfg, t), hdc::Status::Format, {"tensor \"head.bias\" is I8", "linear weight matrices"});
+  t = q;
+  for (auto& v : t["obs_pos_emb"].data) v = 0.0f;
+  t["obs_pos_emb"].stored = hdc::DType::I8;
+  rejects_model(model_bytes(cfg, t), hdc::Status::Format, {"tensor \"obs_pos_emb\" is I8"});
+  t = random_tensors(cfg.model, 4);
+  t["head.weight.scale"] = q.at("head.weight.scale");
+  rejects_model(model_bytes(cfg, t), hdc::Status::Format, {"unexpected tensor \"head.weight.scale\""});
+}

@@ -146,6 +146,30 @@ TEST_CASE("safetensors: F16 and BF16 convert to float32", "[safetensors]") {
   }
 }
 
+TEST_CASE("safetensors: I8 tensors hold their integers and the writer keeps them I8", "[safetensors][int8]") {
+  std::map<std::string, hdc::Tensor> t;
+  t["q"] = {{2, 3}, {-128.0f, -1.0f, 0.0f, 1.0f, 64.0f, 127.0f}, hdc::DType::I8};
+  t["q.scale"] = {{2}, {0.5f, 0.25f}, hdc::DType::F32};
+  const auto b = hdc::serialize_safetensors(t, {}, hdc::DType::BF16);
+  const auto f = hdc::parse_safetensors(b.data(), b.size(), "q");
+  CHECK(f.tensors.at("q").stored == hdc::DType::I8);
+  CHECK(f.tensors.at("q").data == t["q"].data);
+  CHECK(f.tensors.at("q.scale").stored == hdc::DType::BF16);  // the others as asked
+  const std::string hdr(b.begin() + 8, b.end());
+  CHECK(hdr.find("\"dtype\":\"I8\",\"shape\":[2,3]") != std::string::npos);
+  // Six bytes for six values; a size that is not the element count is refused.
+  rejects(file_with(R"({"q":{"dtype":"I8","shape":[5],"data_offsets":[0,6]}})", 6), {"tensor \"q\"", "needs 5 bytes"});
+  auto raw = file_with(R"({"q":{"dtype":"I8","shape":[2],"data_offsets":[0,2]}})", 2);
+  raw[raw.size() - 2] = 0xFF;  // two's complement: -1, -128
+  raw[raw.size() - 1] = 0x80;
+  CHECK(hdc::parse_safetensors(raw.data(), raw.size(), "raw").tensors.at("q").data == std::vector<float>{-1.0f, -128.0f});
+  for (float bad : {128.0f, -129.0f, 0.5f, NAN}) {
+    INFO(bad);
+    t["q"].data[2] = bad;
+    CHECK_THROWS_WITH(hdc::serialize_safetensors(t, {}), Catch::Contains("tensor \"q\": I8 value"));
+  }
+}
+
 TEST_CASE("safetensors: read_safetensors reports I/O errors with the path", "[safetensors]") {
   try {
     hdc::read_safetensors("/nonexistent/dir/model.safetensors");

@@ -1,4 +1,5 @@
-"""Export a DiT to .safetensors with hdc.config (docs/design.md) and load it back."""
+"""Export a DiT to .safetensors with hdc.config (docs/design.md) and load it back; convert a
+model file to another dtype (export_run --from-file)."""
 from __future__ import annotations
 
 import json
@@ -49,9 +50,55 @@ def make_config(model: DiT, schedule_cfg: dict | ScheduleConfig, inference_cfg: 
     return cfg
 
 
+def is_linear_weight(name: str, t: torch.Tensor) -> bool:
+    """A linear layer's weight matrix: what INT8 weight-only quantizes (the C++ is_linear_weight).
+    The *_pos_emb tables are 2-D too but are added, not multiplied: they stay float like every vector."""
+    return t.dim() == 2 and not name.endswith("_pos_emb")
+
+
+def quantize_int8(state: Dict[str, torch.Tensor]) -> Dict[str, torch.Tensor]:
+    """INT8 weight-only (docs/design.md): every linear weight matrix W [rows, cols] becomes I8
+    q = round(W / scale) in [-127, 127] with NAME.scale = max_i |W[r, i]| / 127 (float32, [rows];
+    1 for an all-zero row, the runtime wants scales > 0); every other tensor float32."""
+    out: Dict[str, torch.Tensor] = {}
+    for k, v in state.items():
+        v = v.detach().to(torch.float32)
+        if not is_linear_weight(k, v):
+            out[k] = v
+            continue
+        amax = v.abs().amax(dim=1)
+        scale = torch.where(amax > 0, amax / 127.0, torch.ones_like(amax))
+        out[k] = torch.round(v / scale[:, None]).clamp(-127, 127).to(torch.int8)
+        out[k + ".scale"] = scale
+    return out
+
+
+def dequantize_int8(tensors: Dict[str, torch.Tensor], source: str = "") -> Dict[str, torch.Tensor]:
+    """The float32 tensors of a file: each I8 matrix times its NAME.scale (which is dropped)."""
+    out: Dict[str, torch.Tensor] = {}
+    where = f"{source}: " if source else ""
+    for k, v in tensors.items():
+        if v.dtype != torch.int8:
+            if not (k.endswith(".scale") and tensors.get(k[:-len(".scale")], torch.empty(0)).dtype == torch.int8):
+                out[k] = v.to(torch.float32)
+            continue
+        s = tensors.get(k + ".scale")
+        if s is None:
+            raise ValueError(f"{where}tensor {k} is I8 but {k}.scale is missing")
+        if v.dim() != 2 or s.shape != (v.shape[0],) or s.dtype != torch.float32:
+            raise ValueError(f"{where}tensor {k}.scale must be F32 [{v.shape[0] if v.dim() else '?'}], "
+                             f"got {str(s.dtype).removeprefix('torch.')} {list(s.shape)}")
+        if not (torch.isfinite(s).all() and (s > 0).all()):
+            raise ValueError(f"{where}tensor {k}.scale must be finite and > 0")
+        out[k] = v.to(torch.float32) * s[:, None]
+    return out
+
+
 def export_safetensors(model: DiT, path: str, schedule_cfg: dict | ScheduleConfig, inference_cfg: dict,
                        extra_metadata: Optional[dict] = None, dtype: torch.dtype = torch.float32) -> dict:
     """Writes model.state_dict() (float32 unless dtype says F16/BF16) with __metadata__["hdc.config"].
+    dtype torch.int8: INT8 weight-only (quantize_int8), the linear weight matrices I8 with
+    their NAME.scale, everything else float32.
 
     extra_metadata: its "observation", "robot" and "control_hz" entries go into hdc.config
     (the optional sections of docs/design.md); any other key becomes its own __metadata__ string.
@@ -62,16 +109,19 @@ def export_safetensors(model: DiT, path: str, schedule_cfg: dict | ScheduleConfi
     meta = {"hdc.config": json.dumps(cfg)}
     for k, v in extra_metadata.items():
         meta[str(k)] = v if isinstance(v, str) else json.dumps(v)
-    state = {k: v.detach().to(dtype) for k, v in model.state_dict().items()}
+    state = {k: v.detach().to(torch.float32 if dtype == torch.int8 else dtype) for k, v in model.state_dict().items()}
     for k, v in state.items():
         if not torch.isfinite(v).all():
             raise ValueError(f"tensor {k} has non-finite values; refusing to export")
+    if dtype == torch.int8:
+        state = quantize_int8(state)
     safetensors_io.save(state, path, meta)
     return cfg
 
 
 def load_safetensors(path: str) -> Tuple[DiT, Dict]:
-    """Loads a file written by export_safetensors: (DiT in eval mode, hdc.config dict)."""
+    """Loads a file written by export_safetensors: (DiT in eval mode, hdc.config dict). An INT8
+    file loads as its dequantized float32 weights (what the C++ runtime's result is checked against)."""
     tensors, meta = safetensors_io.load(path)
     if "hdc.config" not in meta:
         raise ValueError(f"{path}: __metadata__ has no hdc.config")
@@ -82,6 +132,33 @@ def load_safetensors(path: str) -> Tuple[DiT, Dict]:
     model = DiT(DiTConfig.from_dict(cfg["model"]))
     sc = ScheduleConfig.from_dict(cfg["schedule"])
     validate_inference(cfg["inference"], sc, model.config)
-    model.load_state_dict({k: v.to(torch.float32) for k, v in tensors.items()}, strict=True)
+    model.load_state_dict(dequantize_int8(tensors, path), strict=True)
     model.eval()
     return model, cfg
+
+
+DTYPES = {"f32": torch.float32, "f16": torch.float16, "bf16": torch.bfloat16, "int8": torch.int8}
+
+
+def convert_file(src: str, dst: str, dtype: str) -> float:
+    """Writes src's tensors as dtype (DTYPES) with src's metadata to dst, then loads dst and returns
+    the largest difference of its outputs from src's on random inputs."""
+    if dtype not in DTYPES:
+        raise ValueError(f"dtype must be one of {sorted(DTYPES)}, got {dtype!r}")
+    tensors, meta = safetensors_io.load(src)
+    f32 = dequantize_int8(tensors, src)
+    for k, v in f32.items():
+        if not torch.isfinite(v).all():
+            raise ValueError(f"{src}: tensor {k} has non-finite values; refusing to convert")
+    state = quantize_int8(f32) if dtype == "int8" else {k: v.to(DTYPES[dtype]) for k, v in f32.items()}
+    safetensors_io.save(state, dst, meta)
+    a, cfg = load_safetensors(src)
+    b, _ = load_safetensors(dst)
+    c = a.config
+    g = torch.Generator().manual_seed(0)
+    obs = torch.randn(2, c.obs_horizon, c.obs_dim, generator=g)
+    noisy = torch.randn(2, c.action_horizon, c.action_dim, generator=g)
+    levels = torch.randint(1, cfg["schedule"]["num_levels"] + 1, (2, c.action_horizon), generator=g)
+    with torch.no_grad():
+        return (a(obs, noisy, levels) - b(obs, noisy, levels)).abs().max().item()
+

@@ -1,6 +1,10 @@
 """Export a training run to a deployable .safetensors model (docs/design.md tensor names and hdc.config).
 
     /usr/bin/python3 -m hdc_training.export_run --run runs/h1-3point --out runs/h1-3point.safetensors
+    /usr/bin/python3 -m hdc_training.export_run --from-file weights/h1-full.safetensors --dtype int8 --out /tmp/h1-full-int8.safetensors
+
+The second form converts a model file to another dtype with its metadata unchanged (here the
+shipped float model to INT8 weight-only, docs/design.md).
 
 Uses the EMA weights of best.pt (lowest validation loss; last.pt if the run has no best.pt).
 The "observation" block (goal, joint names, body names, IMU body), "robot" and "control_hz"
@@ -20,13 +24,12 @@ import torch
 
 from .config import terms_of
 from . import observation_layout as layout
-from .export import SAMPLINGS, export_safetensors, load_safetensors
+from .export import DTYPES, SAMPLINGS, convert_file, export_safetensors, load_safetensors
 from .model import DiT
 from .train import TrainError, load_checkpoint, model_from_checkpoint
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 DEFAULT_ROBOT = REPO_ROOT / "robots" / "h1" / "h1.json"
-DTYPES = {"f32": torch.float32, "f16": torch.float16, "bf16": torch.bfloat16}
 
 
 def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_dim: int,
@@ -107,7 +110,9 @@ def export_run(run: str | Path, out: str | Path, ckpt: str = "best", robot_spec:
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(prog="hdc_training.export_run", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--run", required=True, help="run directory written by hdc_training.train")
+    src = ap.add_mutually_exclusive_group(required=True)
+    src.add_argument("--run", help="run directory written by hdc_training.train")
+    src.add_argument("--from-file", metavar="FILE", help="a model .safetensors to convert to --dtype (its metadata kept)")
     ap.add_argument("--out", required=True, help="output .safetensors (e.g. runs/h1-3point.safetensors; weights/ holds the shipped models)")
     ap.add_argument("--ckpt", default="best", help="best | last | a checkpoint path")
     ap.add_argument("--robot", default=str(DEFAULT_ROBOT), help="robot spec JSON (joint and body names)")
@@ -116,6 +121,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--bare", action="store_true", help="omit observation/robot/control_hz (synthetic data)")
     ap.add_argument("--sampling", choices=SAMPLINGS, help="inference.sampling to write (default: the recipe's)")
     a = ap.parse_args(argv)
+    if a.from_file:
+        if a.ckpt != "best" or a.robot != str(DEFAULT_ROBOT) or a.raw_weights or a.bare or a.sampling:
+            ap.error("--from-file takes only --out and --dtype (the file's weights and metadata are kept)")
+        try:
+            err = convert_file(a.from_file, a.out, a.dtype)
+        except (ValueError, KeyError, OSError) as e:
+            print(f"hdc-export: error: {e}", file=sys.stderr)
+            return 2
+        print(f"wrote {a.out} ({a.dtype}); outputs differ from {a.from_file} by at most {err:.3g} on random inputs")
+        return 0
     try:
         cfg = export_run(a.run, a.out, a.ckpt, a.robot, not a.raw_weights, a.dtype, not a.bare, a.sampling)
     except (TrainError, ValueError, OSError) as e:

@@ -25,7 +25,7 @@ from typing import Dict, List
 import torch
 
 from . import safetensors_io
-from .export import export_safetensors
+from .export import export_safetensors, load_safetensors
 from .model import DiT, DiTConfig
 from .schedule import NoiseSchedule
 from .streaming import StreamingPolicy
@@ -57,6 +57,12 @@ SETS: Dict[str, List[dict]] = {
              schedule=dict(num_levels=16, beta_schedule="linear", beta_start=1e-4, beta_end=0.02,
                            clip_sample=0.0),
              inference=dict(evals_per_tick=2, primer="zero")),
+        # paper_x0's network as INT8 weight-only: the cases come from its dequantized weights,
+        # which the runtime's INT8 kernels must reproduce (docs/performance.md).
+        dict(name="paper_x0_int8", seed=21, dtype="int8", model=DiTConfig(prediction="x0"),
+             schedule=dict(num_levels=16, beta_schedule="squaredcos_cap_v2", beta_start=1e-4, beta_end=0.02,
+                           clip_sample=0.0),
+             inference=dict(evals_per_tick=1, primer="zero")),
     ],
     "h1": [
         dict(name="h1_tiny_3point", seed=31, cases=False, h1_goal="3point",
@@ -123,7 +129,11 @@ def write_fixture(spec: dict, out_dir: str, batch: int = 6, ticks: int = 50) -> 
         m.norm.act_std.fill_(0.05)
         extra = h1_metadata(spec["h1_goal"])
         extra["observation"].update({t: True for t in spec.get("h1_terms", ())})
-    hdc_config = export_safetensors(m, path, spec["schedule"], spec["inference"], extra)
+    int8 = spec.get("dtype") == "int8"
+    hdc_config = export_safetensors(m, path, spec["schedule"], spec["inference"], extra,
+                                    dtype=torch.int8 if int8 else torch.float32)
+    if int8:
+        m, _ = load_safetensors(path)  # the dequantized weights
     if not spec.get("cases", True):
         return
     g = torch.Generator().manual_seed(spec["seed"] + 1000)

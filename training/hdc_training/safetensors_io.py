@@ -14,7 +14,7 @@ import numpy as np
 import torch
 
 _DTYPES = {"F32": (torch.float32, 4), "F16": (torch.float16, 2), "BF16": (torch.bfloat16, 2),
-           "F64": (torch.float64, 8), "I64": (torch.int64, 8), "I32": (torch.int32, 4)}
+           "F64": (torch.float64, 8), "I64": (torch.int64, 8), "I32": (torch.int32, 4), "I8": (torch.int8, 1)}
 _NAMES = {v[0]: k for k, v in _DTYPES.items()}
 
 

@@ -4,8 +4,9 @@ import struct
 import pytest
 import torch
 
-from hdc_training import safetensors_io
-from hdc_training.export import export_safetensors, load_safetensors
+from hdc_training import export_run, safetensors_io
+from hdc_training.export import (convert_file, dequantize_int8, export_safetensors, is_linear_weight,
+                                  load_safetensors, quantize_int8)
 from hdc_training.model import DiT, DiTConfig
 
 CFG = DiTConfig(obs_dim=6, action_dim=3, obs_horizon=2, action_horizon=4, d_model=8, n_heads=2,
@@ -75,3 +76,86 @@ def test_sampling_is_optional_and_checked(tmp_path):
     assert load_safetensors(p)[1]["inference"] == cfg["inference"] == {**INF, "sampling": "deterministic"}
     with pytest.raises(ValueError, match="inference.sampling must be one of"):
         export_safetensors(m, p, SCHED, {**INF, "sampling": "greedy"})
+
+
+def test_int8_quantize_dequantize_round_trip():
+    torch.manual_seed(5)
+    m = DiT(CFG)
+    state = {k: v.clone() for k, v in m.state_dict().items()}
+    state["head.weight"].zero_()  # an all-zero row keeps a positive scale
+    q = quantize_int8(state)
+    for k, v in state.items():
+        if not is_linear_weight(k, v):
+            assert q[k].dtype == torch.float32 and torch.equal(q[k], v) and k + ".scale" not in q, k
+            continue
+        s = q[k + ".scale"]
+        assert q[k].dtype == torch.int8 and q[k].shape == v.shape, k
+        assert s.dtype == torch.float32 and s.shape == (v.shape[0],) and (s > 0).all(), k
+        assert q[k].abs().max() <= 127
+        if k != "head.weight":
+            assert (q[k].abs().amax(dim=1) == 127).all(), k  # symmetric: each row's peak maps to ±127
+        back = dequantize_int8(q)[k]
+        assert ((back - v).abs() <= 0.5 * s[:, None] * (1 + 1e-6)).all(), k
+    assert torch.equal(q["head.weight.scale"], torch.ones(3))
+    assert set(dequantize_int8(q)) == set(state)  # the scales are folded in, not kept
+
+
+def test_int8_export_layout_and_load(tmp_path):
+    torch.manual_seed(6)
+    m = DiT(CFG)
+    p = str(tmp_path / "q.safetensors")
+    export_safetensors(m, p, SCHED, INF, dtype=torch.int8)
+    raw = open(p, "rb").read()
+    (n,) = struct.unpack("<Q", raw[:8])
+    header = json.loads(raw[8:8 + n])
+    state = m.state_dict()
+    for k, v in state.items():
+        want = "I8" if is_linear_weight(k, v) else "F32"
+        assert header[k]["dtype"] == want, k
+        if want == "I8":
+            assert header[k + ".scale"] == {**header[k + ".scale"], "dtype": "F32", "shape": [v.shape[0]]}
+    assert len(header) - 1 == len(state) + sum(is_linear_weight(k, v) for k, v in state.items())
+    m2, _ = load_safetensors(p)
+    q = dequantize_int8(quantize_int8(state))
+    for k, v in m2.state_dict().items():
+        assert torch.equal(v, q[k]), k
+
+
+def test_int8_file_errors_name_the_tensor(tmp_path):
+    q = quantize_int8(DiT(CFG).state_dict())
+    del q["head.weight.scale"]
+    with pytest.raises(ValueError, match="head.weight is I8 but head.weight.scale is missing"):
+        dequantize_int8(q)
+    q = quantize_int8(DiT(CFG).state_dict())
+    q["act_emb.weight.scale"][1] = 0.0
+    with pytest.raises(ValueError, match="act_emb.weight.scale must be finite and > 0"):
+        dequantize_int8(q)
+    q["act_emb.weight.scale"] = torch.ones(2)
+    with pytest.raises(ValueError, match=r"act_emb.weight.scale must be F32 \[8\]"):
+        dequantize_int8(q)
+
+
+def test_convert_file_to_int8(tmp_path):
+    torch.manual_seed(7)
+    m = DiT(CFG)
+    src, dst = str(tmp_path / "f.safetensors"), str(tmp_path / "q.safetensors")
+    export_safetensors(m, src, SCHED, INF, {"robot": "unitree_h1", "note": "hi"})
+    err = convert_file(src, dst, "int8")
+    assert 0 < err < 0.05
+    t, meta = safetensors_io.load(dst)
+    assert meta == safetensors_io.load(src)[1]
+    assert t["obs_emb.weight"].dtype == torch.int8 and t["obs_pos_emb"].dtype == torch.float32
+    assert convert_file(dst, str(tmp_path / "again.safetensors"), "int8") == 0.0  # idempotent
+
+
+def test_export_cli_converts_a_file(tmp_path, capsys):
+    m = DiT(CFG)
+    src, dst = str(tmp_path / "f.safetensors"), str(tmp_path / "q.safetensors")
+    export_safetensors(m, src, SCHED, INF)
+    assert export_run.main(["--from-file", src, "--dtype", "int8", "--out", dst]) == 0
+    assert "int8" in capsys.readouterr().out
+    assert safetensors_io.load(dst)[0]["head.weight"].dtype == torch.int8
+    with pytest.raises(SystemExit):
+        export_run.main(["--from-file", src, "--dtype", "int8", "--out", dst, "--bare"])
+    assert export_run.main(["--from-file", str(tmp_path / "none.safetensors"), "--dtype", "int8", "--out", dst]) == 2
+    assert "none.safetensors" in capsys.readouterr().err
