@@ -6,10 +6,12 @@
 //
 // `hdc-bench --help` lists the options (docs/tools.md, docs/performance.md).
 //
-// Without --model it writes three random models (the same weights go to PyTorch) to a temporary
+// Without --model it writes four random models (the same weights go to PyTorch) to a temporary
 // directory: "tiny" (d 64, 4 heads, 2 + 2 layers, ffn 256), "paper" (d 256, 8 heads,
 // 4 + 4 layers, ffn 1024), both obs_dim 71, action_dim 19, T_o = T_a = 4, N = 16, and
-// "paper-bf16" (paper's weights stored as BF16, which the runtime streams as BF16).
+// "paper-bf16" (paper's weights stored as BF16, which the runtime streams as BF16) and
+// "paper-int8" (paper's weights as INT8 weight-only, hdc::quantize_int8: PyTorch gets their
+// dequantized float32 values).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -82,7 +84,8 @@ hdc::HdcConfig bench_config(bool paper) {
 }
 
 // PyTorch-default-like scales (uniform ±1/√fan_in), unit LayerNorm gains, realistic stats.
-// dtype BF16 stores the same weights rounded to bf16: the runtime keeps them in bf16.
+// dtype BF16 stores the same weights rounded to bf16: the runtime keeps them in bf16; I8
+// stores their INT8 weight-only form (the matrices I8 with row scales, the rest float32).
 void write_random_model(const hdc::HdcConfig& c, const std::string& path, uint64_t seed,
                         hdc::DType dtype = hdc::DType::F32) {
   hdc::Rng rng(seed);
@@ -106,7 +109,9 @@ void write_random_model(const hdc::HdcConfig& c, const std::string& path, uint64
     }
     t[s.name] = std::move(x);
   }
-  const std::vector<uint8_t> bytes = hdc::serialize_safetensors(t, {{"hdc.config", hdc::to_json(c)}}, dtype);
+  if (dtype == hdc::DType::I8) t = hdc::quantize_int8(c.model, t);
+  const std::vector<uint8_t> bytes = hdc::serialize_safetensors(
+      t, {{"hdc.config", hdc::to_json(c)}}, dtype == hdc::DType::I8 ? hdc::DType::F32 : dtype);
   std::ofstream f(path, std::ios::binary);
   f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   if (!f) fail("cannot write " + path);
@@ -186,7 +191,7 @@ std::vector<hdc::cli::Option> options() {
       {"ticks", "N", "timed controller ticks per model and E, in [1, 100000000]", std::to_string(d.ticks)},
       {"warmup", "N", "untimed ticks first, in [0, 100000000]", std::to_string(d.warmup)},
       {"torch-ticks", "N", "PyTorch eager ticks per model and E, in [1, 100000000]", std::to_string(d.torch_ticks)},
-      {"model", "FILE", "a model to time (repeatable)", "three random models: tiny, paper, paper-bf16", false, false, true},
+      {"model", "FILE", "a model to time (repeatable)", "four random models: tiny, paper, paper-bf16, paper-int8", false, false, true},
       {"no-torch", "", "skip the PyTorch comparison"},
       {"python", "PATH", "the Python with torch for bench/torch_eager.py", d.python},
       {"kernel", "KERNEL", "auto, generic, avx2 or avx512", d.kernel_s},
@@ -236,6 +241,9 @@ int run(const BenchRun& opt) {
     const std::string p16 = (dir / "paper-bf16.safetensors").string();
     write_random_model(bench_config(true), p16, 2, hdc::DType::BF16);
     models.push_back(p16);
+    const std::string p8 = (dir / "paper-int8.safetensors").string();
+    write_random_model(bench_config(true), p8, 2, hdc::DType::I8);
+    models.push_back(p8);
   }
   // Every model loaded (and so checked) before the first measurement.
   std::vector<std::shared_ptr<const hdc::Model>> loaded;
