@@ -10,6 +10,17 @@
 
 namespace hdc::sim {
 
+void add_reference_ghosts(mjvScene& scn, const Eigen::Ref<const Eigen::Matrix3Xd>& ref_bodies, double radius) {
+  const float ghost[4] = {0.1f, 0.9f, 0.3f, 0.45f};
+  const mjtNum size[3] = {radius, 0, 0};
+  for (Eigen::Index j = 0; j < ref_bodies.cols() && scn.ngeom < scn.maxgeom; ++j) {
+    const mjtNum pos[3] = {ref_bodies(0, j), ref_bodies(1, j), ref_bodies(2, j)};
+    mjvGeom* g = &scn.geoms[scn.ngeom++];
+    mjv_initGeom(g, mjGEOM_SPHERE, size, pos, nullptr, ghost);
+    g->category = mjCAT_DECOR;
+  }
+}
+
 struct VideoRecorder::Gl {
   OSMesaContext ctx = nullptr;
   std::vector<unsigned char> buffer;  // OSMesa's colour buffer (the window-less "window")
@@ -107,14 +118,7 @@ void VideoRecorder::add_frame(const mjModel* m, mjData* d, const Eigen::Ref<cons
   if (!pipe_) throw Error(Status::State, "video: add_frame after close");
   if (calls_++ % opt_.ticks_per_frame != 0) return;
   mjv_updateScene(m, d, &vopt_, nullptr, &cam_, mjCAT_ALL, &scn_);
-  const float ghost[4] = {0.1f, 0.9f, 0.3f, 0.45f};
-  const mjtNum size[3] = {opt_.ghost_radius, 0, 0};
-  for (Eigen::Index j = 0; j < ref_bodies.cols() && scn_.ngeom < scn_.maxgeom; ++j) {
-    const mjtNum pos[3] = {ref_bodies(0, j), ref_bodies(1, j), ref_bodies(2, j)};
-    mjvGeom* g = &scn_.geoms[scn_.ngeom++];
-    mjv_initGeom(g, mjGEOM_SPHERE, size, pos, nullptr, ghost);
-    g->category = mjCAT_DECOR;
-  }
+  add_reference_ghosts(scn_, ref_bodies, opt_.ghost_radius);
   const mjrRect viewport = {0, 0, opt_.width, opt_.height};
   mjr_render(viewport, &scn_, &con_);
   if (!overlay.empty()) mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, overlay.c_str(), nullptr, &con_);

@@ -13,6 +13,10 @@
 
 namespace hdc::sim {
 
+// Adds the reference bodies (3 × n, world) to a scene as translucent green spheres of `radius`
+// (category decor), as many as the scene has room for: the ghosts of the video and the viewer.
+void add_reference_ghosts(mjvScene& scn, const Eigen::Ref<const Eigen::Matrix3Xd>& ref_bodies, double radius);
+
 struct VideoOptions {
   int width = 960, height = 540;  // must fit the scene's offscreen buffer (<visual><global offwidth>)
   double tick_hz = 50.0;          // how often add_frame is called (the control rate)

@@ -102,6 +102,19 @@ FrameHook frame_hook(std::optional<VideoRecorder>& video, std::ofstream& traj, c
   };
 }
 
+// The run's line ("tracked" / "FAILED after …"), the metrics table, and the JSON when asked.
+void report(const TrackRun& r, const ToolSetup& setup, const std::string& policy_name, const TrackResult& result) {
+  EvalReport report{policy_name, env_name(r.env), r.seed, {result.metrics}, result.tick_seconds,
+                    setup.options.obs_noise_level};
+  report.sampling = r.sampling;
+  const MotionResult& m = result.metrics;
+  std::printf("%s: %s after %d of %d frames (%.2f s)\n", m.name.c_str(), m.success ? "tracked" : "FAILED", m.frames,
+              m.total_frames, (m.frames - 1) * setup.sim->control_dt());
+  std::fputs(report_table(report).c_str(), stdout);
+  std::fflush(stdout);
+  if (r.json_path) write_json(*r.json_path, report_json(report));
+}
+
 #ifdef HDC_HAVE_VIEWER
 // The policy with the wall time of its last act() kept, for the viewer's overlay.
 class TimedPolicy final : public SimPolicy {
@@ -164,15 +177,8 @@ int run_viewer(const TrackRun& r, ToolSetup& setup, int max_frames) {
   }
   if (traj.is_open() && !traj.flush())
     throw hdc::Error(hdc::Status::IO, "write error on trajectory file '" + *r.trajectory_path + "'");
-  EvalReport report{policy.name(), env_name(r.env), r.seed, {result.metrics}, result.tick_seconds,
-                    setup.options.obs_noise_level};
-  report.sampling = r.sampling;
   const MotionResult& m = result.metrics;
-  std::printf("%s: %s after %d of %d frames (%.2f s)\n", m.name.c_str(), m.success ? "tracked" : "FAILED", m.frames,
-              m.total_frames, (m.frames - 1) * sim.control_dt());
-  std::fputs(report_table(report).c_str(), stdout);
-  std::fflush(stdout);
-  if (r.json_path) write_json(*r.json_path, report_json(report));
+  report(r, setup, policy.name(), result);
   status.result = m.success ? "tracked" : "FAILED";
   if (r.screenshot_path) {
     viewer.write_screenshot(status, *r.screenshot_path);
@@ -206,15 +212,9 @@ int run(const TrackRun& r) {
   if (traj.is_open() && !traj.flush())
     throw hdc::Error(hdc::Status::IO, "write error on trajectory file '" + *r.trajectory_path + "'");
 
-  EvalReport report{policy->name(), env_name(r.env), r.seed, {result.metrics}, result.tick_seconds,
-                    setup.options.obs_noise_level};
-  report.sampling = r.sampling;
   const MotionResult& m = result.metrics;
-  std::printf("%s: %s after %d of %d frames (%.2f s)\n", m.name.c_str(), m.success ? "tracked" : "FAILED", m.frames,
-              m.total_frames, (m.frames - 1) * sim.control_dt());
-  std::fputs(report_table(report).c_str(), stdout);
+  report(r, setup, policy->name(), result);
   if (video) std::printf("video: %s (%d frames)\n", r.video_path->c_str(), video->frames());
-  if (r.json_path) write_json(*r.json_path, report_json(report));
   return m.success ? hdc::cli::kExitOk : hdc::cli::kExitNotTracked;
 }
 

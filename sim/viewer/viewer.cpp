@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "hdc/error.h"
+#include "video.h"
 
 namespace hdc::sim {
 
@@ -140,14 +141,7 @@ void Viewer::frame(const mjModel* m, mjData* d, const Eigen::Ref<const Eigen::Ma
                    const ViewerStatus& status) {
   time_ = status.time;
   mjv_updateScene(m, d, &vopt_, nullptr, &cam_, mjCAT_ALL, &scn_);
-  const float ghost[4] = {0.1f, 0.9f, 0.3f, 0.45f};  // the video's ghosts
-  const mjtNum size[3] = {opt_.ghost_radius, 0, 0};
-  for (Eigen::Index j = 0; j < ref_bodies.cols() && scn_.ngeom < scn_.maxgeom; ++j) {
-    const mjtNum pos[3] = {ref_bodies(0, j), ref_bodies(1, j), ref_bodies(2, j)};
-    mjvGeom* g = &scn_.geoms[scn_.ngeom++];
-    mjv_initGeom(g, mjGEOM_SPHERE, size, pos, nullptr, ghost);
-    g->category = mjCAT_DECOR;
-  }
+  add_reference_ghosts(scn_, ref_bodies, opt_.ghost_radius);  // the video's ghosts
   poll();
   // Paused: redraw (the overlay says so, resizes repaint) until a step or unpause.
   while (keys_.paused && keys_.steps == 0) {
