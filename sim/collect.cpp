@@ -265,6 +265,7 @@ json collect_settings(CollectPlan& p) {
   // Only when used, so manifests of white-noise datasets stay resumable.
   if (opt.action_noise_tau > 0) settings["action_noise_tau_s"] = opt.action_noise_tau;
   if (!opt.dr_range.empty()) settings["dr_range"] = opt.dr_range;
+  if (opt.sensing_oracle) settings["oracle"] = "sensing";
   if (!opt.executor.empty()) {
     p.executor_model = Model::load(opt.executor);
     (void)check_model_observation(*p.executor_model, opt.executor, p.model->spec());
@@ -439,12 +440,13 @@ class CollectWorker {
         frames_done_(frames_done),
         episodes_done_(episodes_done),
         sim_(plan.sim_model, plan.so),
-        oracle_(plan.sim_model->model(), oracle_config_for(*plan.sim_model)),
+        oracle_(plan.sim_model->model(), collect_oracle_config(plan)),
         conditioner_(plan.model->spec(), plan.sim_model->model(), oracle_.config().conditioner),
         b3_(plan.model, BodySet::ThreePoint),
         bf_(plan.model, BodySet::Full),
-        n3_(b3_.layout(), ObservationNoiseScales{}, std::max(0.0, plan.opt.effective_obs_noise())),
-        nf_(bf_.layout(), ObservationNoiseScales{}, std::max(0.0, plan.opt.effective_obs_noise())),
+        n3_(b3_.layout(), recorded_noise_scales(plan.opt), std::max(0.0, plan.opt.effective_obs_noise())),
+        nf_(bf_.layout(), recorded_noise_scales(plan.opt), std::max(0.0, plan.opt.effective_obs_noise())),
+        reading_(plan.model->num_joints()),
         scorer_(plan.model->num_bodies(BodySet::Full)) {
     const auto& m = plan.model;
     const int nj = m->num_joints();
@@ -532,7 +534,12 @@ class CollectWorker {
             double ou_a, double ou_b, ShardData& sd) {
     const double t = k * p_.dt;
     tracked.sample(t + oracle_.lookahead(), s_or_);
-    const Status st = oracle_.act(sim_.model(), sim_.data(), s_or_, targets_.data());
+    if (opt_.sensing_oracle) {
+      reading_.read(sim_.state());
+      sensor_noise_.apply(reading_, sim_.obs_noise_rng());
+    }
+    const Status st = opt_.sensing_oracle ? oracle_.act(reading_, s_or_, targets_.data())
+                                          : oracle_.act(sim_.model(), sim_.data(), s_or_, targets_.data());
     if (st != Status::Ok)
       throw Error(st, "oracle failed on " + p_.motion_files[static_cast<std::size_t>(mi)] + " at tick " +
                           std::to_string(k) + ": " + status_name(st));
@@ -542,6 +549,10 @@ class CollectWorker {
     if (s3 != Status::Ok || sf != Status::Ok) return false;  // a blown-up state: end the episode as a fall
     // A non-finite network output: the learned policy failed here.
     if (executor_ && executor_->act(sim_.state(), t, learned_) != Status::Ok) return false;
+    if (opt_.sensing_oracle) {  // the state terms are what the oracle sensed
+      record_reading(b3_.layout(), r3_.data());
+      record_reading(bf_.layout(), rf_.data());
+    }
     if (opt_.effective_obs_noise() > 0) {
       n3_.apply(r3_.data(), sim_.obs_noise_rng());
       nf_.apply(rf_.data(), sim_.obs_noise_rng());
@@ -593,10 +604,39 @@ class CollectWorker {
   std::atomic<long>& frames_done_;
   std::atomic<long>& episodes_done_;
   Sim sim_;
+  // The oracle of the collection: privileged, or sensing with its filter designed for the
+  // stage's noise.
+  static OracleConfig collect_oracle_config(const CollectPlan& plan) {
+    OracleConfig c = oracle_config_for(*plan.sim_model);
+    c.sensing = plan.opt.sensing_oracle;
+    c.estimator.level = std::max(0.0, plan.opt.effective_obs_noise());
+    return c;
+  }
+  // With the sensing oracle the sensors' noise is already in its readings: the recorded
+  // observations add only the goal's.
+  static ObservationNoiseScales recorded_noise_scales(const CollectOptions& opt) {
+    ObservationNoiseScales s;
+    if (opt.sensing_oracle) s.dof_pos = s.dof_vel = s.ang_vel = s.gravity = 0;
+    return s;
+  }
+  // The reading in an observation's state terms (the layout's q, q̇, gyro, gravity).
+  void record_reading(const ObservationLayout& l, float* obs) const noexcept {
+    for (int j = 0; j < l.num_joints; ++j) {
+      obs[l.dof_pos + j] = static_cast<float>(reading_.q[j]);
+      obs[l.dof_vel + j] = static_cast<float>(reading_.qd[j]);
+    }
+    for (int k = 0; k < 3; ++k) {
+      obs[l.ang_vel + k] = static_cast<float>(reading_.gyro[k]);
+      obs[l.gravity + k] = static_cast<float>(reading_.gravity[k]);
+    }
+  }
+
   Oracle oracle_;
   ReferenceConditioner conditioner_;
   ObservationBuilder b3_, bf_;
   ObservationNoise n3_, nf_;
+  SensorReading reading_;  // the sensing oracle's readings, noised by sensor_noise_
+  SensorNoise sensor_noise_{ObservationNoiseScales{}, std::max(0.0, p_.opt.effective_obs_noise())};
   MotionScorer scorer_;
   std::unique_ptr<ControllerPolicy> executor_;  // null: the oracle's action is executed
   Eigen::VectorXd targets_, executed_, learned_, lower_, upper_, noise_;

@@ -64,6 +64,10 @@ struct CollectOptions {
   // the stage's observation noise and the episode's true latency, as hdc-eval runs it.
   std::string executor;
   double executor_mix = 1.0;      // share of the executor's action in the executed targets, (0, 1]
+  // The sensing oracle labels (oracle.md "Sensing oracle"): it acts on the stage's sensor noise
+  // drawn on the readings, and the recorded observations' state terms are exactly the readings it
+  // acted on (the goal terms get their own noise as usual). false: the privileged oracle.
+  bool sensing_oracle = false;
   // Push strength |Δv| per horizontal axis [m/s]: DrRanges::data() has 1.0, which the oracle
   // does not survive (measured: every episode fell ~0.4 s after the first push); 0.3 it does.
   double push_max_vel = 0.3;

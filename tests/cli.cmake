@@ -49,7 +49,7 @@ hdc_cli_tests(hdc-soak hdc-soak
 hdc_cli_tests(hdc-collect hdc-collect
   OPTIONS --motions --out --stage --seed --jobs --episodes-per-shard --repeats --max-episodes --max-seconds
           --action-noise --action-noise-tau --obs-noise-level --no-dr --no-pushes --push-max-vel --dr-range
-          --executor --executor-mix --drop-fallen --fall-trim-s --robot --scene --overwrite
+          --executor --executor-mix --sensing-oracle --drop-fallen --fall-trim-s --robot --scene --overwrite
   MISSING --motions /nonexistent/motions --out ${_scratch}/collect-missing --stage pretrain)
 hdc_cli_tests(hdc-motions hdc-motions
   OPTIONS --out --count --seed --split --families --min-seconds --max-seconds --jobs --artifacts --robot --scene

@@ -51,6 +51,7 @@ std::vector<hdc::cli::Option> options() {
       {"dr-range", "NAME=LO:HI,...", "DR ranges to change: friction, mass, gain, latency_ms, com_offset=0:HI", "the data ranges"},
       {"executor", "F.safetensors", "a model acts in the loop (the oracle still labels), DAgger-style", "the oracle acts"},
       {"executor-mix", "B", "share of the executor's action in the executed targets, in (0, 1]", num(d.executor_mix)},
+      {"sensing-oracle", "", "the sensing oracle labels: it acts on the stage's sensor noise, and the observations' state terms are its readings"},
       {"drop-fallen", "", "drop the episodes in which the robot fell"},
       {"fall-trim-s", "S", "seconds dropped before a fall, in [0, 60]", num(d.fall_trim_s)},
       {"robot", "SPEC.json", "robot spec", "the shipped robots/h1/h1.json"},
@@ -90,6 +91,7 @@ CollectRun parse_run(const hdc::sim::Args& args) {
   if (args.has("no-dr")) opt.domain_randomization = false;
   if (args.has("no-pushes")) opt.pushes = false;
   if (args.has("drop-fallen")) opt.drop_fallen = true;
+  if (args.has("sensing-oracle")) opt.sensing_oracle = true;
   if (args.has("overwrite")) opt.overwrite = true;
   opt.stage = hdc::sim::parse_collect_stage(r.stage);
   opt.validate();

@@ -2,7 +2,9 @@
 // determinism, resume, and the .npy writer/reader.
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -351,4 +353,41 @@ TEST_CASE("collect: correlated action noise moves the robot further than white n
   auto bad = ou;
   bad.action_noise_tau = -1;
   CHECK_THROWS_AS(bad.validate(), hdc::Error);
+}
+
+TEST_CASE("collect: with the sensing oracle the recorded state terms are the readings it acted on", "[collect]") {
+  // Under the post-training noise the privileged run's two observation sets draw their state noise
+  // apart; the sensing run records the one noised reading its oracle acted on in both.
+  auto state_terms_agree = [](const fs::path& out) {
+    const fs::path d = out / "shard-00000";
+    const auto h3 = read_npy_header((d / "obs_3point.npy").string());
+    const auto hf = read_npy_header((d / "obs_full.npy").string());
+    const auto o3 = read_npy<float>(d / "obs_3point.npy", h3);
+    const auto of = read_npy<float>(d / "obs_full.npy", hf);
+    const std::size_t frames = o3.size() / 71;
+    REQUIRE(frames > 10);
+    bool agree = true;
+    for (std::size_t f = 0; f < frames; ++f)
+      for (std::size_t i = 0; i < 44; ++i) agree = agree && o3[f * 71 + i] == of[f * 251 + i];
+    return agree;
+  };
+  CollectOptions o = tiny(CollectStage::Posttrain);
+  o.max_episodes = 1;
+  const fs::path priv = scratch("privileged-noise");
+  collect_dataset(demo_motions(), priv.string(), o);
+  CHECK_FALSE(state_terms_agree(priv));
+
+  o.sensing_oracle = true;
+  const fs::path sens = scratch("sensing");
+  collect_dataset(demo_motions(), sens.string(), o);
+  CHECK(state_terms_agree(sens));
+  std::ifstream mf(sens / "manifest.json");
+  const auto m = nlohmann::json::parse(mf);
+  CHECK(m.at("collect").at("settings").at("oracle") == "sensing");
+  // The readings are noised: gravity is not the unit vector a clean reading is.
+  const fs::path d = sens / "shard-00000";
+  const auto h3 = read_npy_header((d / "obs_3point.npy").string());
+  const auto o3 = read_npy<float>(d / "obs_3point.npy", h3);
+  const double norm = std::sqrt(o3[41] * o3[41] + o3[42] * o3[42] + o3[43] * o3[43]);
+  CHECK(std::abs(norm - 1.0) > 1e-4);
 }
