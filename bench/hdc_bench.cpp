@@ -194,7 +194,7 @@ std::vector<hdc::cli::Option> options() {
       {"model", "FILE", "a model to time (repeatable)", "four random models: tiny, paper, paper-bf16, paper-int8", false, false, true},
       {"no-torch", "", "skip the PyTorch comparison"},
       {"python", "PATH", "the Python with torch for bench/torch_eager.py", d.python},
-      {"kernel", "KERNEL", "auto, generic, avx2 or avx512", d.kernel_s},
+      {"kernel", "KERNEL", "auto, generic, avx2, avx512 or neon", d.kernel_s},
       {"json", "FILE", "also write the results as JSON to FILE"},
       {"keep", "DIR", "write the random models to DIR and keep them", "a temporary folder, removed"},
   };
@@ -214,8 +214,10 @@ BenchRun parse_run(const hdc::cli::Args& args) {
   if (r.kernel_s == "generic") r.kernel = hdc::Kernel::Generic;
   else if (r.kernel_s == "avx2") r.kernel = hdc::Kernel::Avx2;
   else if (r.kernel_s == "avx512") r.kernel = hdc::Kernel::Avx512;
+  else if (r.kernel_s == "neon") r.kernel = hdc::Kernel::Neon;
   else if (r.kernel_s != "auto")
-    throw hdc::Error(hdc::Status::InvalidArgument, "--kernel must be auto, generic, avx2 or avx512, got '" + r.kernel_s + "'");
+    throw hdc::Error(hdc::Status::InvalidArgument,
+                     "--kernel must be auto, generic, avx2, avx512 or neon, got '" + r.kernel_s + "'");
   if (!hdc::kernel_supported(r.kernel))
     throw hdc::Error(hdc::Status::InvalidArgument, "--kernel " + r.kernel_s + " is not supported on this CPU");
   return r;

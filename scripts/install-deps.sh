@@ -7,6 +7,7 @@ PKGS=(
   libeigen3-dev nlohmann-json3-dev liburdfdom-dev catch2 libbenchmark-dev libcli11-dev
   libmujoco-dev libosmesa6-dev ffmpeg libglfw3-dev xvfb xauth
   clang libclang-rt-14-dev
+  g++-aarch64-linux-gnu qemu-user-static
   python3 python3-torch python3-numpy python3-pytest python3-tqdm python3-matplotlib python3-joblib
   python3-setuptools python3-pip python3-venv
   libopenblas0-pthread

@@ -5,10 +5,11 @@
 // to back as a single stream: per input i the panel holds up to 64 outputs side by side, so a
 // step is a few aligned vector loads of weights, one broadcast of x[t][i] per token and a
 // vector FMA per (token, vector) into accumulators that are the outputs themselves — no
-// horizontal sums, and bias / residual are added with one vector op per 16 outputs. The SIMD
-// kernels are compiled with target attributes and chosen at run time, so the library builds
-// for baseline x86-64. BF16 weights (the top half of a float32) are widened in registers: a
-// 32-bit word holds the same output for inputs i and i+1, so one shift and one mask give both.
+// horizontal sums, and bias / residual are added with one vector op per 16 outputs. The x86
+// SIMD kernels are compiled with target attributes and chosen at run time, so the library
+// builds for baseline x86-64; NEON is baseline AArch64 and needs neither. BF16 weights (the
+// top half of a float32) are widened in registers: a 32-bit word holds the same output for
+// inputs i and i+1, so one shift and one mask give both.
 // Every kernel adds the products of one output in input order, so a BF16 matrix gives bitwise
 // the result of the float32 matrix of the same values within a kernel. INT8 weights are the
 // float32 layout in bytes: 16 outputs of one input are a 16-byte load, sign-extended and
@@ -27,6 +28,11 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define HDC_HAVE_AVX2_KERNEL 1
 #include <immintrin.h>
+#endif
+// NEON (Advanced SIMD) is part of the AArch64 baseline: compiled in, no run-time check.
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#define HDC_HAVE_NEON_KERNEL 1
+#include <arm_neon.h>
 #endif
 
 namespace hdc {
@@ -450,6 +456,119 @@ HDC_AVX2 void gelu_avx2(float* x, int n) noexcept {
 }
 #endif
 
+#ifdef HDC_HAVE_NEON_KERNEL
+// NEON: 4 lanes, 32 registers. The walk of the AVX2 float32 kernel: all of a panel's outputs
+// (up to 16 vectors of accumulators) × one token over chunks of kChunkNeon inputs, so a chunk
+// comes from memory for the first token and from L1 for the others. The three packings differ
+// only in how a row of weights becomes float32 vectors (Row* below); per output the products
+// are added in input order with FMA in all three, so BF16 gives the float32 result bitwise.
+constexpr int kChunkNeon = 64;  // inputs: 16 KB of a full float32 panel (8 KB BF16, 4 KB INT8)
+struct RowF32 {
+  const float* w;
+  int wp;
+  template <int NV4>
+  void fma(int i0, int i1, const float* xt, float32x4_t (&a)[NV4]) const noexcept {
+    const float* wi = w + static_cast<ptrdiff_t>(i0) * wp;
+    for (int i = i0; i < i1; ++i, wi += wp) {
+      const float32x4_t xb = vdupq_n_f32(xt[i]);
+      for (int v = 0; v < NV4; ++v) a[v] = vfmaq_f32(a[v], vld1q_f32(wi + 4 * v), xb);
+    }
+  }
+};
+// INT8: 16 outputs of one input are one 16-byte load, sign-extended twice and converted.
+struct RowI8 {
+  const int8_t* w;
+  int wp;
+  template <int NV4>
+  void fma(int i0, int i1, const float* xt, float32x4_t (&a)[NV4]) const noexcept {
+    static_assert(NV4 % 4 == 0, "rows are padded to 16 outputs");
+    const int8_t* wi = w + static_cast<ptrdiff_t>(i0) * wp;
+    for (int i = i0; i < i1; ++i, wi += wp) {
+      const float32x4_t xb = vdupq_n_f32(xt[i]);
+      for (int g = 0; g < NV4 / 4; ++g) {
+        const int8x16_t q = vld1q_s8(wi + 16 * g);
+        const int16x8_t lo = vmovl_s8(vget_low_s8(q)), hi = vmovl_s8(vget_high_s8(q));
+        const int32x4_t q4[4] = {vmovl_s16(vget_low_s16(lo)), vmovl_s16(vget_high_s16(lo)),
+                                 vmovl_s16(vget_low_s16(hi)), vmovl_s16(vget_high_s16(hi))};
+        for (int k = 0; k < 4; ++k) a[4 * g + k] = vfmaq_f32(a[4 * g + k], vcvtq_f32_s32(q4[k]), xb);
+      }
+    }
+  }
+};
+// BF16: one load of a pair row gives inputs 2k (low halves, shifted up) and 2k+1 (high halves,
+// masked). Chunks start at even inputs, so a pair is never split.
+struct RowBF16 {
+  const uint32_t* w;
+  int wp;
+  template <int NV4>
+  void fma(int i0, int i1, const float* xt, float32x4_t (&a)[NV4]) const noexcept {
+    const uint32x4_t hi_mask = vdupq_n_u32(0xFFFF0000u);
+    const uint32_t* wk = w + static_cast<ptrdiff_t>(i0 / 2) * wp;
+    int i = i0;
+    for (; i + 2 <= i1; i += 2, wk += wp) {
+      const float32x4_t x0 = vdupq_n_f32(xt[i]), x1 = vdupq_n_f32(xt[i + 1]);
+      for (int v = 0; v < NV4; ++v) {
+        const uint32x4_t raw = vld1q_u32(wk + 4 * v);
+        a[v] = vfmaq_f32(a[v], vreinterpretq_f32_u32(vshlq_n_u32(raw, 16)), x0);
+        a[v] = vfmaq_f32(a[v], vreinterpretq_f32_u32(vandq_u32(raw, hi_mask)), x1);
+      }
+    }
+    if (i < i1) {  // odd input count: the last pair's upper halves are padding
+      const float32x4_t x0 = vdupq_n_f32(xt[i]);
+      for (int v = 0; v < NV4; ++v)
+        a[v] = vfmaq_f32(a[v], vreinterpretq_f32_u32(vshlq_n_u32(vld1q_u32(wk + 4 * v), 16)), x0);
+    }
+  }
+};
+
+template <int NV4, typename Row>
+void panel_neon(const Row& row, int in, const float* x, int ldx, int nt, float (*part)[kPanel]) noexcept {
+  for (int t = 0; t < nt; ++t)
+    for (int v = 0; v < NV4; ++v) vst1q_f32(part[t] + 4 * v, vdupq_n_f32(0.0f));
+  for (int i0 = 0; i0 < in; i0 += kChunkNeon) {
+    const int i1 = in - i0 < kChunkNeon ? in : i0 + kChunkNeon;
+    for (int t = 0; t < nt; ++t) {
+      float32x4_t a[NV4];
+      for (int v = 0; v < NV4; ++v) a[v] = vld1q_f32(part[t] + 4 * v);
+      const float* xt = x + static_cast<ptrdiff_t>(t) * ldx;
+      row.template fma<NV4>(i0, i1, xt, a);
+      for (int v = 0; v < NV4; ++v) vst1q_f32(part[t] + 4 * v, a[v]);
+    }
+  }
+}
+
+template <typename Row>
+void panel_neon_width(const Row& row, int wp, int in, const float* x, int ldx, int nt, float (*part)[kPanel]) noexcept {
+  switch (wp / 4) {
+    case 16: panel_neon<16>(row, in, x, ldx, nt, part); break;
+    case 12: panel_neon<12>(row, in, x, ldx, nt, part); break;
+    case 8: panel_neon<8>(row, in, x, ldx, nt, part); break;
+    default: panel_neon<4>(row, in, x, ldx, nt, part); break;
+  }
+}
+
+void linear_neon(const Lin& l, const float* x, int ldx, int T, float* y, int ldy, bool acc) noexcept {
+  for (int p = 0; p < num_panels(l); ++p) {
+    const Panel pn = panel(l, p);
+    const size_t off = panel_offset(l, p);
+    for (int t0 = 0; t0 < T; t0 += 4) {
+      const int nt = T - t0 < 4 ? T - t0 : 4;
+      const float* xt = x + static_cast<ptrdiff_t>(t0) * ldx;
+      float part[4][kPanel];
+      if (l.wh)
+        panel_neon_width(RowBF16{reinterpret_cast<const uint32_t*>(l.wh + off), pn.wp}, pn.wp, l.in, xt, ldx, nt, part);
+      else if (l.wq)
+        panel_neon_width(RowI8{l.wq + off, pn.wp}, pn.wp, l.in, xt, ldx, nt, part);
+      else
+        panel_neon_width(RowF32{l.w + off, pn.wp}, pn.wp, l.in, xt, ldx, nt, part);
+      for (int t = 0; t < nt; ++t)
+        for (int c = 0; c < pn.width; ++c)
+          store(y + static_cast<ptrdiff_t>(t0 + t) * ldy + pn.col + c, finish(l, pn.col + c, part[t][c]), acc);
+    }
+  }
+}
+#endif
+
 }  // namespace
 
 GeluFn gelu_kernel(Kernel k) noexcept {
@@ -466,6 +585,9 @@ LinearFn linear_kernel(Kernel k) noexcept {
   if (k == Kernel::Avx512 || (k == Kernel::Auto && kernel_supported(Kernel::Avx512))) return linear_avx512;
   if (k == Kernel::Avx2 || (k == Kernel::Auto && kernel_supported(Kernel::Avx2))) return linear_avx2;
 #endif
+#ifdef HDC_HAVE_NEON_KERNEL
+  if (k == Kernel::Neon || k == Kernel::Auto) return linear_neon;
+#endif
   (void)k;
   return linear_generic;
 }
@@ -476,6 +598,7 @@ Kernel resolve_kernel(Kernel k) noexcept {
   if (k != Kernel::Auto) return k;
   if (kernel_supported(Kernel::Avx512)) return Kernel::Avx512;
   if (kernel_supported(Kernel::Avx2)) return Kernel::Avx2;
+  if (kernel_supported(Kernel::Neon)) return Kernel::Neon;
   return Kernel::Generic;
 }
 
@@ -485,6 +608,7 @@ const char* kernel_name(Kernel k) noexcept {
     case Kernel::Generic: return "generic";
     case Kernel::Avx2: return "avx2";
     case Kernel::Avx512: return "avx512";
+    case Kernel::Neon: return "neon";
   }
   return "?";
 }
@@ -504,6 +628,12 @@ bool kernel_supported(Kernel k) noexcept {
 #ifdef HDC_HAVE_AVX2_KERNEL
       __builtin_cpu_init();
       return __builtin_cpu_supports("avx512f");
+#else
+      return false;
+#endif
+    case Kernel::Neon:
+#ifdef HDC_HAVE_NEON_KERNEL
+      return true;
 #else
       return false;
 #endif

@@ -27,9 +27,10 @@
 namespace hdc {
 
 // Matrix-product kernel. Auto picks AVX-512F, else AVX2+FMA, when the CPU has it (checked at
-// run time, so the library itself needs no -m flags), otherwise the portable Eigen kernel. The
-// SIMD kernels sum in a different order than the generic one (agreement ~1e-6, tested).
-enum class Kernel { Auto = 0, Generic = 1, Avx2 = 2, Avx512 = 3 };
+// run time, so the library itself needs no -m flags); on AArch64 NEON (part of the baseline);
+// otherwise the portable Eigen kernel. The SIMD kernels sum in a different order than the
+// generic one (agreement ~1e-6, tested).
+enum class Kernel { Auto = 0, Generic = 1, Avx2 = 2, Avx512 = 3, Neon = 4 };
 const char* kernel_name(Kernel k) noexcept;
 bool kernel_supported(Kernel k) noexcept;
 Kernel resolve_kernel(Kernel k) noexcept;  // what Auto means on this CPU; others unchanged

@@ -97,7 +97,7 @@ TEST_CASE("DiT kernels agree with each other", "[dit]") {
   for (auto& x : noisy) x = float(r.normal());
   const int lv[4] = {1, 2, 7, 8};
   g.forward(obs.data(), noisy.data(), lv, a.data(), wg);
-  for (hdc::Kernel k : {hdc::Kernel::Avx2, hdc::Kernel::Avx512}) {
+  for (hdc::Kernel k : {hdc::Kernel::Avx2, hdc::Kernel::Avx512, hdc::Kernel::Neon}) {
     if (!hdc::kernel_supported(k)) continue;  // nothing to compare on this CPU
     INFO("kernel " << hdc::kernel_name(k));
     const hdc::DiT v(cfg.model, 8, tensors, k);
@@ -107,6 +107,12 @@ TEST_CASE("DiT kernels agree with each other", "[dit]") {
   }
   CHECK(hdc::resolve_kernel(hdc::Kernel::Generic) == hdc::Kernel::Generic);
   CHECK(hdc::kernel_supported(hdc::resolve_kernel(hdc::Kernel::Auto)));
+#ifdef __aarch64__
+  CHECK(hdc::resolve_kernel(hdc::Kernel::Auto) == hdc::Kernel::Neon);  // NEON is baseline there
+  CHECK_FALSE(hdc::kernel_supported(hdc::Kernel::Avx2));
+#else
+  CHECK_FALSE(hdc::kernel_supported(hdc::Kernel::Neon));
+#endif
 }
 
 TEST_CASE("DiT counts the bytes and multiply-adds of its linear layers", "[dit]") {
@@ -152,7 +158,7 @@ TEST_CASE("DiT keeps BF16-stored matrices in BF16 with the float32 result of the
   for (auto& x : obs) x = float(r.normal());
   for (auto& x : noisy) x = float(r.normal());
   const int lv[4] = {2, 4, 6, 8};
-  for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Avx2, hdc::Kernel::Avx512}) {
+  for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Avx2, hdc::Kernel::Avx512, hdc::Kernel::Neon}) {
     if (!hdc::kernel_supported(k)) continue;
     INFO("kernel " << hdc::kernel_name(k));
     const hdc::DiT h(cfg.model, 8, f16.tensors, k), f(cfg.model, 8, t32, k);
@@ -212,7 +218,7 @@ TEST_CASE("DiT keeps I8-stored matrices in INT8 with the result of its dequantiz
   for (auto& x : obs) x = float(r.normal());
   for (auto& x : noisy) x = float(r.normal());
   const int lv[4] = {1, 3, 6, 8};
-  for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Avx2, hdc::Kernel::Avx512}) {
+  for (hdc::Kernel k : {hdc::Kernel::Generic, hdc::Kernel::Avx2, hdc::Kernel::Avx512, hdc::Kernel::Neon}) {
     if (!hdc::kernel_supported(k)) continue;
     INFO("kernel " << hdc::kernel_name(k));
     const hdc::DiT h(cfg.model, 8, q, k), f(cfg.model, 8, f32, k);
