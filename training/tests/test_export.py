@@ -159,3 +159,113 @@ def test_export_cli_converts_a_file(tmp_path, capsys):
         export_run.main(["--from-file", src, "--dtype", "int8", "--out", dst, "--bare"])
     assert export_run.main(["--from-file", str(tmp_path / "none.safetensors"), "--dtype", "int8", "--out", dst]) == 2
     assert "none.safetensors" in capsys.readouterr().err
+
+
+# ---- Baselines (docs/design.md "Baselines"): MLP files, ddpm / ddim inference blocks ----
+
+from hdc_training.export import config_from_dict, model_kind, validate_inference  # noqa: E402
+from hdc_training.mlp import MLP, MLPConfig  # noqa: E402
+from hdc_training.schedule import ScheduleConfig  # noqa: E402
+
+MLP_CFG = MLPConfig(obs_dim=6, action_dim=3, obs_horizon=2, hidden_dim=10, n_layers=2, dropout=0.1)
+
+
+def test_mlp_roundtrip_has_no_schedule(tmp_path):
+    torch.manual_seed(8)
+    m = MLP(MLP_CFG)
+    m.norm.set(torch.randn(6), torch.rand(6) + 0.5, torch.randn(3), torch.rand(3) + 0.5)
+    p = str(tmp_path / "mlp.safetensors")
+    cfg = export_safetensors(m, p, None, {}, {"robot": "unitree_h1"})
+    assert "schedule" not in cfg and cfg["inference"] == {} and cfg["model"]["kind"] == "mlp"
+    m2, cfg2 = load_safetensors(p)
+    assert isinstance(m2, MLP) and not m2.training and cfg2 == cfg and model_kind(cfg2) == "mlp"
+    assert set(m2.state_dict()) == {f"layers.{i}.{w}" for i in range(3) for w in ("weight", "bias")} | {
+        "norm.obs_mean", "norm.obs_std", "norm.act_mean", "norm.act_std"}
+    for k, v in m.state_dict().items():
+        assert torch.equal(v, m2.state_dict()[k]), k
+    assert export_safetensors(m, p, None, None)["inference"] == {}
+
+
+def test_mlp_export_errors(tmp_path):
+    m = MLP(MLP_CFG)
+    p = str(tmp_path / "mlp.safetensors")
+    with pytest.raises(ValueError, match="schedule"):
+        export_safetensors(m, p, SCHED, {})
+    with pytest.raises(ValueError, match="inference"):
+        export_safetensors(m, p, None, {"sampler": "ddpm"})
+    # A schedule written into an MLP file by hand is refused on load, naming the field.
+    export_safetensors(m, p, None, {})
+    tensors, meta = safetensors_io.load(p)
+    cfg = json.loads(meta["hdc.config"])
+    safetensors_io.save(tensors, p, {"hdc.config": json.dumps({**cfg, "schedule": SCHED})})
+    with pytest.raises(ValueError, match="schedule"):
+        load_safetensors(p)
+    with pytest.raises(ValueError, match="model.kind"):
+        config_from_dict({**MLP_CFG.to_dict(), "kind": "foo"})
+
+
+def test_mlp_int8_and_convert(tmp_path):
+    torch.manual_seed(9)
+    m = MLP(MLP_CFG)
+    src, dst = str(tmp_path / "f.safetensors"), str(tmp_path / "q.safetensors")
+    export_safetensors(m, src, None, {})
+    assert 0 <= convert_file(src, dst, "int8") < 0.05
+    t, _ = safetensors_io.load(dst)
+    assert t["layers.0.weight"].dtype == torch.int8 and t["norm.obs_std"].dtype == torch.float32
+    assert isinstance(load_safetensors(dst)[0], MLP)
+
+
+def test_dit_kind_key_is_accepted(tmp_path):
+    m = DiT(CFG)
+    p = str(tmp_path / "k.safetensors")
+    export_safetensors(m, p, SCHED, INF)
+    tensors, meta = safetensors_io.load(p)
+    cfg = json.loads(meta["hdc.config"])
+    cfg["model"]["kind"] = "dit"
+    safetensors_io.save(tensors, p, {"hdc.config": json.dumps(cfg)})
+    assert isinstance(load_safetensors(p)[0], DiT)
+
+
+DDPM_SCHED = {**SCHED, "num_levels": 10}  # N % T_a != 0 is fine outside streaming
+
+
+@pytest.mark.parametrize("inf", [
+    {"sampler": "ddpm", "steps": 10, "execute": 4},
+    {"sampler": "ddpm", "steps": 10, "execute": 1, "sampling": "deterministic"},
+    {"sampler": "ddim", "steps": 5, "execute": 2},
+    {"sampler": "ddim", "steps": 1, "execute": 4, "sampling": "stochastic"},
+    {"sampler": "ddim", "steps": 10, "execute": 3},
+])
+def test_sequence_samplers_export(tmp_path, inf):
+    m = DiT(CFG)
+    p = str(tmp_path / "d.safetensors")
+    cfg = export_safetensors(m, p, DDPM_SCHED, inf)
+    assert cfg["inference"] == inf and load_safetensors(p)[1]["inference"] == inf
+
+
+@pytest.mark.parametrize("inf,match", [
+    ({"sampler": "ddpm", "steps": 5, "execute": 4}, "inference.steps"),
+    ({"sampler": "ddim", "steps": 3, "execute": 4}, "inference.steps"),
+    ({"sampler": "ddim", "steps": 0, "execute": 4}, "inference.steps"),
+    ({"sampler": "ddim", "steps": 20, "execute": 4}, "inference.steps"),
+    ({"sampler": "ddpm", "steps": 10, "execute": 0}, "inference.execute"),
+    ({"sampler": "ddpm", "steps": 10, "execute": 5}, "inference.execute"),
+    ({"sampler": "ddpm", "steps": 10, "execute": True}, "inference.execute"),
+    ({"sampler": "ddpm", "steps": 10}, "missing key"),
+    ({"sampler": "ddpm", "steps": 10, "execute": 4, "evals_per_tick": 1}, "unknown key.*evals_per_tick"),
+    ({"sampler": "ddim", "steps": 5, "execute": 4, "primer": "zero"}, "unknown key.*primer"),
+    ({"sampler": "ddim", "steps": 5, "execute": 4, "sampling": "greedy"}, "inference.sampling"),
+    ({"sampler": "foo", "steps": 5, "execute": 4}, "inference.sampler"),
+])
+def test_sequence_samplers_errors(inf, match):
+    with pytest.raises(ValueError, match=match):
+        validate_inference(inf, ScheduleConfig(**DDPM_SCHED), CFG)
+
+
+def test_streaming_sampler_key_and_rule():
+    sc = ScheduleConfig(**SCHED)
+    assert validate_inference({**INF, "sampler": "streaming"}, sc, CFG) == {**INF, "sampler": "streaming"}
+    with pytest.raises(ValueError, match="multiple"):
+        validate_inference({**INF, "sampler": "streaming"}, ScheduleConfig(**DDPM_SCHED), CFG)
+    with pytest.raises(ValueError, match="unknown key.*steps"):
+        validate_inference({**INF, "steps": 8}, sc, CFG)
