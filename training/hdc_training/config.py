@@ -10,6 +10,15 @@ previous tick's commanded joint targets (action_dim values) to every observation
 (dataset.py, docs/design.md "Extensions to the contract"); they become the model file's
 hdc.config "observation" keys of the same names and obs_dim grows accordingly.
 
+"model.kind" (optional): "dit" (the default) or "mlp" (the single-step baseline of issue 29,
+mlp.py: keys kind, obs_horizon, hidden_dim, n_layers, dropout); an MLP recipe has no "schedule"
+and its "inference" block is absent or {}. A DiT's "inference" block may name a "sampler":
+"streaming" (the default, HDC) or "ddpm" / "ddim" (full-sequence sampling of the chunk; keys
+sampler, steps, execute, sampling). "train.level_mode": "streaming" (the default: the linear /
+independent per-action mix of levels.py) or "sequence" (one level per sample for the whole chunk,
+DDPM training); the streaming-only checks (num_levels % action_horizon, linear_fraction) apply
+to level_mode "streaming" only.
+
 Unknown keys are errors, so a typo cannot silently fall back to a default.
 """
 from __future__ import annotations
@@ -18,11 +27,12 @@ import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Tuple
+from typing import Any, Dict, List, Tuple, Union
 
 from .dataset import EXTRA_TERMS
-from .export import validate_inference
-from .levels import check_levels_config
+from .export import KINDS as MODEL_KINDS, config_from_dict, validate_inference
+from .levels import LEVEL_MODES, check_levels_config
+from .mlp import MLPConfig
 from .model import DiTConfig
 from .schedule import NoiseSchedule, ScheduleConfig
 
@@ -42,7 +52,8 @@ class TrainConfig:
     min_lr_ratio: float = 0.0
     grad_clip: float = 1.0          # max global grad norm (0 = off)
     ema_decay: float = 0.999
-    linear_fraction: float = 0.8    # docs/design.md level sampler mix
+    linear_fraction: float = 0.8    # docs/design.md level sampler mix (level_mode "streaming")
+    level_mode: str = "streaming"   # "streaming" (per-action levels, HDC) | "sequence" (one per sample: DDPM)
     std_floor: float = 0.01         # normalization: std = max(std, std_floor)
     recompute_norm: bool = True     # False: keep the --init checkpoint's statistics
     val_fraction: float = 0.05      # held-out share of episodes
@@ -71,7 +82,9 @@ class TrainConfig:
             raise ConfigError(f"{where}: \"betas\" must be two numbers in [0, 1)")
         if not 0 <= self.ema_decay < 1:
             raise ConfigError(f"{where}: \"ema_decay\" must be in [0, 1)")
-        if not 0 <= self.linear_fraction <= 1:
+        if self.level_mode not in LEVEL_MODES:
+            raise ConfigError(f"{where}: \"level_mode\" must be one of {', '.join(LEVEL_MODES)}; got {self.level_mode!r}")
+        if self.level_mode == "streaming" and not 0 <= self.linear_fraction <= 1:
             raise ConfigError(f"{where}: \"linear_fraction\" must be in [0, 1]")
         if not self.std_floor > 0:
             raise ConfigError(f"{where}: \"std_floor\" must be > 0")
@@ -112,9 +125,12 @@ class Recipe:
         return t
 
     def to_dict(self) -> Dict[str, Any]:
-        return {"model": dict(self.model), "schedule": dict(self.schedule), "inference": dict(self.inference),
-                "train": dataclasses.asdict(self.train), "posttrain": dict(self.posttrain),
-                "observation": dict(self.observation)}
+        d = {"model": dict(self.model), "schedule": dict(self.schedule), "inference": dict(self.inference),
+             "train": dataclasses.asdict(self.train), "posttrain": dict(self.posttrain),
+             "observation": dict(self.observation)}
+        if model_kind(self.model) == "mlp":
+            del d["schedule"]  # an MLP recipe has none (an empty one would be refused)
+        return d
 
 
 def terms_of(observation: Dict[str, Any]) -> Tuple[str, ...]:
@@ -145,27 +161,72 @@ def _coerce(d: Dict[str, Any], where: str) -> Dict[str, Any]:
     return out
 
 
+def model_kind(model: Dict[str, Any]) -> str:
+    """A "model" block's network: "dit" (no "kind" key, or "kind": "dit") or "mlp"."""
+    return model.get("kind", "dit") if isinstance(model, dict) else "dit"
+
+
+def model_config(model: Dict[str, Any]) -> Union[DiTConfig, MLPConfig]:
+    """DiTConfig or MLPConfig of a complete "model" block (obs_dim/action_dim filled in)."""
+    return config_from_dict(model)
+
+
+def _check_model_blocks(d: Dict[str, Any], path: str) -> None:
+    """The model/schedule/inference blocks, by the exporter's rules, so a recipe that loads here
+    also exports. obs_dim/action_dim may come from the data instead."""
+    model = d.get("model")
+    if not isinstance(model, dict):
+        raise ConfigError(f"{path}: missing block \"model\"" if model is None else f"{path}: \"model\" must be an object")
+    kind = model_kind(model)
+    if kind not in MODEL_KINDS:
+        raise ConfigError(f"{path}: model.kind must be one of {', '.join(MODEL_KINDS)}; got {kind!r}")
+    if kind == "mlp":
+        if "schedule" in d:
+            raise ConfigError(f"{path}: \"schedule\": an MLP recipe (model.kind \"mlp\") has no noise schedule; remove the block")
+        if d.get("inference", {}) != {}:
+            raise ConfigError(f"{path}: \"inference\": an MLP recipe takes no inference settings (absent or {{}}), "
+                              f"got {d['inference']!r}")
+        try:
+            MLPConfig.from_dict({"obs_dim": 1, "action_dim": 1, **model})
+        except (ValueError, TypeError) as e:
+            raise ConfigError(f"{path}: {e}") from None
+        return
+    for k in ("schedule", "inference"):
+        if k not in d:
+            raise ConfigError(f"{path}: missing block \"{k}\"")
+        if not isinstance(d[k], dict):
+            raise ConfigError(f"{path}: \"{k}\" must be an object")
+    try:
+        mc = model_config({"obs_dim": 1, "action_dim": 1, **model})
+        sc = ScheduleConfig.from_dict(d["schedule"])
+        NoiseSchedule(sc)
+        validate_inference(d["inference"], sc, mc)  # any sampler: streaming, ddpm, ddim
+    except (ValueError, TypeError) as e:
+        raise ConfigError(f"{path}: {e}") from None
+
+
+def check_levels(recipe: "Recipe") -> None:
+    """level_mode "streaming" staggers the chunk's levels by N/T_a: N must be a multiple of T_a
+    (checked for the train block and the posttrain overrides)."""
+    if model_kind(recipe.model) != "dit":
+        return
+    for stage, where in (("pretrain", "train"), ("posttrain", "posttrain")):
+        t = recipe.for_stage(stage)
+        if t.level_mode == "streaming":
+            try:
+                check_levels_config(recipe.schedule["num_levels"], recipe.model["action_horizon"])
+            except ValueError as e:
+                raise ConfigError(f"{recipe.path}: {where}: level_mode \"streaming\": {e} "
+                                  "(level_mode \"sequence\" has no such condition)") from None
+
+
 def recipe_from_dict(d: Dict[str, Any], path: str = "<dict>") -> Recipe:
     if not isinstance(d, dict):
         raise ConfigError(f"{path}: top level must be an object")
     for k in d:
         if k not in ("model", "schedule", "inference", "train", "posttrain", "observation", "comment"):
             raise ConfigError(f"{path}: unknown top-level key \"{k}\"")
-    for k in ("model", "schedule", "inference"):
-        if k not in d:
-            raise ConfigError(f"{path}: missing block \"{k}\"")
-        if not isinstance(d[k], dict):
-            raise ConfigError(f"{path}: \"{k}\" must be an object")
-    # The model/schedule/inference blocks are validated by the exporter's own rules, so a recipe
-    # that loads here also exports. obs_dim/action_dim may come from the data instead.
-    try:
-        mc = DiTConfig.from_dict({"obs_dim": 1, "action_dim": 1, **d["model"]})
-        sc = ScheduleConfig.from_dict(d["schedule"])
-        NoiseSchedule(sc)
-        validate_inference(d["inference"], sc, mc)
-        check_levels_config(sc.num_levels, mc.action_horizon)
-    except (ValueError, TypeError) as e:
-        raise ConfigError(f"{path}: {e}") from None
+    _check_model_blocks(d, path)
     train = TrainConfig(**_coerce(d.get("train", {}), f"{path}: train"))
     train.validate(f"{path}: train")
     post = d.get("posttrain", {})
@@ -179,8 +240,10 @@ def recipe_from_dict(d: Dict[str, Any], path: str = "<dict>") -> Recipe:
             raise ConfigError(f"{path}: observation: unknown key \"{k}\" (known: {', '.join(EXTRA_TERMS)})")
         if not isinstance(v, bool):
             raise ConfigError(f"{path}: observation: \"{k}\" must be true/false, got {v!r}")
-    r = Recipe(dict(d["model"]), dict(d["schedule"]), dict(d["inference"]), train, dict(post), path, dict(obs))
+    r = Recipe(dict(d["model"]), dict(d.get("schedule", {})), dict(d.get("inference", {})), train, dict(post),
+               path, dict(obs))
     r.for_stage("posttrain")  # validate the overrides now, not hours later
+    check_levels(r)
     return r
 
 

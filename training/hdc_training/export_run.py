@@ -6,6 +6,15 @@
 The second form converts a model file to another dtype with its metadata unchanged (here the
 shipped float model to INT8 weight-only, docs/design.md).
 
+The run's network decides the file: a DiT run gives a DiT file with the recipe's "inference"
+block, an MLP run (model.kind "mlp") an MLP file (no schedule, inference {}). --sampler /
+--steps / --execute / --sampling override the DiT's inference block, so one DDPM run gives
+several files from the same weights (issue 29, docs/training.md "Baselines"):
+
+    ... export_run --run runs/ddpm --out ddpm-chunk.safetensors                          (the recipe's: ddpm 25, execute 4)
+    ... export_run --run runs/ddpm --out ddpm-replan.safetensors --execute 1              (re-plan every tick)
+    ... export_run --run runs/ddpm --out ddim5.safetensors --sampler ddim --steps 5       (DDIM, 5 calls per plan)
+
 Uses the EMA weights of best.pt (lowest validation loss; last.pt if the run has no best.pt).
 The "observation" block (goal, joint names, body names, IMU body), "robot" and "control_hz"
 come from the robot spec (robots/h1/h1.json) and the run, and are checked against the model's
@@ -24,7 +33,8 @@ import torch
 
 from .config import terms_of
 from . import observation_layout as layout
-from .export import DTYPES, SAMPLINGS, convert_file, export_safetensors, load_safetensors
+from .export import DTYPES, SAMPLERS, SAMPLINGS, convert_file, export_safetensors, load_safetensors
+from .mlp import MLP
 from .model import DiT
 from .train import TrainError, load_checkpoint, model_from_checkpoint
 
@@ -62,10 +72,47 @@ def observation_block(robot_spec: str | Path, goal: str, obs_dim: int, action_di
     return {"observation": obs, "robot": robot, "control_hz": int(round(1.0 / control_dt))}
 
 
+def inference_block(recipe_inference: dict, num_levels: int, action_horizon: int, sampler: Optional[str] = None,
+                    steps: Optional[int] = None, execute: Optional[int] = None,
+                    sampling: Optional[str] = None) -> dict:
+    """A DiT file's "inference" block: the recipe's, with the given settings overriding it.
+
+    sampler "ddpm" / "ddim": steps defaults to the recipe's (when it has this sampler) or N for
+    ddpm, execute to the recipe's (a ddpm / ddim recipe) or T_a (execute the whole chunk);
+    "streaming": the recipe's block when it is a streaming one, otherwise 1 call per tick and the
+    zero primer. sampling: the recipe's unless given. The result is checked by the exporter."""
+    inf = dict(recipe_inference)
+    old = inf.get("sampler", "streaming")
+    new = sampler or old
+    if new not in SAMPLERS:
+        raise TrainError(f"--sampler must be one of {', '.join(SAMPLERS)}, got {new!r}")
+    if new == "streaming":
+        if steps is not None or execute is not None:
+            raise TrainError("--steps / --execute are settings of the ddpm / ddim samplers; the streaming sampler "
+                             "runs N/T_a levels per tick (its evals_per_tick is the recipe's)")
+        out = inf if old == "streaming" else {"evals_per_tick": 1, "primer": "zero"}
+        out = {k: v for k, v in out.items() if k != "sampling"}
+    else:
+        if steps is None:
+            steps = inf["steps"] if old == new else num_levels if new == "ddpm" else None
+        if steps is None:
+            raise TrainError(f"--sampler {new}: pass --steps (denoiser calls per plan, dividing N = {num_levels})")
+        if execute is None:
+            execute = inf["execute"] if old in ("ddpm", "ddim") else action_horizon
+        out = {"sampler": new, "steps": steps, "execute": execute}
+    if sampling is not None:
+        out["sampling"] = sampling
+    elif "sampling" in inf:
+        out["sampling"] = inf["sampling"]
+    return out
+
+
 def export_run(run: str | Path, out: str | Path, ckpt: str = "best", robot_spec: str | Path = DEFAULT_ROBOT,
                use_ema: bool = True, dtype: str = "f32", check_observation: bool = True,
-               sampling: Optional[str] = None) -> dict:
-    """sampling: written as inference.sampling instead of the recipe's (None: the recipe's)."""
+               sampling: Optional[str] = None, sampler: Optional[str] = None, steps: Optional[int] = None,
+               execute: Optional[int] = None) -> dict:
+    """sampling / sampler / steps / execute: override the recipe's inference block (inference_block;
+    None: the recipe's). An MLP run takes none of them (its file has no inference settings)."""
     run = Path(run)
     if ckpt in ("best", "last"):
         path = run / f"{ckpt}.pt"
@@ -89,19 +136,33 @@ def export_run(run: str | Path, out: str | Path, ckpt: str = "best", robot_spec:
                              "data": ck["data"], "best_val_loss": ck["best_val"], "init": ck["init"],
                              "weights": "ema" if use_ema else "raw", "train": ck["train"]}
     out = Path(out)
+    is_mlp = isinstance(model, MLP)
+    if is_mlp:
+        given = [n for n, v in (("--sampling", sampling), ("--sampler", sampler), ("--steps", steps),
+                                ("--execute", execute)) if v is not None]
+        if given:
+            raise TrainError(f"{path}: an MLP run (model.kind \"mlp\") has no sampler; {', '.join(given)} "
+                             "do not apply to it")
+        schedule, inference = None, {}
+    else:
+        schedule = recipe["schedule"]
+        inference = inference_block(recipe["inference"], schedule["num_levels"], c.action_horizon, sampler, steps,
+                                    execute, sampling)
     out.parent.mkdir(parents=True, exist_ok=True)
-    inference = dict(recipe["inference"])
-    if sampling is not None:
-        inference["sampling"] = sampling
-    cfg = export_safetensors(model, str(out), recipe["schedule"], inference, extra, dtype=DTYPES[dtype])
+    cfg = export_safetensors(model, str(out), schedule, inference, extra, dtype=DTYPES[dtype])
     # Read it back and compare outputs, so a broken file is caught here and not on the robot.
     back, _ = load_safetensors(str(out))
+    if type(back) is not type(model):
+        raise TrainError(f"{out}: reloads as a {type(back).__name__}, the run trained a {type(model).__name__}")
     g = torch.Generator().manual_seed(0)
     obs = torch.randn(2, c.obs_horizon, c.obs_dim, generator=g)
-    noisy = torch.randn(2, c.action_horizon, c.action_dim, generator=g)
-    levels = torch.randint(1, recipe["schedule"]["num_levels"] + 1, (2, c.action_horizon), generator=g)
     with torch.no_grad():
-        err = (model(obs, noisy, levels) - back(obs, noisy, levels)).abs().max().item()
+        if is_mlp:
+            err = (model(obs) - back(obs)).abs().max().item()
+        else:
+            noisy = torch.randn(2, c.action_horizon, c.action_dim, generator=g)
+            levels = torch.randint(1, schedule["num_levels"] + 1, (2, c.action_horizon), generator=g)
+            err = (model(obs, noisy, levels) - back(obs, noisy, levels)).abs().max().item()
     tol = 1e-6 if dtype == "f32" else 5e-2
     if err > tol:
         raise TrainError(f"{out}: reloaded model differs from the checkpoint by {err:.3g} (> {tol})")
@@ -120,9 +181,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--dtype", choices=sorted(DTYPES), default="f32")
     ap.add_argument("--bare", action="store_true", help="omit observation/robot/control_hz (synthetic data)")
     ap.add_argument("--sampling", choices=SAMPLINGS, help="inference.sampling to write (default: the recipe's)")
+    ap.add_argument("--sampler", choices=SAMPLERS,
+                    help="inference.sampler to write (default: the recipe's), e.g. ddim for a DDPM run's weights")
+    ap.add_argument("--steps", type=int, help="ddpm / ddim: denoiser calls per plan (ddpm: N; ddim: divides N)")
+    ap.add_argument("--execute", type=int,
+                    help="ddpm / ddim: actions executed per plan, 1..T_a (T_a: the chunk; 1: re-plan every tick)")
     a = ap.parse_args(argv)
     if a.from_file:
-        if a.ckpt != "best" or a.robot != str(DEFAULT_ROBOT) or a.raw_weights or a.bare or a.sampling:
+        if (a.ckpt != "best" or a.robot != str(DEFAULT_ROBOT) or a.raw_weights or a.bare or a.sampling
+                or a.sampler or a.steps is not None or a.execute is not None):
             ap.error("--from-file takes only --out and --dtype (the file's weights and metadata are kept)")
         try:
             err = convert_file(a.from_file, a.out, a.dtype)
@@ -132,11 +199,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"wrote {a.out} ({a.dtype}); outputs differ from {a.from_file} by at most {err:.3g} on random inputs")
         return 0
     try:
-        cfg = export_run(a.run, a.out, a.ckpt, a.robot, not a.raw_weights, a.dtype, not a.bare, a.sampling)
+        cfg = export_run(a.run, a.out, a.ckpt, a.robot, not a.raw_weights, a.dtype, not a.bare, a.sampling,
+                         a.sampler, a.steps, a.execute)
     except (TrainError, ValueError, OSError) as e:
         print(f"hdc-export: error: {e}", file=sys.stderr)
         return 2
-    print(f"wrote {a.out}: {json.dumps(cfg['model'])}")
+    print(f"wrote {a.out}: {json.dumps(cfg['model'])} inference {json.dumps(cfg['inference'])}")
     return 0
 
 

@@ -3,6 +3,9 @@
 At inference the rolling buffer holds actions at increasing levels [N/T_a, 2N/T_a, ..., N] and
 moves down between ticks, so training mostly shows the model that staircase ("linear"), with a
 random phase j, plus fully independent levels so that every level combination is seen.
+
+The full-sequence baselines (DDPM / DDIM, issue 29) denoise the whole chunk at one level, so
+they train with one k ~ U{1 … N} per sample (train.level_mode "sequence", sequence_levels).
 """
 from __future__ import annotations
 
@@ -11,6 +14,7 @@ from typing import Optional
 import torch
 
 LINEAR_FRACTION = 0.8  # docs/design.md: 80 % linear, 20 % independent
+LEVEL_MODES = ("streaming", "sequence")  # train.level_mode: sample_levels | sequence_levels
 
 
 def check_levels_config(num_levels: int, action_horizon: int) -> None:
@@ -46,3 +50,13 @@ def sample_levels(batch: int, action_horizon: int, num_levels: int,
     ind = independent_levels(batch, action_horizon, num_levels, generator)
     use_lin = torch.rand((batch, 1), generator=generator) < linear_fraction
     return torch.where(use_lin, lin, ind)
+
+
+def sequence_levels(batch: int, action_horizon: int, num_levels: int,
+                    generator: Optional[torch.Generator] = None) -> torch.Tensor:
+    """One k ~ U{1 … N} per sample for every action of the chunk (DDPM training). [B, T_a] int64.
+    No N % T_a condition: full-sequence sampling never staggers the levels."""
+    if action_horizon < 1 or num_levels < 1:
+        raise ValueError(f"need num_levels >= 1 and action_horizon >= 1, got {num_levels}, {action_horizon}")
+    k = torch.randint(1, num_levels + 1, (batch, 1), generator=generator)
+    return k.expand(batch, action_horizon).contiguous()

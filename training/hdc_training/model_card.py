@@ -114,6 +114,29 @@ def figure_lines(figures: Sequence[str], out: Path) -> List[str]:
     return ["## Tracking", ""] + L if L else []
 
 
+def network_lines(m: dict, hcfg: dict, n_params: int) -> List[str]:
+    """The card's "network" and "schedule / inference" lines for the file's kind and sampler
+    (a DiT with the streaming, ddpm or ddim sampler; the single-step MLP)."""
+    if m.get("kind", "dit") == "mlp":
+        return [f"- network: **MLP** (single step, docs/design.md \"Baselines\"), {m['n_layers']} hidden layer(s) of "
+                f"{m['hidden_dim']}, ReLU, T_o {m['obs_horizon']}, obs_dim {m['obs_dim']} -> the next action; "
+                f"{n_params:,} parameters (dropout {m.get('dropout', 0)} in training only)",
+                "- schedule: none; inference: 1 network call per tick, no diffusion"]
+    net = (f"- network: DiT d {m['d_model']}, {m['n_heads']} heads, {m['n_enc_layers']} + {m['n_dec_layers']} layers, "
+           f"ffn {m['ffn_dim']}, T_o {m['obs_horizon']}, T_a {m['action_horizon']}, obs_dim {m['obs_dim']}, "
+           f"prediction {m['prediction']}; {n_params:,} parameters")
+    sch, inf = hcfg["schedule"], hcfg["inference"]
+    sampling = inf.get("sampling", "stochastic")
+    sampler = inf.get("sampler", "streaming")
+    head = f"- schedule: N = {sch['num_levels']}, {sch['beta_schedule']}; inference: "
+    if sampler == "streaming":
+        return [net, head + f"streaming (HDC), {inf['evals_per_tick']} denoiser call(s) per tick, primer "
+                f"{inf['primer']}, sampling **{sampling}**"]
+    return [net, head + f"**{sampler.upper()}** full-sequence sampling, {inf['steps']} denoiser call(s) per plan, "
+            f"{inf['execute']} of the {m['action_horizon']} actions executed per plan "
+            f"({inf['steps'] / inf['execute']:.3g} calls per tick on average), sampling **{sampling}**"]
+
+
 def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[Path] = None,
                evals: Sequence[Path] = (), notes: Optional[Path] = None, data_root: Optional[Path] = None,
                figures: Sequence[str] = ()) -> str:
@@ -125,12 +148,7 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
     L += [f"- file: `{weights}` ({len(blob) / 1e6:.2f} MB, sha256 `{hashlib.sha256(blob).hexdigest()[:16]}…`)",
           f"- robot: {hcfg.get('robot', '–')}, control rate {hcfg.get('control_hz', '–')} Hz, goal set "
           f"**{obs.get('goal', '–')}** ({len(obs.get('bodies', []))} bodies: {', '.join(obs.get('bodies', []))})",
-          f"- network: DiT d {m['d_model']}, {m['n_heads']} heads, {m['n_enc_layers']} + {m['n_dec_layers']} layers, "
-          f"ffn {m['ffn_dim']}, T_o {m['obs_horizon']}, T_a {m['action_horizon']}, obs_dim {m['obs_dim']}, "
-          f"prediction {m['prediction']}; {num_params(model):,} parameters",
-          f"- schedule: N = {hcfg['schedule']['num_levels']}, {hcfg['schedule']['beta_schedule']}; inference: "
-          f"{hcfg['inference']['evals_per_tick']} denoiser call(s) per tick, primer {hcfg['inference']['primer']}, "
-          f"sampling **{hcfg['inference'].get('sampling', 'stochastic')}**",
+          *network_lines(m, hcfg, num_params(model)),
           "- optional observation terms (docs/design.md): " + (", ".join(
               f"**{t}**" for t in terms_of(obs)) or "none") + (
               " — build observations with `hdc_obs_builder_create_for_model` and set the robot's measured "
@@ -161,12 +179,22 @@ def write_card(weights: Path, runs: List[Path], out: Path, open_loop: Optional[P
         L += ["Datasets (each folder's manifest \"collect\": `hdc-collect` settings and counts):", "",
               "| dataset | stage | motions | episodes kept | frames | action noise | obs noise level | domain randomization | pushes | seed |",
               "|---|---|---|---|---|---|---|---|---|---|", *rows, ""]
-    L += [f"Recipe (docs/training.md): AdamW, warm-up + cosine LR, EMA weights, per-action noise levels "
-          f"(linear share below, the rest independent), {m['prediction']} loss. Per-stage settings:", ""]
+    is_mlp = m.get("kind", "dit") == "mlp"
+    modes = {s["cfg"]["train"].get("level_mode", "streaming") for s in summaries}
+    if is_mlp:
+        what = f"MSE on the normalized next action, dropout {m.get('dropout', 0)}"
+    elif modes == {"sequence"}:
+        what = f"one noise level per sample for the whole chunk (level_mode sequence), {m['prediction']} loss"
+    else:
+        what = f"per-action noise levels (linear share below, the rest independent), {m['prediction']} loss"
+    L += [f"Recipe (docs/training.md): AdamW, warm-up + cosine LR, EMA weights, {what}. Per-stage settings:", ""]
     for s in summaries:
         t = s["cfg"]["train"]
-        keys = ("steps", "warmup_steps", "betas", "weight_decay", "ema_decay", "linear_fraction", "std_floor",
-                "recompute_norm", "val_fraction", "seed")
+        mode = t.get("level_mode", "streaming")
+        keys = ("steps", "warmup_steps", "betas", "weight_decay", "ema_decay") + (
+            () if is_mlp or mode != "streaming" else ("linear_fraction",)) + (
+            ("level_mode",) if mode != "streaming" and not is_mlp else ()) + (
+            "std_floor", "recompute_norm", "val_fraction", "seed")
         L.append(f"- {s['cfg']['stage']}: " + ", ".join(f"{k} {t[k]}" for k in keys)
                  + (f", init `{s['init']}`" if s["init"] else ""))
     L.append("")

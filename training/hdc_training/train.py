@@ -14,6 +14,7 @@ the end, training.png (the loss curves, hdc_training.plot_training; needs matplo
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import math
@@ -34,11 +35,13 @@ from torch import nn
 from tqdm import tqdm
 
 from . import plot_training
-from .config import ConfigError, Recipe, TrainConfig, load_recipe, recipe_from_dict, terms_of
+from .config import (ConfigError, Recipe, TrainConfig, load_recipe, model_config, model_kind, recipe_from_dict,
+                     terms_of)
 from .dataset import (DatasetError, HdcDataset, NormStats, WindowDataset, compute_norm_stats, split_episodes,
                       term_dims)
 from .ema import EMA
-from .levels import sample_levels
+from .levels import sample_levels, sequence_levels
+from .mlp import MLP, MLPConfig
 from .model import DiT, DiTConfig, num_params
 from . import obs_noise
 from .schedule import NoiseSchedule, ScheduleConfig
@@ -76,6 +79,12 @@ def diffusion_loss(model: nn.Module, norm: nn.Module, tables: NoiseTables, obs: 
     return F.mse_loss(pred, x0 if prediction == "x0" else eps)
 
 
+def mlp_loss(model: nn.Module, norm: nn.Module, obs: torch.Tensor, act: torch.Tensor) -> torch.Tensor:
+    """MSE of the MLP's output to the next action (the window's first, a_t of the history ending
+    at o_t: what the DiT's chunk starts with), normalized space."""
+    return F.mse_loss(model(norm.normalize_obs(obs)), norm.normalize_act(act[:, 0]))
+
+
 def lr_lambda_factory(warmup: int, total: int, min_ratio: float):
     """Linear warm-up over `warmup` steps, then cosine decay from 1 to `min_ratio` at `total`."""
     def f(step: int) -> float:
@@ -87,16 +96,51 @@ def lr_lambda_factory(warmup: int, total: int, min_ratio: float):
 
 
 class LevelNoiseSampler:
-    """Levels and ε for each training batch from one dedicated generator (saved in checkpoints)."""
+    """Levels and ε for each training batch from one dedicated generator (saved in checkpoints).
+    level_mode "streaming": levels.sample_levels (per-action, HDC); "sequence": one level per
+    sample for the whole chunk (DDPM). The MLP draws no levels; its observation noise uses `gen`."""
 
-    def __init__(self, seed: int, num_levels: int, action_horizon: int, action_dim: int, linear_fraction: float):
+    def __init__(self, seed: int, num_levels: int, action_horizon: int, action_dim: int, linear_fraction: float,
+                 level_mode: str = "streaming"):
         self.gen = torch.Generator().manual_seed(seed)
         self.n, self.ta, self.ad, self.lf = num_levels, action_horizon, action_dim, linear_fraction
+        self.mode = level_mode
 
     def __call__(self, batch: int, device: torch.device) -> Tuple[torch.Tensor, torch.Tensor]:
-        levels = sample_levels(batch, self.ta, self.n, self.lf, self.gen)
+        if self.mode == "sequence":
+            levels = sequence_levels(batch, self.ta, self.n, self.gen)
+        else:
+            levels = sample_levels(batch, self.ta, self.n, self.lf, self.gen)
         eps = torch.randn((batch, self.ta, self.ad), generator=self.gen)
         return levels.to(device), eps.to(device)
+
+
+class DropoutRng:
+    """The RNG stream of the MLP's dropout masks, kept apart from torch's global one (which data
+    loading and anything else in the process draw from): each training forward runs inside
+    active(), with torch's CPU (and this device's CUDA) generator swapped to this stream's state.
+    The state is checkpointed, so a resumed run draws the same masks as an uninterrupted one."""
+
+    def __init__(self, seed: int, device: torch.device):
+        self.devices = [device] if device.type == "cuda" else []
+        with torch.random.fork_rng(devices=self.devices):
+            torch.manual_seed(seed)
+            self.state = self._get()
+
+    def _get(self) -> list:
+        return [torch.get_rng_state()] + [torch.cuda.get_rng_state(d) for d in self.devices]
+
+    def _set(self, state: list) -> None:
+        torch.set_rng_state(state[0])
+        for d, s in zip(self.devices, state[1:]):
+            torch.cuda.set_rng_state(s, d)
+
+    @contextlib.contextmanager
+    def active(self):
+        with torch.random.fork_rng(devices=self.devices):
+            self._set(self.state)
+            yield
+            self.state = self._get()
 
 
 # ----------------------------------------------------------------------------- distributed
@@ -175,8 +219,13 @@ def load_checkpoint(path: str | Path) -> dict:
     return ck
 
 
-def model_from_checkpoint(ck: dict, use_ema: bool = True) -> DiT:
-    model = DiT(DiTConfig.from_dict(ck["model_config"]))
+def make_model(cfg: Union[DiTConfig, MLPConfig]) -> nn.Module:
+    return MLP(cfg) if isinstance(cfg, MLPConfig) else DiT(cfg)
+
+
+def model_from_checkpoint(ck: dict, use_ema: bool = True) -> Union[DiT, MLP]:
+    """The checkpoint's network (DiT or MLP, by its model_config's kind) in eval mode."""
+    model = make_model(model_config(ck["model_config"]))
     model.load_state_dict(ck["ema"]["model"] if use_ema else ck["model"])
     return model.eval()
 
@@ -223,21 +272,30 @@ class Trainer:
             if model_d.get(k, v) != v:
                 raise TrainError(f"{recipe.path}: model.{k} = {model_d[k]} but {self.data.source} has {k} {v} for goal {goal}")
             model_d[k] = v
-        self.model_cfg = DiTConfig.from_dict(model_d)
-        self.schedule = NoiseSchedule(ScheduleConfig.from_dict(recipe.schedule))
-        self.tables = NoiseTables(self.schedule, self.device)
+        self.kind = model_kind(model_d)
+        self.model_cfg = model_config(model_d)
+        self.is_mlp = self.kind == "mlp"
+        if self.is_mlp:  # no diffusion: one action per window, no levels
+            self.schedule = self.tables = None
+            num_levels, horizon = 0, 1
+        else:
+            self.schedule = NoiseSchedule(ScheduleConfig.from_dict(recipe.schedule))
+            self.tables = NoiseTables(self.schedule, self.device)
+            num_levels, horizon = self.schedule.num_levels, self.model_cfg.action_horizon
 
         # Held-out validation episodes; normalization statistics from the training split only.
+        # The MLP's windows are the DiT's with T_a = 1: the same T_o frames o_{t-T_o+1} .. o_t, and
+        # a_t, the action the DiT's chunk starts with (and every frame of an episode is a target).
         train_eps, val_eps = split_episodes(self.data.num_episodes, tc.val_fraction, tc.seed)
         c = self.model_cfg
-        self.train_set = WindowDataset(self.data, train_eps, c.obs_horizon, c.action_horizon)
-        self.val_set = WindowDataset(self.data, val_eps, c.obs_horizon, c.action_horizon)
+        self.train_set = WindowDataset(self.data, train_eps, c.obs_horizon, horizon)
+        self.val_set = WindowDataset(self.data, val_eps, c.obs_horizon, horizon)
         if len(self.train_set) < tc.batch_size * dist_info.world:
             raise TrainError(f"{self.data.source}: {len(self.train_set)} training windows, fewer than one global batch "
                              f"({tc.batch_size} x {dist_info.world}); collect more data or lower batch_size")
 
         torch.manual_seed(tc.seed)  # same initial weights on every rank
-        self.model = DiT(self.model_cfg).to(self.device)
+        self.model = make_model(self.model_cfg).to(self.device)
         self.init_info = None
         if init is not None and resume_ck is None:
             self._init_from(init)
@@ -251,8 +309,9 @@ class Trainer:
                                      weight_decay=tc.weight_decay)
         self.sched = torch.optim.lr_scheduler.LambdaLR(
             self.opt, lr_lambda_factory(tc.warmup_steps, tc.steps, tc.min_lr_ratio))
-        self.noise = LevelNoiseSampler(tc.seed * 1000 + dist_info.rank, self.schedule.num_levels,
-                                       c.action_horizon, c.action_dim, tc.linear_fraction)
+        self.noise = LevelNoiseSampler(tc.seed * 1000 + dist_info.rank, num_levels, horizon, c.action_dim,
+                                       tc.linear_fraction, tc.level_mode)
+        self.dropout = DropoutRng(tc.seed * 1000 + 500 + dist_info.rank, self.device) if self.is_mlp else None
         # Drawn from the level sampler's generator (checkpointed), so resume stays exact.
         self.obs_noise = obs_noise.make(c.obs_dim, c.action_dim, tc.obs_noise_fraction, tc.obs_noise_level,
                                         optional=recipe.terms, terms=tc.obs_noise_terms)
@@ -282,6 +341,15 @@ class Trainer:
         else:
             ck = load_checkpoint(path)
             src, src_terms = model_from_checkpoint(ck, use_ema=True), terms_of(ck["recipe"].get("observation", {}))
+        if type(src.config) is not type(self.model_cfg):
+            raise TrainError(f"--init {path}: a {type(src).__name__} model, this run trains a {type(self.model).__name__}")
+        if self.is_mlp:  # no widening for the MLP: the same network or an error
+            if src.config != self.model_cfg:
+                raise TrainError(f"--init {path}: its model config {src.config.to_dict()} differs from this run's "
+                                 f"{self.model_cfg.to_dict()}")
+            self.model.load_state_dict(src.state_dict())
+            self.init_info = str(path)
+            return
         # A model whose observation lacks some trailing extra terms of this run's (the same
         # network otherwise) is widened: its obs_emb gets zero columns for them, so step 0
         # computes exactly its function, and training learns to use the new inputs.
@@ -314,19 +382,25 @@ class Trainer:
         self.init_info = ck.get("init")
         _set_rng_state(ck["rng"])
         gens = ck["noise_rng"]
+        drop = ck.get("dropout_rng")
         if len(gens) == self.di.world:
             self.noise.gen.set_state(gens[self.di.rank])
+            if self.dropout is not None and drop:
+                self.dropout.state = drop[self.di.rank]
         else:  # a different world size cannot continue the exact noise streams
             print(f"hdc-train: resuming with {self.di.world} processes, checkpoint had {len(gens)}: "
                   "noise streams reseeded", file=sys.stderr)
             self.noise.gen.manual_seed(self.tc.seed * 1000 + self.di.rank + 7919 * self.step)
+            if self.dropout is not None:
+                self.dropout = DropoutRng(self.tc.seed * 1000 + 500 + self.di.rank + 7919 * self.step, self.device)
         if ck["world_size"] != self.di.world:
             print("hdc-train: world size changed: data order after resume differs from an uninterrupted run",
                   file=sys.stderr)
 
     def checkpoint(self) -> dict:
         noise_states = self.di.gather(self.noise.gen.get_state())
-        return {"format": CKPT_FORMAT, "step": self.step, "goal": self.goal, "stage": self.stage,
+        extra = {"dropout_rng": self.di.gather(self.dropout.state)} if self.dropout is not None else {}
+        return {**extra, "format": CKPT_FORMAT, "step": self.step, "goal": self.goal, "stage": self.stage,
                 "data": self.data.source, "recipe": self.recipe.to_dict(), "train": asdict(self.tc),
                 "model_config": self.model_cfg.to_dict(), "model": self.model.state_dict(),
                 "ema": self.ema.state_dict(), "optimizer": self.opt.state_dict(),
@@ -355,29 +429,49 @@ class Trainer:
             yield from loader
             epoch, skip = epoch + 1, 0
 
+    def loss(self, model: nn.Module, norm: nn.Module, obs: torch.Tensor, act: torch.Tensor,
+             levels: Optional[torch.Tensor], eps: Optional[torch.Tensor]) -> torch.Tensor:
+        """The run's training loss: the MLP's next-action MSE, or the DiT's diffusion loss."""
+        if self.is_mlp:
+            return mlp_loss(model, norm, obs, act)
+        return diffusion_loss(model, norm, self.tables, obs, act, levels, eps, self.model_cfg.prediction)
+
     @torch.no_grad()
     def validate(self) -> Dict[str, float]:
         """EMA and raw-weight validation loss on the held-out episodes with a fixed noise draw
-        (the same every time, so the numbers are comparable across a run), plus the EMA loss
-        at the inference levels [N/T_a, 2N/T_a, ..., N] (the buffer at the start of a tick)."""
+        (the same every time, so the numbers are comparable across a run), plus, for level_mode
+        "streaming", the EMA loss at the inference levels [N/T_a, 2N/T_a, ..., N] (the buffer at
+        the start of a tick). level_mode "sequence" draws one uniform level per sample (as it
+        trains) and has no staircase; the MLP has no levels (both losses in eval mode, no dropout)."""
         if len(self.val_set) == 0:
             return {}
         c, tc = self.model_cfg, self.tc
         perm = torch.randperm(len(self.val_set), generator=torch.Generator().manual_seed(12345))
         n = min(len(perm), tc.val_batches * tc.batch_size)
-        sampler = LevelNoiseSampler(777, self.schedule.num_levels, c.action_horizon, c.action_dim, tc.linear_fraction)
-        stair = (torch.arange(1, c.action_horizon + 1) * (self.schedule.num_levels // c.action_horizon)).to(self.device)
-        sums = {"val_loss": 0.0, "val_loss_raw": 0.0, "val_loss_stair": 0.0}
+        stair = None
+        if self.is_mlp:
+            sampler = None
+            sums = {"val_loss": 0.0, "val_loss_raw": 0.0}
+        else:
+            sampler = LevelNoiseSampler(777, self.schedule.num_levels, c.action_horizon, c.action_dim,
+                                        tc.linear_fraction, tc.level_mode)
+            sums = {"val_loss": 0.0, "val_loss_raw": 0.0}
+            if tc.level_mode == "streaming":
+                stair = (torch.arange(1, c.action_horizon + 1)
+                         * (self.schedule.num_levels // c.action_horizon)).to(self.device)
+                sums["val_loss_stair"] = 0.0
         count = 0
         self.model.eval()
         for i in range(0, n, tc.batch_size):
             obs, act = self.val_set[perm[i:i + tc.batch_size].numpy()]
             obs, act = obs.to(self.device), act.to(self.device)
             b = obs.shape[0]
-            levels, eps = sampler(b, self.device)
-            for key, m, lv in (("val_loss", self.ema.model, levels), ("val_loss_raw", self.model, levels),
-                               ("val_loss_stair", self.ema.model, stair.expand(b, -1))):
-                sums[key] += b * diffusion_loss(m, m.norm, self.tables, obs, act, lv, eps, c.prediction).item()
+            levels, eps = sampler(b, self.device) if sampler is not None else (None, None)
+            runs = [("val_loss", self.ema.model, levels), ("val_loss_raw", self.model, levels)]
+            if stair is not None:
+                runs.append(("val_loss_stair", self.ema.model, stair.expand(b, -1)))
+            for key, m, lv in runs:
+                sums[key] += b * self.loss(m, m.norm, obs, act, lv, eps).item()
             count += b
         self.model.train()
         return {k: v / count for k, v in sums.items()}
@@ -419,8 +513,9 @@ class Trainer:
                                  pa + tc.prev_action_noise * torch.randn(pa.shape, generator=self.noise.gen)], dim=-1)
             obs = obs.to(self.device, non_blocking=True)
             act = act.to(self.device, non_blocking=True)
-            levels, eps = self.noise(obs.shape[0], self.device)
-            loss = diffusion_loss(self.ddp, self.model.norm, self.tables, obs, act, levels, eps, c.prediction)
+            levels, eps = (None, None) if self.is_mlp else self.noise(obs.shape[0], self.device)
+            with self.dropout.active() if self.dropout is not None else contextlib.nullcontext():
+                loss = self.loss(self.ddp, self.model.norm, obs, act, levels, eps)
             self.opt.zero_grad(set_to_none=True)
             loss.backward()
             grad_norm = (nn.utils.clip_grad_norm_(self.model.parameters(), tc.grad_clip)
