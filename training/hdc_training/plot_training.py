@@ -35,7 +35,17 @@ def read_metrics(path: Path) -> List[Dict[str, float]]:
     return rows
 
 
-def plot(rows: List[Dict[str, float]], out: Path, title: str = "") -> None:
+def loss_label(run: Path) -> str:
+    """The y label for the run's loss: the MLP baseline's is its next-action MSE (config.json's
+    model.kind "mlp"), every DiT's the diffusion loss."""
+    try:
+        kind = json.loads((run / "config.json").read_text())["model"].get("kind", "dit")
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        kind = "dit"
+    return "next-action MSE (normalized)" if kind == "mlp" else "diffusion loss"
+
+
+def plot(rows: List[Dict[str, float]], out: Path, title: str = "", ylabel: str = "diffusion loss") -> None:
     """Two panels (loss, log scale; learning rate), 800 x 560 px."""
     import matplotlib
     matplotlib.use("Agg")
@@ -49,7 +59,7 @@ def plot(rows: List[Dict[str, float]], out: Path, title: str = "") -> None:
         if pts:
             ax.plot(*zip(*pts), marker="o", ms=3, lw=1.2, label=k.replace("_", " "))
     ax.set_yscale("log")
-    ax.set_ylabel("diffusion loss")
+    ax.set_ylabel(ylabel)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     if title:
@@ -76,7 +86,7 @@ def write_run_plot(run: Path, title: str = "") -> Optional[Path]:
         print(f"hdc-train: note: matplotlib is not installed, no {run / FILE_NAME}", file=sys.stderr)
         return None
     out = run / FILE_NAME
-    plot(read_metrics(run / "metrics.jsonl"), out, title)
+    plot(read_metrics(run / "metrics.jsonl"), out, title, loss_label(run))
     return out
 
 
@@ -92,7 +102,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         print(f"hdc-plot-training: error: {e}", file=sys.stderr)
         return 2
     out = a.out or a.run / FILE_NAME
-    plot(rows, out, a.title if a.title is not None else a.run.name)
+    plot(rows, out, a.title if a.title is not None else a.run.name, loss_label(a.run))
     print(out)
     return 0
 

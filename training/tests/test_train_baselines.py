@@ -75,6 +75,8 @@ def test_mlp_trains_resumes_exactly_and_exports(data, robot, tmp_path):
     assert set(before) == {"val_loss", "val_loss_raw"}
     last = full.run()
     assert last["val_loss"] < 0.85 * before["val_loss"]
+    from hdc_training.plot_training import loss_label
+    assert loss_label(tmp_path / "full") == "next-action MSE (normalized)"
     # dropout is on in training: two forward passes in train mode differ, eval ones do not
     x = torch.randn(4, 3, 72)
     full.model.train()
