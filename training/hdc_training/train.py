@@ -123,9 +123,8 @@ class DropoutRng:
 
     def __init__(self, seed: int, device: torch.device):
         self.devices = [device] if device.type == "cuda" else []
-        with torch.random.fork_rng(devices=self.devices):
-            torch.manual_seed(seed)
-            self.state = self._get()
+        # fresh generators' states: seeding torch's own would touch every CUDA device's
+        self.state = [torch.Generator(device=d).manual_seed(seed).get_state() for d in ["cpu", *self.devices]]
 
     def _get(self) -> list:
         return [torch.get_rng_state()] + [torch.cuda.get_rng_state(d) for d in self.devices]
