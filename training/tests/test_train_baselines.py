@@ -263,3 +263,17 @@ def test_cli_trains_an_mlp(data, tmp_path, capsys):
     ck = T.load_checkpoint(tmp_path / "r" / "last.pt")
     assert ck["model_config"]["kind"] == "mlp" and ck["step"] == 4
     assert json.loads((tmp_path / "r" / "config.json").read_text())["model"]["kind"] == "mlp"
+
+
+def test_mlp_observation_noise_works_as_for_the_dit(data, tmp_path):
+    d = copy.deepcopy(MLP_RECIPE)
+    d["train"].update(steps=3, log_every=1)
+    clean = trainer(copy.deepcopy(d), data, tmp_path / "clean")
+    d["train"].update(obs_noise_fraction=1.0, obs_noise_terms=["dof_pos", "goal"])
+    noisy = trainer(d, data, tmp_path / "noisy")
+    assert clean.obs_noise is None and noisy.obs_noise is not None
+    clean.run(until=3)
+    noisy.run(until=3)
+    lc = [json.loads(x)["loss"] for x in (tmp_path / "clean" / "metrics.jsonl").read_text().splitlines()]
+    ln = [json.loads(x)["loss"] for x in (tmp_path / "noisy" / "metrics.jsonl").read_text().splitlines()]
+    assert lc != ln  # the same batches, noised inputs
