@@ -72,6 +72,12 @@ LinearFn linear_kernel(Kernel k) noexcept;
 using GeluFn = void (*)(float* x, int n) noexcept;
 GeluFn gelu_kernel(Kernel k) noexcept;
 
+// Rows [first, first + rows) of src ([*][cols], row-major, float32 values — for I8 the
+// integers, for BF16 values exactly representable in bf16) into the panel layout above.
+void pack_f32(const float* src, int cols, int first, int rows, float* dst);
+void pack_bf16(const float* src, int cols, int first, int rows, uint16_t* dst);
+void pack_i8(const float* src, int cols, int first, int rows, int8_t* dst);
+
 struct Norm {
   const float* g = nullptr;
   const float* b = nullptr;

@@ -1,6 +1,7 @@
 // The DiT: construction and the forward pass (src/dit_impl.h has the layout and the reasons
 // behind it), and hdc::DiT / hdc::DiTWorkspace over them.
 #include "dit_impl.h"
+#include "hdc/mlp.h"
 
 #include <Eigen/Core>
 #include <unsupported/Eigen/SpecialFunctions>
@@ -18,6 +19,7 @@ size_t pad16(size_t n) { return (n + 15) / 16 * 16; }
 }  // namespace
 
 std::vector<TensorSpec> expected_tensors(const ModelConfig& c) {
+  if (c.kind == ModelKind::Mlp) return mlp_expected_tensors(c);
   const int64_t d = c.d_model, f = c.ffn_dim, o = c.obs_dim, a = c.action_dim;
   std::vector<TensorSpec> s;
   s.push_back({"obs_emb.weight", {d, o}, "[d_model, obs_dim]"});
@@ -129,6 +131,8 @@ std::vector<Part> parts(const TensorSpec& s) {
   return {{s.name, 0, rows}};
 }
 
+}  // namespace
+
 // Rows [first, first + rows) of src ([*][cols], row-major) into panels (dit_impl.h, Lin).
 void pack_f32(const float* src, int cols, int first, int rows, float* dst) {
   for (int r = 0; r < rows; ++r) {
@@ -161,6 +165,8 @@ void pack_i8(const float* src, int cols, int first, int rows, int8_t* dst) {
     for (int i = 0; i < cols; ++i) d[static_cast<size_t>(i) * wp] = static_cast<int8_t>(s[i]);  // integers (checked)
   }
 }
+
+namespace {
 
 // Layer views into the arenas, by tensor name.
 Lin bind_lin(const DiTImpl::Placement& at, const std::string& weight, const float* bias) {

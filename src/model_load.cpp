@@ -37,6 +37,13 @@ void check_model_tensors(const HdcConfig& config, const std::map<std::string, Te
     if (it == tensors.end())
       throw Error(Status::Format, source + ": missing tensor \"" + s.name + "\" (expected " + shape_str(s.shape) +
                                       " = " + s.dims + ")");
+    if (it->second.shape != s.shape && m.kind == ModelKind::Mlp)
+      throw Error(Status::Shape,
+                  source + ": tensor \"" + s.name + "\" has shape " + shape_str(it->second.shape) + " but hdc.config " +
+                      "(kind mlp, obs_dim " + std::to_string(m.obs_dim) + ", obs_horizon " +
+                      std::to_string(m.obs_horizon) + ", hidden_dim " + std::to_string(m.hidden_dim) +
+                      ", action_dim " + std::to_string(m.action_dim) + ") needs " + shape_str(s.shape) + " = " +
+                      s.dims);
     if (it->second.shape != s.shape)
       throw Error(Status::Shape,
                   source + ": tensor \"" + s.name + "\" has shape " + shape_str(it->second.shape) + " but hdc.config " +
@@ -71,6 +78,11 @@ void check_model_tensors(const HdcConfig& config, const std::map<std::string, Te
     names.insert(sn);
   }
   for (const auto& kv : tensors)
+    if (!names.count(kv.first) && m.kind == ModelKind::Mlp)
+      throw Error(Status::Format, source + ": unexpected tensor \"" + kv.first + "\" (not part of an MLP with " +
+                                      std::to_string(m.n_layers) + " hidden layers: layers.0 .. layers." +
+                                      std::to_string(m.n_layers) + ")");
+  for (const auto& kv : tensors)
     if (!names.count(kv.first))
       throw Error(Status::Format, source + ": unexpected tensor \"" + kv.first + "\" (not part of a model with " +
                                       std::to_string(m.n_enc_layers) + " encoder and " +
@@ -94,8 +106,12 @@ void check_model_tensors(const HdcConfig& config, const std::map<std::string, Te
 Model::Model(const HdcConfig& config, const std::map<std::string, Tensor>& tensors, const std::string& source,
              Kernel kernel)
     : config_(checked(config, tensors, source)),
-      schedule_(config.schedule),
-      dit_(config.model, config.schedule.num_levels, tensors, kernel) {}
+      schedule_(config.schedule) {
+  if (config.model.kind == ModelKind::Mlp)
+    mlp_ = std::make_unique<Mlp>(config.model, tensors, kernel);
+  else
+    dit_ = std::make_unique<DiT>(config.model, config.schedule.num_levels, tensors, kernel);
+}
 
 std::shared_ptr<const Model> Model::from_file(const SafetensorsFile& file, const std::string& source, Kernel kernel) {
   auto m = std::make_shared<Model>(config_of(file, source), file.tensors, source, kernel);
@@ -109,7 +125,14 @@ std::shared_ptr<const Model> Model::load(const std::string& path, Kernel kernel)
 
 size_t Model::memory_bytes() const noexcept {
   // The DiT object itself is one pointer to its layer views (detail::DiTImpl), which count here.
-  size_t bytes = sizeof(Model) - sizeof(DiT) + sizeof(detail::DiTImpl) + dit_.weight_bytes();
+  if (mlp_) {
+    size_t bytes = sizeof(Model) + sizeof(Mlp) + mlp_->weight_bytes() + 512 +
+                   static_cast<size_t>(config_.model.n_layers + 1) * sizeof(detail::Lin) + config_.json.size();
+    for (const auto& kv : metadata_) bytes += kv.first.size() + kv.second.size() + 64;
+    return bytes;
+  }
+  size_t bytes = sizeof(Model) - sizeof(std::unique_ptr<DiT>) + sizeof(DiT) + sizeof(detail::DiTImpl) +
+                 dit_->weight_bytes();
   bytes += static_cast<size_t>(config_.schedule.num_levels + 1) * 3 * sizeof(double);  // schedule tables
   bytes += static_cast<size_t>(config_.model.n_enc_layers + config_.model.n_dec_layers) * 256;  // layer views
   bytes += config_.json.size();

@@ -21,6 +21,15 @@
 // returned, or, before the first successful step after a reset, the model's action mean
 // (norm.act_mean, the centre of the training actions). safe_action() is that action.
 // One Controller per robot / thread; many Controllers may share one Model.
+//
+// Every model kind runs through the same reset/step (docs/design.md, "Baselines"):
+//  - DiT, sampler streaming: the rolling ActionBuffer above, E denoiser calls every tick;
+//  - DiT, sampler ddpm / ddim: a ChunkSampler (chunk_sampler.h): when no plan is pending
+//    (after reset, or `execute` actions of the plan used) step() encodes the history and runs
+//    the plan's `steps` denoiser calls; every step returns the plan's next action;
+//  - MLP: step() returns denormalize(MLP(history)).
+// Faults and clipping are the same for every kind; a non-finite action un-primes the
+// controller (reset drops the plan).
 #pragma once
 
 #include <cstdint>
@@ -30,13 +39,16 @@
 #include <vector>
 
 #include "hdc/action_buffer.h"
+#include "hdc/chunk_sampler.h"
 #include "hdc/model.h"
 
 namespace hdc {
 
 struct ControllerParams {
   uint64_t seed = 0;
-  int evals_per_tick = 0;  // 0 = the model's inference.evals_per_tick
+  // 0 = the model's inference.evals_per_tick. Streaming models only: non-zero for a ddpm / ddim
+  // or MLP model is an Error(InvalidArgument).
+  int evals_per_tick = 0;
   // Overrides the model's inference.sampling when set (action_buffer.h: Sampling).
   std::optional<Sampling> sampling;
   // Out-of-range input bounds in standard deviations of the training data (> 0; design.md
@@ -61,8 +73,20 @@ class Controller {
   explicit Controller(std::shared_ptr<const Model> model, const ControllerParams& params = {});
 
   const Model& model() const noexcept { return *model_; }
-  const ActionBuffer& buffer() const noexcept { return buffer_; }
-  int evals_per_tick() const noexcept { return buffer_.evals_per_tick(); }
+  ModelKind kind() const noexcept { return model_->kind(); }
+  // The streaming buffer (precondition: a streaming DiT model, has_buffer()).
+  bool has_buffer() const noexcept { return buffer_.has_value(); }
+  const ActionBuffer& buffer() const noexcept { return *buffer_; }
+  // The ddpm / ddim sampler, nullptr for other kinds.
+  const ChunkSampler* chunk_sampler() const noexcept { return chunk_ ? &*chunk_ : nullptr; }
+  // E of a streaming model; 0 for the other kinds.
+  int evals_per_tick() const noexcept { return buffer_ ? buffer_->evals_per_tick() : 0; }
+  // Denoiser calls of one plan: E (streaming, a plan per tick), steps (ddpm / ddim), 0 (mlp).
+  int calls_per_plan() const noexcept;
+  // Totals since construction: denoiser (decode) calls and successful steps; their ratio is
+  // the mean denoiser calls per tick (hdc-bench, hdc-eval).
+  uint64_t denoiser_calls() const noexcept { return denoiser_calls_; }
+  uint64_t ticks() const noexcept { return ticks_; }
   int obs_dim() const noexcept { return model_->model_config().obs_dim; }
   int action_dim() const noexcept { return model_->model_config().action_dim; }
   bool primed() const noexcept { return primed_; }
@@ -89,10 +113,15 @@ class Controller {
   // the controller as it was.
   bool normalize(const float* obs) noexcept;
 
+  // The network's output for this tick into action_n_ (normalized); false on a non-finite value.
+  void infer() noexcept;
   std::shared_ptr<const Model> model_;
-  DiTWorkspace ws_;
-  ActionBuffer buffer_;
   ControllerParams params_;
+  std::optional<DiTWorkspace> ws_;      // kind DiT
+  std::optional<MlpWorkspace> mlp_ws_;  // kind Mlp
+  std::optional<ActionBuffer> buffer_;  // streaming
+  std::optional<ChunkSampler> chunk_;   // ddpm / ddim
+  uint64_t denoiser_calls_ = 0, ticks_ = 0;
   std::vector<float> history_, frame_, action_n_, safe_;
   ControllerFaults faults_;
   bool primed_ = false;

@@ -1,5 +1,5 @@
-// hdc/types.h — small enums shared by the model configuration (model_config.h) and the
-// action buffer (action_buffer.h), with their hdc.config spellings.
+// hdc/types.h — small enums shared by the model configuration (model_config.h), the action
+// buffer (action_buffer.h) and the chunk sampler (chunk_sampler.h), with their hdc.config spellings.
 #pragma once
 
 namespace hdc {
@@ -15,6 +15,17 @@ enum class Primer { Zero = 0, Noise = 1 };
 // noise-free closed loop (docs/experiments/deterministic-sampling.md).
 enum class Sampling { Stochastic = 0, Deterministic = 1 };
 
+// hdc.config "model.kind": the DiT denoiser (default) or the single-step MLP baseline (mlp.h).
+enum class ModelKind { DiT = 0, Mlp = 1 };
+// hdc.config "inference.sampler" of a DiT (docs/design.md, "Baselines"): HDC's streaming
+// diffusion (Algorithm 1, action_buffer.h; the default), or full-sequence sampling of the whole
+// chunk at one level (chunk_sampler.h) with DDPM's N steps or DDIM's S steps.
+enum class Sampler { Streaming = 0, Ddpm = 1, Ddim = 2 };
+
+inline const char* model_kind_name(ModelKind k) noexcept { return k == ModelKind::DiT ? "dit" : "mlp"; }
+inline const char* sampler_name(Sampler s) noexcept {
+  return s == Sampler::Streaming ? "streaming" : s == Sampler::Ddpm ? "ddpm" : "ddim";
+}
 inline const char* prediction_name(Prediction p) noexcept { return p == Prediction::X0 ? "x0" : "epsilon"; }
 inline const char* primer_name(Primer p) noexcept { return p == Primer::Zero ? "zero" : "noise"; }
 inline const char* sampling_name(Sampling s) noexcept { return s == Sampling::Stochastic ? "stochastic" : "deterministic"; }

@@ -7,13 +7,19 @@ DIR/NAME.cases.safetensors with F32 tensors
   stream_obs [ticks + 1, obs_dim] (raw; the first resets), stream_actions [ticks, action_dim]
   (raw actions of StreamingPolicy with stochastic=False and the model's evals_per_tick).
 
+Set "baselines" writes the tiny models of the other kinds (docs/design.md, "Baselines"): an
+MLP (cases obs [B, T_o, obs_dim], out [B, action_dim], stream_obs, stream_actions of MLPPolicy)
+and DiTs with inference.sampler ddpm (x0 and epsilon prediction) and ddim (cases as for the
+DiT, stream_actions of ChunkPolicy with stochastic=False: the C++ runtime draws its noise from
+its own generator, so only deterministic sampling is compared action for action).
+
 Set "h1" instead writes small random models shaped for the H1 (hdc.config "observation" from
 robots/h1/h1.json, action statistics = the home pose) and no cases:
 tests/data/h1_tiny_3point.safetensors (3-point goals, obs 71), the model the C and Python
 examples run on, and tests/data/h1_tiny_full_terms.safetensors (full goals with the optional
 latency and prev_action terms, obs 271) for the observation-builder tests.
 
-Usage: python3 -m hdc_training.fixtures --out DIR [--set tiny|paper|h1|all]
+Usage: python3 -m hdc_training.fixtures --out DIR [--set tiny|baselines|paper|h1|all]
 """
 from __future__ import annotations
 
@@ -25,7 +31,9 @@ from typing import Dict, List
 import torch
 
 from . import safetensors_io
+from .chunk import ChunkPolicy
 from .export import export_safetensors, load_safetensors
+from .mlp import MLP, MLPConfig, MLPPolicy
 from .model import DiT, DiTConfig
 from .schedule import NoiseSchedule
 from .streaming import StreamingPolicy
@@ -44,6 +52,29 @@ SETS: Dict[str, List[dict]] = {
              schedule=dict(num_levels=8, beta_schedule="squaredcos_cap_v2", beta_start=1e-4, beta_end=0.02,
                            clip_sample=3.0),
              inference=dict(evals_per_tick=2, primer="zero")),
+    ],
+    "baselines": [
+        dict(name="tiny_mlp", seed=41,
+             model=MLPConfig(obs_dim=7, action_dim=3, obs_horizon=3, hidden_dim=20, n_layers=2, dropout=0.1),
+             schedule=None, inference={}),
+        # N = 10 with T_a = 4: the streaming-only N % T_a rule does not apply.
+        dict(name="tiny_ddpm_x0", seed=42,
+             model=DiTConfig(obs_dim=5, action_dim=3, obs_horizon=2, action_horizon=4, d_model=16, n_heads=2,
+                             n_enc_layers=1, n_dec_layers=2, ffn_dim=20, prediction="x0"),
+             schedule=dict(num_levels=10, beta_schedule="linear", beta_start=1e-4, beta_end=0.02, clip_sample=0.0),
+             inference=dict(sampler="ddpm", steps=10, execute=2)),
+        dict(name="tiny_ddpm_eps", seed=43,
+             model=DiTConfig(obs_dim=6, action_dim=4, obs_horizon=3, action_horizon=3, d_model=16, n_heads=4,
+                             n_enc_layers=2, n_dec_layers=1, ffn_dim=24, prediction="epsilon"),
+             # Linear up to β = 0.2 (ᾱ_12 ≈ 0.27): with squaredcos_cap_v2 ε → x̂0 divides by √ᾱ_N ≈ 0.02,
+             # which amplifies float32 rounding past 1e-5 over 12 chained steps; the clip still acts.
+             schedule=dict(num_levels=12, beta_schedule="linear", beta_start=1e-4, beta_end=0.2, clip_sample=1.5),
+             inference=dict(sampler="ddpm", steps=12, execute=3)),
+        dict(name="tiny_ddim", seed=44,
+             model=DiTConfig(obs_dim=5, action_dim=3, obs_horizon=2, action_horizon=4, d_model=16, n_heads=2,
+                             n_enc_layers=1, n_dec_layers=2, ffn_dim=20, prediction="epsilon"),
+             schedule=dict(num_levels=20, beta_schedule="linear", beta_start=1e-4, beta_end=0.02, clip_sample=0.0),
+             inference=dict(sampler="ddim", steps=5, execute=1, sampling="deterministic")),
     ],
     "paper": [
         dict(name="paper_x0", seed=21, model=DiTConfig(prediction="x0"),
@@ -99,9 +130,25 @@ def h1_home() -> torch.Tensor:
         return torch.tensor([j["home"] for j in json.load(f)["joints"]])
 
 
+def random_mlp(config: MLPConfig, seed: int) -> MLP:
+    """An MLP with random weights (biases 0.1 N(0, 1)) and random statistics."""
+    torch.manual_seed(seed)
+    m = MLP(config)
+    with torch.no_grad():
+        for name, p in m.named_parameters():
+            if name.endswith("bias"):
+                p.copy_(0.1 * torch.randn(p.shape))
+        c = config
+        m.norm.set(torch.randn(c.obs_dim), 0.5 + 1.5 * torch.rand(c.obs_dim),
+                   torch.randn(c.action_dim), 0.5 + 1.5 * torch.rand(c.action_dim))
+    return m.eval()
+
+
 def random_model(config: DiTConfig, seed: int) -> DiT:
     """A DiT with every parameter random (LayerNorm gains and biases too) and random statistics,
     so that parity exercises every weight."""
+    if isinstance(config, MLPConfig):
+        return random_mlp(config, seed)
     torch.manual_seed(seed)
     m = DiT(config)
     with torch.no_grad():
@@ -120,7 +167,9 @@ def random_model(config: DiTConfig, seed: int) -> DiT:
 
 @torch.no_grad()
 def write_fixture(spec: dict, out_dir: str, batch: int = 6, ticks: int = 50) -> None:
-    cfg: DiTConfig = spec["model"]
+    cfg = spec["model"]
+    if isinstance(cfg, MLPConfig):
+        return write_mlp_fixture(spec, out_dir, batch, ticks)
     m = random_model(cfg, spec["seed"])
     path = os.path.join(out_dir, spec["name"] + ".safetensors")
     extra = None
@@ -149,7 +198,11 @@ def write_fixture(spec: dict, out_dir: str, batch: int = 6, ticks: int = 50) -> 
     t = torch.arange(ticks + 1, dtype=torch.float32)[:, None]
     phase = torch.rand(cfg.obs_dim, generator=g) * 6.28
     stream_obs = m.norm.obs_mean + m.norm.obs_std * torch.sin(0.2 * t + phase)
-    pol = StreamingPolicy.from_config(m, hdc_config, stochastic=False)
+    sampler = spec["inference"].get("sampler", "streaming")
+    if sampler == "streaming":
+        pol = StreamingPolicy.from_config(m, hdc_config, stochastic=False)
+    else:
+        pol = ChunkPolicy.from_config(m, hdc_config, stochastic=False)
     pol.reset(stream_obs[0])
     actions = torch.stack([pol.step(stream_obs[i + 1]) for i in range(ticks)])
 
@@ -159,14 +212,39 @@ def write_fixture(spec: dict, out_dir: str, batch: int = 6, ticks: int = 50) -> 
                         {"ticks": str(ticks), "source": "hdc_training.fixtures"})
 
 
+def stream_of(m, ticks: int, g: torch.Generator) -> torch.Tensor:
+    """A slowly varying raw observation stream around the statistics, [ticks + 1, obs_dim]."""
+    t = torch.arange(ticks + 1, dtype=torch.float32)[:, None]
+    phase = torch.rand(m.config.obs_dim, generator=g) * 6.28
+    return m.norm.obs_mean + m.norm.obs_std * torch.sin(0.2 * t + phase)
+
+
+@torch.no_grad()
+def write_mlp_fixture(spec: dict, out_dir: str, batch: int = 6, ticks: int = 50) -> None:
+    cfg: MLPConfig = spec["model"]
+    m = random_mlp(cfg, spec["seed"])
+    path = os.path.join(out_dir, spec["name"] + ".safetensors")
+    export_safetensors(m, path, None, {})
+    g = torch.Generator().manual_seed(spec["seed"] + 1000)
+    obs = torch.randn(batch, cfg.obs_horizon, cfg.obs_dim, generator=g)
+    out = m(obs)
+    stream_obs = stream_of(m, ticks, g)
+    pol = MLPPolicy(m)
+    pol.reset(stream_obs[0])
+    actions = torch.stack([pol.step(stream_obs[i + 1]) for i in range(ticks)])
+    cases = {"obs": obs, "out": out, "stream_obs": stream_obs, "stream_actions": actions}
+    safetensors_io.save(cases, os.path.join(out_dir, spec["name"] + ".cases.safetensors"),
+                        {"ticks": str(ticks), "source": "hdc_training.fixtures"})
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", required=True, help="output directory")
-    ap.add_argument("--set", choices=["tiny", "paper", "h1", "all"], default="all")
+    ap.add_argument("--set", choices=["tiny", "baselines", "paper", "h1", "all"], default="all")
     args = ap.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
     torch.set_num_threads(1)
-    specs = SETS["tiny"] + SETS["paper"] if args.set == "all" else SETS[args.set]
+    specs = SETS["tiny"] + SETS["baselines"] + SETS["paper"] if args.set == "all" else SETS[args.set]
     for spec in specs:
         write_fixture(spec, args.out)
         print(f"wrote {spec['name']} to {args.out}")
