@@ -158,8 +158,10 @@ typedef struct hdc_model hdc_model;
 /* What a model is (hdc.config "model", "schedule", "inference"); an output struct. The robot and
  * observation it was trained for: the "model metadata" queries below (hdc_model_goal, ...). */
 typedef struct {
-  int32_t obs_dim, action_dim, obs_horizon, action_horizon; /* obs_dim values per frame, T_o, T_a */
-  int32_t num_levels, evals_per_tick;                       /* N, E */
+  int32_t obs_dim, action_dim, obs_horizon, action_horizon; /* obs_dim values per frame, T_o, T_a
+                                                             * (1 for an MLP: one action per tick) */
+  int32_t num_levels, evals_per_tick;                       /* N, E (streaming; 0 for the other
+                                                             * samplers and for an MLP, whose N is 0 too) */
   int64_t num_params;                                       /* network parameters (not norm.*) */
 } hdc_model_info;
 
@@ -186,6 +188,27 @@ HDC_API hdc_status hdc_model_info_get(const hdc_model* model, hdc_model_info* ou
  * index), HDC_E_INTERNAL (T_a > 1024). */
 HDC_API hdc_status hdc_model_forward(const hdc_model* model, const float* obs, const float* noisy,
                                      const int32_t* levels, float* out);
+/* hdc_model_forward is the DiT denoiser's: for an MLP model (hdc_model_kind "mlp") it returns
+ * HDC_E_INVALID_ARGUMENT and writes nothing. */
+
+/* ---- model kind and sampler (docs/design.md, "Baselines") ---------------------------- */
+/* The same hdc_controller_create / reset / step run every kind; these say which one a file is.
+ * No allocation; thread-safe; HDC_E_INVALID_ARGUMENT for a NULL pointer. A returned string is
+ * static (never freed; valid for the life of the process). */
+
+/* *out = hdc.config "model.kind": "dit" (HDC's DiT denoiser, also every file without the key)
+ * or "mlp" (the single-step MLP baseline). */
+HDC_API hdc_status hdc_model_kind(const hdc_model* model, const char** out);
+/* *out = a DiT's hdc.config "inference.sampler": "streaming" (HDC, Algorithm 1; also every file
+ * without the key), "ddpm" or "ddim" (full-sequence sampling of the chunk); "" for an MLP. */
+HDC_API hdc_status hdc_model_sampler(const hdc_model* model, const char** out);
+/* *out = denoiser calls of one plan: E for streaming (a plan every tick), inference.steps for
+ * ddpm / ddim, 0 for an MLP. */
+HDC_API hdc_status hdc_model_calls_per_plan(const hdc_model* model, int32_t* out);
+/* *out = actions executed per plan before re-planning: inference.execute for ddpm / ddim (1 =
+ * re-plan every tick, T_a = run the chunk open loop); 1 for streaming and for an MLP. The
+ * mean denoiser calls per tick is hdc_model_calls_per_plan / hdc_model_execute. */
+HDC_API hdc_status hdc_model_execute(const hdc_model* model, int32_t* out);
 
 /* One robot's streaming state (observation history, rolling action buffer, workspace; docs/design.md
  * "Streaming inference"). One per robot, used by one thread at a time; any number may use one
@@ -197,7 +220,8 @@ typedef struct hdc_controller hdc_controller;
 typedef struct {
   uint64_t seed;          /* sampling noise seed (the buffer is re-seeded at every reset); default 0.
                            * Unused by a model whose hdc.config inference.sampling is "deterministic". */
-  int32_t evals_per_tick; /* E, must divide N / T_a; 0 (default) = the model's inference.evals_per_tick */
+  int32_t evals_per_tick; /* E, must divide N / T_a; 0 (default) = the model's inference.evals_per_tick.
+                           * Streaming models only: must be 0 for a ddpm / ddim or MLP model. */
   /* Out-of-range input bounds, in standard deviations of the training data (> 0; default 10):
    * normalized observation values are clipped to ±obs_clip, returned actions to
    * act_mean ± action_clip·act_std (counted in hdc_controller_faults). */
@@ -209,8 +233,9 @@ typedef struct {
 HDC_API void hdc_controller_default_params(hdc_controller_params* params);
 /* Allocates a controller (workspace, history, buffer) for model; params may be NULL (the
  * defaults). *out = the new controller, NULL on failure. The controller keeps the model
- * alive. HDC_E_INVALID_ARGUMENT for a NULL model/out, an evals_per_tick that is negative or
- * does not divide N / T_a, or an obs_clip / action_clip that is not > 0. Thread-safe with
+ * alive. Works for every model kind (hdc_model_kind). HDC_E_INVALID_ARGUMENT for a NULL
+ * model/out, an evals_per_tick that is negative or does not divide N / T_a (or is non-zero
+ * for a model that is not streaming), or an obs_clip / action_clip that is not > 0. Thread-safe with
  * respect to the shared model. */
 HDC_API hdc_status hdc_controller_create(const hdc_model* model, const hdc_controller_params* params,
                                          hdc_controller** out);
@@ -247,6 +272,10 @@ typedef struct {
 } hdc_controller_faults;
 /* Fills *out with the totals so far. No allocation. HDC_E_INVALID_ARGUMENT for a NULL pointer. */
 HDC_API hdc_status hdc_controller_faults_get(const hdc_controller* controller, hdc_controller_faults* out);
+/* Totals since the controller was created: *calls = denoiser calls (network decodes), *ticks =
+ * successful steps; calls / ticks is the mean denoiser calls per tick of the model's kind and
+ * sampler. Either pointer may be NULL. No allocation. HDC_E_INVALID_ARGUMENT for a NULL controller. */
+HDC_API hdc_status hdc_controller_denoiser_calls(const hdc_controller* controller, uint64_t* calls, uint64_t* ticks);
 
 /* ---- robot: spec + URDF kinematics + observation ------------------------------------ */
 

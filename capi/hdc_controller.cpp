@@ -1,4 +1,4 @@
-// C API: the streaming controller.
+// C API: the controller (every model kind: streaming, ddpm / ddim, MLP).
 #include <memory>
 
 #include "capi_internal.h"
@@ -88,6 +88,14 @@ hdc_status hdc_controller_faults_get(const hdc_controller* controller, hdc_contr
   out->nonfinite_actions = f.nonfinite_actions;
   out->clipped_obs = f.clipped_obs;
   out->clipped_actions = f.clipped_actions;
+  return HDC_OK;
+}
+
+hdc_status hdc_controller_denoiser_calls(const hdc_controller* controller, uint64_t* calls, uint64_t* ticks) {
+  static const char* fn = "hdc_controller_denoiser_calls";
+  HDC_CHECK_ARG(controller, fn, "controller is NULL");
+  if (calls) *calls = controller->controller.denoiser_calls();
+  if (ticks) *ticks = controller->controller.ticks();
   return HDC_OK;
 }
 

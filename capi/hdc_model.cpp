@@ -77,8 +77,9 @@ hdc_status hdc_model_info_get(const hdc_model* model, hdc_model_info* out) {
   out->action_dim = c.model.action_dim;
   out->obs_horizon = c.model.obs_horizon;
   out->action_horizon = c.model.action_horizon;
-  out->num_levels = c.schedule.num_levels;
-  out->evals_per_tick = c.inference.evals_per_tick;
+  const bool dit = c.model.kind == hdc::ModelKind::DiT;
+  out->num_levels = dit ? c.schedule.num_levels : 0;
+  out->evals_per_tick = dit && c.inference.sampler == hdc::Sampler::Streaming ? c.inference.evals_per_tick : 0;
   out->num_params = model->model->num_params();
   return HDC_OK;
 }
@@ -147,6 +148,42 @@ hdc_status hdc_model_obs_terms(const hdc_model* model, uint32_t* out) {
   return HDC_OK;
 }
 
+// ---- model kind and sampler (docs/design.md, "Baselines") ----
+
+hdc_status hdc_model_kind(const hdc_model* model, const char** out) {
+  static const char* fn = "hdc_model_kind";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  *out = hdc::model_kind_name(model->model->kind());
+  return HDC_OK;
+}
+
+hdc_status hdc_model_sampler(const hdc_model* model, const char** out) {
+  static const char* fn = "hdc_model_sampler";
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = nullptr;
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  *out = model->model->kind() == hdc::ModelKind::Mlp ? "" : hdc::sampler_name(model->model->sampler());
+  return HDC_OK;
+}
+
+hdc_status hdc_model_calls_per_plan(const hdc_model* model, int32_t* out) {
+  static const char* fn = "hdc_model_calls_per_plan";
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = model->model->calls_per_plan();
+  return HDC_OK;
+}
+
+hdc_status hdc_model_execute(const hdc_model* model, int32_t* out) {
+  static const char* fn = "hdc_model_execute";
+  HDC_CHECK_ARG(model, fn, "model is NULL");
+  HDC_CHECK_ARG(out, fn, "out is NULL");
+  *out = model->model->actions_per_plan();
+  return HDC_OK;
+}
+
 hdc_status hdc_model_forward(const hdc_model* model, const float* obs, const float* noisy, const int32_t* levels,
                              float* out) {
   static const char* fn = "hdc_model_forward";
@@ -155,6 +192,9 @@ hdc_status hdc_model_forward(const hdc_model* model, const float* obs, const flo
   HDC_CHECK_ARG(noisy, fn, "noisy is NULL");
   HDC_CHECK_ARG(levels, fn, "levels is NULL");
   HDC_CHECK_ARG(out, fn, "out is NULL");
+  if (model->model->kind() != hdc::ModelKind::DiT)
+    return hdc::capi::fail(HDC_E_INVALID_ARGUMENT, fn,
+                           "the model is an MLP (model.kind \"mlp\"): hdc_model_forward runs the DiT denoiser");
   return hdc::capi::guarded(fn, [&] {
     const hdc::Model& m = *model->model;
     const hdc::ModelConfig& c = m.model_config();

@@ -168,6 +168,11 @@ _sig("hdc_model_goal", _status, _vp, ctypes.POINTER(ctypes.c_int))
 _sig("hdc_model_num_joints", ctypes.c_int32, _vp)
 _sig("hdc_model_joint_name", _status, _vp, ctypes.c_int32, ctypes.POINTER(ctypes.c_char_p))
 _sig("hdc_model_obs_terms", _status, _vp, ctypes.POINTER(ctypes.c_uint32))
+_sig("hdc_model_kind", _status, _vp, ctypes.POINTER(ctypes.c_char_p))
+_sig("hdc_model_sampler", _status, _vp, ctypes.POINTER(ctypes.c_char_p))
+_sig("hdc_model_calls_per_plan", _status, _vp, ctypes.POINTER(ctypes.c_int32))
+_sig("hdc_model_execute", _status, _vp, ctypes.POINTER(ctypes.c_int32))
+_sig("hdc_controller_denoiser_calls", _status, _vp, ctypes.POINTER(ctypes.c_uint64), ctypes.POINTER(ctypes.c_uint64))
 _sig("hdc_controller_default_params", None, _vp)
 _sig("hdc_controller_create", _status, _vp, _vp, ctypes.POINTER(_vp))
 _sig("hdc_controller_free", None, _vp)
@@ -442,6 +447,30 @@ class Model(_Handle):
         _check(_lib.hdc_model_obs_terms(self._handle, ctypes.byref(out)))
         return int(out.value)
 
+    @property
+    def kind(self) -> str:
+        """hdc.config model.kind: "dit" or "mlp" (docs/design.md, "Baselines")."""
+        return _string(_lib.hdc_model_kind, self._handle)
+
+    @property
+    def sampler(self) -> str:
+        """A DiT's inference.sampler ("streaming", "ddpm", "ddim"); "" for an MLP."""
+        return _string(_lib.hdc_model_sampler, self._handle)
+
+    @property
+    def calls_per_plan(self) -> int:
+        """Denoiser calls of one plan: E (streaming), steps (ddpm / ddim), 0 (mlp)."""
+        out = ctypes.c_int32()
+        _check(_lib.hdc_model_calls_per_plan(self._handle, ctypes.byref(out)))
+        return int(out.value)
+
+    @property
+    def execute(self) -> int:
+        """Actions executed per plan: inference.execute (ddpm / ddim), 1 otherwise."""
+        out = ctypes.c_int32()
+        _check(_lib.hdc_model_execute(self._handle, ctypes.byref(out)))
+        return int(out.value)
+
     def check_obs_builder(self, builder: "ObsBuilder") -> None:
         """Raises ShapeError if obs_dim differs from the builder's or action_dim from the
         robot's joint count (hdc_model_check_obs_builder)."""
@@ -486,6 +515,12 @@ class Controller(_Handle):
             raise ShapeError(E_SHAPE, f"out must be a contiguous float32 array of {self.action_dim} values")
         _check(_lib.hdc_controller_step(self._handle, _ptr(o, _f32p), _ptr(out, _f32p)))
         return out
+
+    def denoiser_calls(self) -> tuple:
+        """(denoiser calls, successful steps) since creation (hdc_controller_denoiser_calls)."""
+        calls, ticks = ctypes.c_uint64(), ctypes.c_uint64()
+        _check(_lib.hdc_controller_denoiser_calls(self._handle, ctypes.byref(calls), ctypes.byref(ticks)))
+        return int(calls.value), int(ticks.value)
 
     def faults(self) -> dict:
         """Running fault totals (hdc_controller_faults_get): nonfinite_obs, not_primed,

@@ -1,4 +1,5 @@
-// Controller::step, Controller::reset and DiT::forward do not allocate (float32 and INT8 weights): zero operator-new calls
+// Controller::step, Controller::reset and DiT::forward do not allocate (float32 and INT8 weights; every model kind and
+// sampler: streaming, MLP, DDPM, DDIM): zero operator-new calls
 // (alloc_counter) and no Eigen heap allocation while Eigen's runtime malloc guard is off.
 #include <catch2/catch.hpp>
 
@@ -70,6 +71,52 @@ TEST_CASE("Controller step/reset and DiT forward never allocate", "[nomalloc]") 
       }
       CHECK(scope.count() == 0);
       CHECK(all_ok);
+    }
+  }
+}
+
+// The baseline kinds (docs/design.md, "Baselines"): the MLP and the ddpm / ddim samplers, float32
+// and INT8, stochastic and deterministic, every step of a plan and the planning ticks included.
+TEST_CASE("Controller step/reset never allocate for the MLP, DDPM and DDIM kinds", "[nomalloc]") {
+  for (const char* name : {"tiny_mlp", "tiny_ddpm_x0", "tiny_ddpm_eps", "tiny_ddim"}) {
+    for (int int8 = 0; int8 < 2; ++int8) {
+      INFO(name << (int8 ? " INT8" : " float32"));
+      hdc::SafetensorsFile file =
+          hdc::read_safetensors(std::string(HDC_TEST_DATA_DIR "/parity/") + name + ".safetensors");
+      if (int8)
+        file.tensors = hdc::quantize_int8(hdc::parse_hdc_config(file.metadata.at("hdc.config")).model, file.tensors);
+      const auto model = hdc::Model::from_file(file, name);
+      const bool mlp = model->kind() == hdc::ModelKind::Mlp;
+      CHECK((mlp ? model->mlp().int8_matrices() : model->dit().int8_matrices()) ==
+            (int8 ? (mlp ? model->mlp().num_matrices() : model->dit().num_matrices()) : 0));
+      for (int stochastic = 0; stochastic < 2; ++stochastic) {
+        hdc::ControllerParams p;
+        p.seed = 3;
+        p.sampling = stochastic != 0 ? hdc::Sampling::Stochastic : hdc::Sampling::Deterministic;
+        hdc::Controller c(model, p);
+        const int od = c.obs_dim();
+        std::vector<float> action(static_cast<size_t>(c.action_dim()));
+        std::vector<std::vector<float>> frames;
+        for (int t = 0; t < 30; ++t) frames.push_back(frame(od, static_cast<float>(t)));
+        std::vector<float> bad = frames[0];
+        bad[0] = std::numeric_limits<float>::quiet_NaN();
+        const uint64_t calls_before = c.denoiser_calls();
+
+        hdc_test::AllocationScope scope;
+        bool all_ok = true;
+        {
+          NoEigenMalloc guard;
+          all_ok &= c.step(frames[0].data(), action.data()) == hdc::Status::State;
+          all_ok &= c.reset(frames[0].data()) == hdc::Status::Ok;
+          for (int t = 1; t < 30; ++t) all_ok &= c.step(frames[t].data(), action.data()) == hdc::Status::Ok;
+          all_ok &= c.step(bad.data(), action.data()) == hdc::Status::NonFinite;
+          all_ok &= c.reset(frames[1].data()) == hdc::Status::Ok;
+          all_ok &= c.step(frames[2].data(), action.data()) == hdc::Status::Ok;
+        }
+        CHECK(scope.count() == 0);
+        CHECK(all_ok);
+        CHECK((c.denoiser_calls() > calls_before) == !mlp);  // the planning ticks ran inside the scope
+      }
     }
   }
 }
