@@ -12,6 +12,11 @@
 // "paper-bf16" (paper's weights stored as BF16, which the runtime streams as BF16) and
 // "paper-int8" (paper's weights as INT8 weight-only, hdc::quantize_int8: PyTorch gets their
 // dequantized float32 values).
+//
+// The baselines (docs/design.md, "Baselines"): --kind mlp writes one random MLP ("mlp": T_o 4,
+// 512 x 2 hidden); --sampler ddpm|ddim writes "tiny-SAMPLER" and "paper-SAMPLER" (N = 16,
+// --steps, --execute). Files given with --model run as they are, whatever their kind. Every row
+// reports the measured denoiser calls per tick (mean); PyTorch timing is the streaming DiT's only.
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -119,6 +124,8 @@ void write_random_model(const hdc::HdcConfig& c, const std::string& path, uint64
 
 struct Row {
   std::string model;
+  std::string kind = "dit", sampler = "streaming";
+  double calls_per_tick = 0;  // measured: denoiser calls / ticks
   int evals = 1;
   Stats cpp, torch_tick, torch_net;
   bool has_torch = false;
@@ -128,7 +135,8 @@ struct Row {
   std::string kernel;
 };
 
-Stats time_controller(const std::shared_ptr<const hdc::Model>& m, int e, int warmup, int ticks, size_t* ctrl_bytes) {
+Stats time_controller(const std::shared_ptr<const hdc::Model>& m, int e, int warmup, int ticks, size_t* ctrl_bytes,
+                      double* calls_per_tick) {
   hdc::ControllerParams p;
   p.evals_per_tick = e;
   p.seed = 1;
@@ -139,7 +147,7 @@ Stats time_controller(const std::shared_ptr<const hdc::Model>& m, int e, int war
   for (int f = 0; f < 64; ++f)
     for (int i = 0; i < od; ++i)
       frames[static_cast<size_t>(f) * od + i] =
-          m->dit().obs_mean()[i] + m->dit().obs_std()[i] * std::sin(0.1f * f + static_cast<float>(i));
+          m->obs_mean()[i] + m->obs_std()[i] * std::sin(0.1f * f + static_cast<float>(i));
   std::vector<float> action(static_cast<size_t>(c.action_dim()));
   if (c.reset(frames.data()) != hdc::Status::Ok) fail("controller reset failed");
   for (int t = 0; t < warmup; ++t) c.step(&frames[static_cast<size_t>(t % 64) * od], action.data());
@@ -151,6 +159,7 @@ Stats time_controller(const std::shared_ptr<const hdc::Model>& m, int e, int war
     if (s != hdc::Status::Ok) fail("controller step failed");
   }
   *ctrl_bytes = c.memory_bytes();
+  *calls_per_tick = c.ticks() ? static_cast<double>(c.denoiser_calls()) / static_cast<double>(c.ticks()) : 0.0;
   return stats(ms);
 }
 
@@ -183,6 +192,8 @@ struct BenchRun {
   bool torch = true;
   std::string python = "/usr/bin/python3", json_out, keep, kernel_s = "auto";
   hdc::Kernel kernel = hdc::Kernel::Auto;
+  std::string kind = "dit", sampler = "streaming";  // the random models' (without --model)
+  int steps = 0, execute = 4;                        // steps 0: N for ddpm, 4 for ddim
 };
 
 std::vector<hdc::cli::Option> options() {
@@ -197,6 +208,10 @@ std::vector<hdc::cli::Option> options() {
       {"kernel", "KERNEL", "auto, generic, avx2, avx512 or neon", d.kernel_s},
       {"json", "FILE", "also write the results as JSON to FILE"},
       {"keep", "DIR", "write the random models to DIR and keep them", "a temporary folder, removed"},
+      {"kind", "KIND", "the random models' model.kind: dit or mlp (a random MLP, 512 x 2 hidden)", d.kind},
+      {"sampler", "S", "the random DiTs' inference.sampler: streaming, ddpm or ddim", d.sampler},
+      {"steps", "S", "ddpm / ddim: denoiser calls per plan (ddpm: N = 16; ddim: divides 16)", "16 (ddpm), 4 (ddim)"},
+      {"execute", "K", "ddpm / ddim: actions executed per plan, in [1, 4]", std::to_string(d.execute)},
   };
 }
 
@@ -220,6 +235,21 @@ BenchRun parse_run(const hdc::cli::Args& args) {
                      "--kernel must be auto, generic, avx2, avx512 or neon, got '" + r.kernel_s + "'");
   if (!hdc::kernel_supported(r.kernel))
     throw hdc::Error(hdc::Status::InvalidArgument, "--kernel " + r.kernel_s + " is not supported on this CPU");
+  r.kind = args.get_or("kind", r.kind);
+  r.sampler = args.get_or("sampler", r.sampler);
+  if (r.kind != "dit" && r.kind != "mlp")
+    throw hdc::Error(hdc::Status::InvalidArgument, "--kind must be dit or mlp, got '" + r.kind + "'");
+  if (r.sampler != "streaming" && r.sampler != "ddpm" && r.sampler != "ddim")
+    throw hdc::Error(hdc::Status::InvalidArgument, "--sampler must be streaming, ddpm or ddim, got '" + r.sampler + "'");
+  if (r.kind == "mlp" && args.has("sampler"))
+    throw hdc::Error(hdc::Status::InvalidArgument, "--sampler is for --kind dit (an MLP has no sampler)");
+  r.steps = args.get_int("steps", r.sampler == "ddim" ? 4 : 16, 1, 16);
+  r.execute = args.get_int("execute", r.execute, 1, 4);
+  if ((args.has("steps") || args.has("execute")) && (r.kind == "mlp" || r.sampler == "streaming"))
+    throw hdc::Error(hdc::Status::InvalidArgument, "--steps / --execute are for --sampler ddpm or ddim");
+  if (!r.models.empty() && (args.has("kind") || args.has("sampler")))
+    throw hdc::Error(hdc::Status::InvalidArgument, "--kind / --sampler choose the random models; a --model file "
+                                                   "runs as its hdc.config says");
   return r;
 }
 
@@ -232,7 +262,34 @@ int run(const BenchRun& opt) {
   const hdc::Kernel kernel = opt.kernel;
   namespace fs = std::filesystem;
   fs::path dir;
-  if (models.empty()) {
+  if (models.empty() && (opt.kind == "mlp" || opt.sampler != "streaming")) {
+    dir = keep.empty() ? fs::temp_directory_path() / ("hdc-bench-" + std::to_string(getpid())) : fs::path(keep);
+    fs::create_directories(dir);
+    if (opt.kind == "mlp") {
+      hdc::HdcConfig c;
+      c.model.kind = hdc::ModelKind::Mlp;
+      c.model.obs_dim = 71;
+      c.model.action_dim = 19;
+      c.model.obs_horizon = 4;
+      c.model.action_horizon = 1;
+      c.model.hidden_dim = 512;
+      c.model.n_layers = 2;
+      const std::string p = (dir / "mlp.safetensors").string();
+      write_random_model(c, p, 3);
+      models.push_back(p);
+    } else {
+      for (bool paper : {false, true}) {
+        hdc::HdcConfig c = bench_config(paper);
+        c.inference.sampler = opt.sampler == "ddpm" ? hdc::Sampler::Ddpm : hdc::Sampler::Ddim;
+        c.inference.steps = opt.steps;
+        c.inference.execute = opt.execute;
+        c.validate();  // a --steps that does not fit N = 16 is named here
+        const std::string p = (dir / ((paper ? "paper-" : "tiny-") + opt.sampler + ".safetensors")).string();
+        write_random_model(c, p, paper ? 2 : 1);
+        models.push_back(p);
+      }
+    }
+  } else if (models.empty()) {
     dir = keep.empty() ? fs::temp_directory_path() / ("hdc-bench-" + std::to_string(getpid())) : fs::path(keep);
     fs::create_directories(dir);
     for (bool paper : {false, true}) {
@@ -261,23 +318,40 @@ int run(const BenchRun& opt) {
   for (size_t mi = 0; mi < models.size(); ++mi) {
     const std::string& path = models[mi];
     const std::shared_ptr<const hdc::Model>& m = loaded[mi];
-    const int n_per = m->schedule().num_levels() / m->model_config().action_horizon;
+    const bool mlp = m->kind() == hdc::ModelKind::Mlp;
+    const bool streaming = !mlp && m->sampler() == hdc::Sampler::Streaming;
+    const int n_per = streaming ? m->schedule().num_levels() / m->model_config().action_horizon : 1;
     // A streaming read of a buffer as large as this model's arena, right before its ticks: what
     // the caches give a tick that reads the arena again and again.
-    const double bw_model = hdc_bench::read_gbs(m->dit().weight_bytes(), 20);
-    for (int e : {1, 2}) {
-      if (n_per % e != 0) continue;
+    const double bw_model = hdc_bench::read_gbs(mlp ? m->mlp().weight_bytes() : m->dit().weight_bytes(), 20);
+    // Streaming: E = 1 and 2; the other kinds: their own rule, one row (E shown as 0).
+    for (int e : streaming ? std::vector<int>{1, 2} : std::vector<int>{0}) {
+      if (streaming && n_per % e != 0) continue;
       Row r;
       r.model = fs::path(path).stem().string();
+      r.kind = hdc::model_kind_name(m->kind());
+      r.sampler = mlp ? "" : hdc::sampler_name(m->sampler());
       r.evals = e;
       r.params = m->num_params();
-      r.kernel = hdc::kernel_name(hdc::resolve_kernel(m->dit().kernel()));
+      r.kernel = hdc::kernel_name(hdc::resolve_kernel(m->kernel()));
       std::fprintf(stderr, "hdc-bench: %s E=%d: %d C++ ticks...\n", r.model.c_str(), e, ticks);
-      r.cpp = time_controller(m, e, warmup, ticks, &r.controller_bytes);
+      r.cpp = time_controller(m, e, warmup, ticks, &r.controller_bytes, &r.calls_per_tick);
       r.model_bytes = m->memory_bytes();
-      r.weight_bytes_per_tick = m->dit().encode_bytes() + e * m->dit().decode_bytes();
-      r.macs_per_tick = m->dit().encode_macs() + e * m->dit().decode_macs();
-      if (torch) {
+      if (mlp) {
+        r.weight_bytes_per_tick = m->mlp().forward_bytes();
+        r.macs_per_tick = m->mlp().forward_macs();
+      } else if (streaming) {
+        r.weight_bytes_per_tick = m->dit().encode_bytes() + e * m->dit().decode_bytes();
+        r.macs_per_tick = m->dit().encode_macs() + e * m->dit().decode_macs();
+      } else {  // the mean over the ticks of a plan: one encode + steps decodes every `execute` ticks
+        const int steps = m->calls_per_plan(), k = m->actions_per_plan();
+        r.weight_bytes_per_tick = (m->dit().encode_bytes() + steps * m->dit().decode_bytes()) / k;
+        r.macs_per_tick = (m->dit().encode_macs() + steps * m->dit().decode_macs()) / k;
+      }
+      if (torch && !streaming)
+        std::fprintf(stderr, "hdc-bench: %s: no PyTorch comparison for kind %s / sampler %s (streaming DiTs only)\n",
+                     r.model.c_str(), r.kind.c_str(), r.sampler.c_str());
+      if (torch && streaming) {
         std::fprintf(stderr, "hdc-bench: %s E=%d: %d PyTorch eager ticks...\n", r.model.c_str(), e, torch_ticks);
         const std::string cmd = python + " " + script.string() + " --model '" + path + "' --evals " +
                                 std::to_string(e) + " --ticks " + std::to_string(torch_ticks) + " --warmup " +
@@ -313,14 +387,18 @@ int run(const BenchRun& opt) {
               kernel_s.c_str(), load0.c_str(), load1.c_str());
   std::printf("one core: read %.1f GB/s (512 MB buffer); multiply-adds %.1f G/s (registers only, kernel %s)\n\n",
               bw_dram, mac_rate / 1e9, hdc::kernel_name(hdc::resolve_kernel(kernel)));
-  std::printf("%-10s %2s %9s | %8s %8s %8s %8s | %9s %10s %6s | %7s %6s %7s %5s | %6s %6s %4s | %8s %7s\n", "model", "E",
-              "params", "p50 ms", "p99 ms", "p99.9 ms", "max ms", "torch net", "torch tick", "ratio", "MB/tick",
+  std::printf("%-10s %2s %5s %9s | %8s %8s %8s %8s | %9s %10s %6s | %7s %6s %7s %5s | %6s %6s %4s | %8s %7s\n", "model",
+              "E", "calls", "params", "p50 ms", "p99 ms", "p99.9 ms", "max ms", "torch net", "torch tick", "ratio", "MB/tick",
               "GB/s", "read ms", "%read", "MMAC", "mac ms", "%mac", "model MB", "ctrl KB");
   json jrows = json::array();
   for (size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     const double mb = r.weight_bytes_per_tick / 1e6;
-    const double achieved_gbs = r.weight_bytes_per_tick / (r.cpp.p50 * 1e-3) / 1e9;
+    // ddpm / ddim: the bounds are per-tick means, so they compare with the mean tick (p50 is a
+    // tick that does not plan); every other kind's ticks all do the same work.
+    const bool chunk = r.sampler == "ddpm" || r.sampler == "ddim";
+    const double t_ref = chunk ? r.cpp.mean : r.cpp.p50;
+    const double achieved_gbs = r.weight_bytes_per_tick / (t_ref * 1e-3) / 1e9;
     const double bound_dram = r.weight_bytes_per_tick / (bw_dram * 1e9) * 1e3;
     const double read_ms = r.weight_bytes_per_tick / (bw_at_size[i] * 1e9) * 1e3;
     const double mac_ms = r.macs_per_tick / mac_rate * 1e3;
@@ -330,17 +408,18 @@ int run(const BenchRun& opt) {
       std::snprintf(tt, sizeof tt, "%.3f", r.torch_tick.p50);
       std::snprintf(ratio, sizeof ratio, "%.1fx", r.torch_net.p50 / r.cpp.p50);
     }
-    std::printf("%-10s %2d %9lld | %8.3f %8.3f %8.3f %8.3f | %9s %10s %6s | %7.2f %6.1f %7.3f %4.0f%% | %6.1f %6.3f %3.0f%% | "
+    std::printf("%-10s %2d %5.2f %9lld | %8.3f %8.3f %8.3f %8.3f | %9s %10s %6s | %7.2f %6.1f %7.3f %4.0f%% | %6.1f %6.3f %3.0f%% | "
                 "%8.2f %7.1f\n",
-                r.model.c_str(), r.evals, static_cast<long long>(r.params), r.cpp.p50, r.cpp.p99, r.cpp.p999, r.cpp.max,
-                tn, tt, ratio, mb, achieved_gbs, read_ms, 100 * read_ms / r.cpp.p50, r.macs_per_tick / 1e6, mac_ms,
-                100 * mac_ms / r.cpp.p50, r.model_bytes / 1e6, r.controller_bytes / 1e3);
-    json jr = {{"model", r.model}, {"evals_per_tick", r.evals}, {"num_params", r.params}, {"kernel", r.kernel},
+                r.model.c_str(), r.evals, r.calls_per_tick, static_cast<long long>(r.params), r.cpp.p50, r.cpp.p99, r.cpp.p999, r.cpp.max,
+                tn, tt, ratio, mb, achieved_gbs, read_ms, 100 * read_ms / t_ref, r.macs_per_tick / 1e6, mac_ms,
+                100 * mac_ms / t_ref, r.model_bytes / 1e6, r.controller_bytes / 1e3);
+    json jr = {{"model", r.model}, {"kind", r.kind}, {"sampler", r.sampler}, {"evals_per_tick", r.evals},
+               {"denoiser_calls_per_tick", r.calls_per_tick}, {"num_params", r.params}, {"kernel", r.kernel},
                {"cpp", stats_json(r.cpp)}, {"weight_bytes_per_tick", r.weight_bytes_per_tick},
                {"achieved_gbs_at_p50", achieved_gbs}, {"bound_ms_dram", bound_dram},
                {"read_bandwidth_gbs_at_model_size", bw_at_size[i]}, {"read_bound_ms", read_ms},
-               {"read_bound_fraction_of_p50", read_ms / r.cpp.p50}, {"macs_per_tick", r.macs_per_tick},
-               {"mac_bound_ms", mac_ms}, {"mac_bound_fraction_of_p50", mac_ms / r.cpp.p50},
+               {"read_bound_fraction_of_p50", read_ms / t_ref}, {"macs_per_tick", r.macs_per_tick},
+               {"mac_bound_ms", mac_ms}, {"mac_bound_fraction_of_p50", mac_ms / t_ref},
                {"model_bytes", r.model_bytes}, {"controller_bytes", r.controller_bytes}};
     if (r.has_torch) {
       jr["torch_network"] = stats_json(r.torch_net);
@@ -349,7 +428,10 @@ int run(const BenchRun& opt) {
     }
     jrows.push_back(jr);
   }
-  std::printf("\ntorch net = PyTorch eager encode + E decodes (no_grad, 1 thread), p50 over %d ticks; torch tick = "
+  std::printf("\nE = evals per tick of a streaming model (0: not streaming); calls = measured denoiser calls per "
+              "tick (mean; ddpm / ddim plan every `execute` ticks, so their p50 is a non-planning tick and p99 the "
+              "planning one, and their GB/s, %%read and %%mac (JSON: *_p50) use the mean tick; an MLP has none).\n");
+  std::printf("torch net = PyTorch eager encode + E decodes (no_grad, 1 thread), p50 over %d ticks; torch tick = "
               "the full reference streaming tick (hdc_training.streaming); ratio = torch net p50 / C++ p50.\n"
               "MB/tick = weight bytes a tick reads; GB/s = MB/tick / p50; read ms = MB/tick / the median streaming read "
               "of a buffer the arena's size (what the caches give), %%read = read ms / p50; MMAC = multiply-adds of the "
