@@ -144,3 +144,37 @@ def test_from_config_and_errors():
         ChunkPolicy(m, SCHED, "ddpm", 10, 0)
     with pytest.raises(RuntimeError):
         ChunkPolicy(m, SCHED, "ddpm", 10, 1).step(torch.zeros(5))
+
+
+def test_committed_baseline_fixtures_regenerate_bit_identically(tmp_path):
+    """tests/data/parity/tiny_{mlp,ddpm_x0,ddpm_eps,ddim} are what fixtures --set baselines writes."""
+    import os
+
+    from hdc_training.fixtures import SETS, write_fixture
+
+    data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "data", "parity")
+    for spec in SETS["baselines"]:
+        write_fixture(spec, str(tmp_path))
+        for suffix in (".safetensors", ".cases.safetensors"):
+            name = spec["name"] + suffix
+            with open(tmp_path / name, "rb") as a, open(os.path.join(data, name), "rb") as b:
+                assert a.read() == b.read(), f"{name} is stale: python3 -m hdc_training.fixtures --set baselines"
+
+
+def test_baseline_fixture_actions_follow_the_tick_rule():
+    """The committed ddpm / ddim streams are ChunkPolicy's: re-run them from the committed model."""
+    import os
+
+    from hdc_training import safetensors_io
+    from hdc_training.export import load_safetensors
+
+    data = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "data", "parity")
+    for name in ("tiny_ddpm_x0", "tiny_ddpm_eps", "tiny_ddim"):
+        m, cfg = load_safetensors(os.path.join(data, name + ".safetensors"))
+        cases, _ = safetensors_io.load(os.path.join(data, name + ".cases.safetensors"))
+        pol = ChunkPolicy.from_config(m, cfg, stochastic=False)
+        pol.reset(cases["stream_obs"][0])
+        got = torch.stack([pol.step(o) for o in cases["stream_obs"][1:]])
+        assert torch.equal(got, cases["stream_actions"]), name
+        inf = cfg["inference"]
+        assert pol.denoiser_calls == -(-50 // inf["execute"]) * inf["steps"]
