@@ -280,6 +280,38 @@ TEST_CASE("ddim: forward and deterministic sampling parity with ChunkPolicy", "[
   CHECK(m->actions_per_plan() == 1);
 }
 
+// Stochastic sampling: ChunkPolicy(hdc_seed = 7) draws from hdc::Rng's stream in the runtime's
+// order, so a controller with seed 7 reproduces stream_actions_stochastic.
+TEST_CASE("ddpm/ddim: stochastic sampling parity with ChunkPolicy (hdc::Rng stream)", "[ddpm][ddim][parity]") {
+  for (const char* name : {"tiny_ddpm_x0", "tiny_ddpm_eps", "tiny_ddim"}) {
+    INFO(name);
+    const auto model = hdc::Model::load(kParity + "/" + name + ".safetensors");
+    const auto cases = hdc::read_safetensors(kParity + "/" + name + ".cases.safetensors");
+    const auto& obs = tensor(cases, "stream_obs");
+    const auto& act = tensor(cases, "stream_actions_stochastic");
+    const auto& det = tensor(cases, "stream_actions");
+    hdc::ControllerParams p;
+    p.seed = 7;
+    p.sampling = hdc::Sampling::Stochastic;
+    hdc::Controller c(model, p);
+    const int od = c.obs_dim(), ad = c.action_dim(), ticks = static_cast<int>(act.shape.at(0));
+    std::vector<float> a(static_cast<size_t>(ad));
+    double err = 0.0, from_det = 0.0;
+    for (int episode = 0; episode < 2; ++episode) {  // reset re-seeds: the second episode repeats the first
+      REQUIRE(c.reset(&obs.data[0]) == hdc::Status::Ok);
+      for (int t = 0; t < ticks; ++t) {
+        REQUIRE(c.step(&obs.data[static_cast<size_t>(t + 1) * od], a.data()) == hdc::Status::Ok);
+        for (int j = 0; j < ad; ++j) {
+          err = std::max(err, double(std::abs(a[j] - act.data[size_t(t) * ad + j])));
+          from_det = std::max(from_det, double(std::abs(a[j] - det.data[size_t(t) * ad + j])));
+        }
+      }
+    }
+    CHECK(err <= 1e-5);
+    CHECK(from_det > 1e-3);  // the noise matters: this is not the deterministic stream
+  }
+}
+
 // ------------------------------------------------------------- ChunkSampler against formulas
 
 namespace {

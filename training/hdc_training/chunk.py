@@ -14,8 +14,10 @@ Tick rule: step(obs) appends obs to the history; when no plan is pending (after 
 `execute` actions of the plan used) it plans; it returns plan action [used++], denormalized.
 reset(obs) fills the history and drops the plan.
 
-The C++ runtime draws its noise from its own generator (hdc::Rng), so only the deterministic
-sampling ("sampling": "deterministic") reproduces the C++ action sequence.
+Noise: a torch.Generator (any stream), or hdc_seed=S: HdcRng, the C++ runtime's own generator
+(include/hdc/rng.h: xoshiro256** seeded through splitmix64, Marsaglia's polar method) re-seeded
+with S at every reset, drawn in the runtime's order (x_N row-major, then each DDPM step's σ·z
+row-major) — so stochastic sampling reproduces hdc::Controller with ControllerParams.seed = S.
 """
 from __future__ import annotations
 
@@ -28,6 +30,63 @@ from .model import DiT
 from .schedule import NoiseSchedule
 
 SAMPLERS = ("ddpm", "ddim")
+_M64 = (1 << 64) - 1
+
+
+class HdcRng:
+    """hdc::Rng (include/hdc/rng.h) bit for bit: the same seed gives the same doubles."""
+
+    def __init__(self, seed: int = 0) -> None:
+        self.reseed(seed)
+
+    def reseed(self, seed: int) -> None:
+        x = seed & _M64
+        s = []
+        for _ in range(4):  # splitmix64
+            x = (x + 0x9E3779B97F4A7C15) & _M64
+            z = x
+            z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _M64
+            z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _M64
+            s.append(z ^ (z >> 31))
+        self.s = s
+        self.spare: Optional[float] = None
+
+    @staticmethod
+    def _rotl(x: int, k: int) -> int:
+        return ((x << k) | (x >> (64 - k))) & _M64
+
+    def next_u64(self) -> int:
+        s = self.s
+        result = (self._rotl((s[1] * 5) & _M64, 7) * 9) & _M64
+        t = (s[1] << 17) & _M64
+        s[2] ^= s[0]
+        s[3] ^= s[1]
+        s[1] ^= s[2]
+        s[0] ^= s[3]
+        s[2] ^= t
+        s[3] = self._rotl(s[3], 45)
+        return result
+
+    def uniform(self) -> float:
+        return (self.next_u64() >> 11) * 2.0 ** -53
+
+    def normal(self) -> float:
+        if self.spare is not None:
+            v, self.spare = self.spare, None
+            return v
+        while True:
+            u = 2.0 * self.uniform() - 1.0
+            v = 2.0 * self.uniform() - 1.0
+            s = u * u + v * v
+            if 0.0 < s < 1.0:
+                break
+        m = math.sqrt(-2.0 * math.log(s) / s)
+        self.spare = v * m
+        return u * m
+
+    def normals(self, shape) -> torch.Tensor:
+        n = math.prod(shape)
+        return torch.tensor([self.normal() for _ in range(n)], dtype=torch.float64).reshape(shape)
 
 
 def level_sequence(num_levels: int, sampler: str, steps: int) -> list[tuple[int, int]]:
@@ -47,7 +106,8 @@ def level_sequence(num_levels: int, sampler: str, steps: int) -> list[tuple[int,
 
 class ChunkPolicy:
     def __init__(self, model: DiT, schedule: NoiseSchedule, sampler: str = "ddpm", steps: Optional[int] = None,
-                 execute: int = 1, stochastic: bool = True, generator: Optional[torch.Generator] = None) -> None:
+                 execute: int = 1, stochastic: bool = True, generator: Optional[torch.Generator] = None,
+                 hdc_seed: Optional[int] = None) -> None:
         c = model.config
         if steps is None:
             steps = schedule.num_levels
@@ -57,6 +117,8 @@ class ChunkPolicy:
         self.model, self.schedule = model.eval(), schedule
         self.sampler, self.steps, self.execute = sampler, steps, execute
         self.stochastic, self.generator = stochastic, generator
+        self.hdc_seed = hdc_seed
+        self.rng = HdcRng(hdc_seed) if hdc_seed is not None else None
         self.history: Optional[torch.Tensor] = None  # [T_o, obs_dim], normalized
         self.plan: Optional[torch.Tensor] = None     # [T_a, action_dim], normalized
         self.used = 0
@@ -80,8 +142,12 @@ class ChunkPolicy:
     def reset(self, obs) -> None:
         self.history = self._normalize(obs).expand(self.model.config.obs_horizon, -1).clone()
         self.plan, self.used = None, 0
+        if self.rng is not None:  # the runtime re-seeds at every reset
+            self.rng.reseed(self.hdc_seed)
 
     def _noise(self, shape) -> torch.Tensor:
+        if self.rng is not None:
+            return self.rng.normals(shape)
         return torch.randn(shape, generator=self.generator, dtype=torch.float64)
 
     @torch.no_grad()

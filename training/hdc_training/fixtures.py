@@ -10,8 +10,9 @@ DIR/NAME.cases.safetensors with F32 tensors
 Set "baselines" writes the tiny models of the other kinds (docs/design.md, "Baselines"): an
 MLP (cases obs [B, T_o, obs_dim], out [B, action_dim], stream_obs, stream_actions of MLPPolicy)
 and DiTs with inference.sampler ddpm (x0 and epsilon prediction) and ddim (cases as for the
-DiT, stream_actions of ChunkPolicy with stochastic=False: the C++ runtime draws its noise from
-its own generator, so only deterministic sampling is compared action for action).
+DiT, stream_actions of ChunkPolicy with stochastic=False; the C++ runtime draws its noise from
+its own generator, hdc::Rng; ChunkPolicy(hdc_seed=7) reproduces it, so the ddpm / ddim cases
+also hold stream_actions_stochastic, the stochastic stream of a controller with seed 7).
 
 Set "h1" instead writes small random models shaped for the H1 (hdc.config "observation" from
 robots/h1/h1.json, action statistics = the home pose) and no cases:
@@ -112,6 +113,9 @@ SETS: Dict[str, List[dict]] = {
     ],
 }
 
+# The controller seed of the baselines' stochastic streams (stream_actions_stochastic).
+STOCHASTIC_SEED = 7
+
 H1_SPEC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "robots", "h1", "h1.json")
 
 
@@ -208,6 +212,10 @@ def write_fixture(spec: dict, out_dir: str, batch: int = 6, ticks: int = 50) -> 
 
     cases = {"obs": obs, "noisy": noisy, "levels": levels.float(), "out": out,
              "stream_obs": stream_obs, "stream_actions": actions}
+    if sampler != "streaming":  # stochastic too: ChunkPolicy draws from hdc::Rng's stream
+        pol = ChunkPolicy.from_config(m, hdc_config, stochastic=True, hdc_seed=STOCHASTIC_SEED)
+        pol.reset(stream_obs[0])
+        cases["stream_actions_stochastic"] = torch.stack([pol.step(stream_obs[i + 1]) for i in range(ticks)])
     safetensors_io.save(cases, os.path.join(out_dir, spec["name"] + ".cases.safetensors"),
                         {"ticks": str(ticks), "source": "hdc_training.fixtures"})
 

@@ -178,3 +178,32 @@ def test_baseline_fixture_actions_follow_the_tick_rule():
         assert torch.equal(got, cases["stream_actions"]), name
         inf = cfg["inference"]
         assert pol.denoiser_calls == -(-50 // inf["execute"]) * inf["steps"]
+
+
+def test_hdc_rng_is_seeded_and_normal():
+    """HdcRng mirrors hdc::Rng (the C++ parity test tiny_ddpm_* stream_actions_stochastic checks
+    it bit for bit); here: seeding, re-seeding, the spare of the polar method, the moments."""
+    from hdc_training.chunk import HdcRng
+
+    a, b = HdcRng(3), HdcRng(3)
+    xs = [a.normal() for _ in range(4001)]
+    assert xs == [b.normal() for _ in range(4001)]
+    a.reseed(3)
+    assert a.normal() == xs[0] and a.normal() == xs[1]
+    assert HdcRng(4).normal() != xs[0]
+    t = torch.tensor(xs)
+    assert abs(t.mean().item()) < 0.06 and abs(t.std().item() - 1) < 0.05
+    assert all(0 <= HdcRng(9).uniform() < 1 for _ in range(10))
+
+
+def test_stochastic_chunk_policy_with_hdc_seed_repeats_after_reset():
+    m = random_model(CFG, 7)
+    pol = ChunkPolicy(m, SCHED, "ddpm", 10, 2, stochastic=True, hdc_seed=5)
+    pol.reset(torch.zeros(5))
+    obs = [torch.randn(5) for _ in range(5)]
+    first = [pol.step(o) for o in obs]
+    pol.reset(torch.zeros(5))
+    assert all(torch.equal(x, pol.step(o)) for x, o in zip(first, obs))
+    det = ChunkPolicy(m, SCHED, "ddpm", 10, 2, stochastic=False)
+    det.reset(torch.zeros(5))
+    assert not torch.equal(first[0], det.step(obs[0]))
