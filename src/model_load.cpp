@@ -106,7 +106,8 @@ void check_model_tensors(const HdcConfig& config, const std::map<std::string, Te
 Model::Model(const HdcConfig& config, const std::map<std::string, Tensor>& tensors, const std::string& source,
              Kernel kernel)
     : config_(checked(config, tensors, source)),
-      schedule_(config.schedule) {
+      // An MLP has no schedule: the default one stands in (schedule() is unused for it).
+      schedule_(config.model.kind == ModelKind::Mlp ? ScheduleConfig{} : config.schedule) {
   if (config.model.kind == ModelKind::Mlp)
     mlp_ = std::make_unique<Mlp>(config.model, tensors, kernel);
   else
