@@ -50,6 +50,7 @@ class ControllerPolicy final : public SimPolicy {
   std::string name() const override { return name_; }
   Status reset(const RobotState& state) override;
   Status act(const RobotState& state, double t, Eigen::Ref<Eigen::VectorXd> targets) override;
+  uint64_t denoiser_calls() const noexcept override { return controller_.denoiser_calls(); }
 
   const Controller& controller() const noexcept { return controller_; }
   const ObservationBuilder& observation_builder() const noexcept { return builder_; }

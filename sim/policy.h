@@ -36,6 +36,9 @@ class SimPolicy : public Policy {
     sim_ = &sim;
     ref_ = &ref;
   }
+  // Network denoiser calls since construction (a DiT model's; 0 for an MLP, the oracle, PD):
+  // what a tick costs beyond the observation, for the tools' reports.
+  virtual uint64_t denoiser_calls() const noexcept { return 0; }
 
  protected:
   bool bound() const noexcept { return sim_ != nullptr && ref_ != nullptr; }

@@ -364,6 +364,8 @@ nlohmann::json report_json(const EvalReport& r) {
   j["tick_ms_p50"] = num(1000.0 * median(r.tick_seconds));
   j["tick_ms_p99"] = num(1000.0 * percentile(r.tick_seconds, 0.99));
   j["ticks"] = r.tick_seconds.size();
+  j["denoiser_calls_per_tick"] =
+      r.tick_seconds.empty() ? 0.0 : static_cast<double>(r.denoiser_calls) / static_cast<double>(r.tick_seconds.size());
   nlohmann::json per = nlohmann::json::array();
   for (const auto& m : r.motions)
     per.push_back({{"name", m.name},

@@ -134,11 +134,13 @@ struct EvalReport {
   std::string dr_terms = "all";      // --dr-terms
   std::string obs_noise_terms = "all";  // --obs-noise-terms
   std::string sampling = "model";       // --sampling, or "model" (each model's own)
+  uint64_t denoiser_calls = 0;          // the policy's network denoiser calls over all ticks
 };
 
 // design.md's JSON: policy, env, motions, success_rate, mpjpe_g_mm, mpjpe_mm, acc_mm, vel_mm,
 // tick_ms_p50, per_motion[{name, success, frames, mpjpe_g_mm, mpjpe_mm}], plus the same
-// metrics over the successful motions ("succ") and a few extras (seed, tick_ms_p99).
+// metrics over the successful motions ("succ") and a few extras (seed, tick_ms_p99,
+// denoiser_calls_per_tick: the mean over all ticks, 0 for an MLP or the oracle).
 nlohmann::json report_json(const EvalReport& report);
 // The table: a header line and one row (Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel, tick).
 std::string report_table(const EvalReport& report);

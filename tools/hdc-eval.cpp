@@ -71,7 +71,9 @@ int run(const EvalRun& r) {
   const long total = static_cast<long>(motions.size());
   for (size_t i = 0; i < motions.size(); ++i) {
     progress.update(static_cast<long>(i), total, "failed " + std::to_string(failures) + "  " + motion_name(r.files[i].path));
+    const uint64_t calls0 = policy->denoiser_calls();
     TrackResult t = track_motion(sim, *policy, motions[i], motion_name(r.files[i].path), i, {}, max_frames);
+    report.denoiser_calls += policy->denoiser_calls() - calls0;
     failures += t.metrics.success ? 0 : 1;
     report.motions.push_back(t.metrics);
     report.tick_seconds.insert(report.tick_seconds.end(), t.tick_seconds.begin(), t.tick_seconds.end());

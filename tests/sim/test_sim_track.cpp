@@ -54,10 +54,12 @@ fs::path temp_dir() {
   return d;
 }
 
-// A tiny random DiT with the design.md tensor names and an observation section for the H1.
+// A tiny random model with the design.md tensor names and an observation section for the H1.
 // latency: the model's "observation.latency" (a JSON value, null = absent); true adds one obs value.
+// kind: "hdc" (the streaming DiT), "ddpm" / "ddim" (the same DiT, full-sequence sampling) or "mlp"
+// (design.md "Baselines").
 std::string write_tiny_model(const std::string& path, const std::string& goal, const std::string& robot_name = "unitree_h1",
-                             const nlohmann::json& latency = nullptr) {
+                             const nlohmann::json& latency = nullptr, const std::string& kind = "hdc") {
   const int d = 16, ffn = 32, to = 2, ta = 2, ad = 19;
   const auto& spec = robot()->spec();
   const int J = goal == "3point" ? 3 : 23;
@@ -88,6 +90,14 @@ std::string write_tiny_model(const std::string& path, const std::string& goal, c
       add(p + ".norm" + std::to_string(i) + ".bias", {d}, 0.0);
     }
   };
+  if (kind == "mlp") {  // [T_o·obs_dim] -> 2 hidden layers of d -> action_dim
+    add("layers.0.weight", {d, to * od}, 0.1);
+    add("layers.0.bias", {d}, 0.01);
+    add("layers.1.weight", {d, d}, 0.2);
+    add("layers.1.bias", {d}, 0.01);
+    add("layers.2.weight", {ad, d}, 0.1);
+    add("layers.2.bias", {ad}, 0.01);
+  } else {
   add("obs_emb.weight", {d, od}, 0.1);
   add("obs_emb.bias", {d}, 0.01);
   add("obs_pos_emb", {to, d}, 0.1);
@@ -109,6 +119,7 @@ std::string write_tiny_model(const std::string& path, const std::string& goal, c
   add("ln_f.bias", {d}, 0.0);
   add("head.weight", {ad, d}, 0.1);
   add("head.bias", {ad}, 0.01);
+  }
   add("norm.obs_mean", {od}, 0.0);
   add("norm.obs_std", {od}, 0.0, 1.0);
   add("norm.act_std", {ad}, 0.0, 0.02);
@@ -121,7 +132,7 @@ std::string write_tiny_model(const std::string& path, const std::string& goal, c
   for (const auto& j : spec.joints) obs["joints"].push_back(j.name);
   obs["bodies"] = goal == "3point" ? spec.three_point : spec.full;
   if (!latency.is_null()) obs["latency"] = latency;
-  const nlohmann::json cfg = {
+  nlohmann::json cfg = {
       {"model", {{"obs_dim", od}, {"action_dim", ad}, {"obs_horizon", to}, {"action_horizon", ta}, {"d_model", d},
                  {"n_heads", 2}, {"n_enc_layers", 1}, {"n_dec_layers", 1}, {"ffn_dim", ffn}, {"prediction", "x0"}}},
       {"schedule", {{"num_levels", 4}, {"beta_schedule", "squaredcos_cap_v2"}, {"beta_start", 0.0001},
@@ -130,6 +141,13 @@ std::string write_tiny_model(const std::string& path, const std::string& goal, c
       {"observation", obs},
       {"robot", robot_name},
       {"control_hz", 50}};
+  if (kind == "ddpm") cfg["inference"] = {{"sampler", "ddpm"}, {"steps", 4}, {"execute", 2}};  // a plan every 2 ticks
+  if (kind == "ddim") cfg["inference"] = {{"sampler", "ddim"}, {"steps", 2}, {"execute", 1}};  // a plan every tick
+  if (kind == "mlp") {
+    cfg["model"] = {{"kind", "mlp"}, {"obs_dim", od}, {"action_dim", ad}, {"obs_horizon", to}, {"hidden_dim", d}, {"n_layers", 2}};
+    cfg.erase("schedule");
+    cfg.erase("inference");
+  }
   hdc::write_safetensors(path, t, {{"hdc.config", cfg.dump()}});
   return path;
 }
@@ -217,6 +235,32 @@ TEST_CASE("track: weights-file policy runs through Controller and ObservationBui
 
 // The shipped models fit the H1 and its goal sets, and the README's demo stays true: HDC-full
 // tracks the committed wave motion to the end (nominal simulator, seed 0, as hdc-track runs it).
+TEST_CASE("track: every model kind (hdc, mlp, ddpm, ddim) runs closed loop through ControllerPolicy", "[sim][track][mlp][ddpm][ddim]") {
+  const fs::path dir = temp_dir();
+  const hdc::ReferenceMotion ref(wave_clip(0.4), robot(), 0.02);
+  // Denoiser calls per tick by the tick rule: streaming E = 1; ddpm 4 calls per plan, a plan per
+  // 2 ticks; ddim 2 calls every tick; the MLP none.
+  for (const auto& [kind, calls_per_tick] : std::vector<std::pair<std::string, double>>{
+           {"hdc", 1.0}, {"mlp", 0.0}, {"ddpm", 2.0}, {"ddim", 2.0}}) {
+    INFO(kind);
+    const std::string w = write_tiny_model((dir / (kind + ".safetensors")).string(), "3point", "unitree_h1", nullptr, kind);
+    Sim sim(sim_model(), SimOptions::for_env(Env::Dr, 3));
+    ControllerPolicyOptions po;
+    po.seed = 3;
+    ControllerPolicy p(w, robot(), ref, po);
+    const TrackResult r = track_motion(sim, p, ref, "wave", 1);
+    CHECK(r.metrics.frames == ref.num_frames());  // near home (act_std 0.02): stands the 0.4 s
+    CHECK(std::isfinite(r.metrics.sums.mpjpe_g_mm()));
+    const double ticks = static_cast<double>(r.tick_seconds.size());
+    CHECK(static_cast<double>(p.denoiser_calls()) == Approx(calls_per_tick * ticks).margin(2.0));
+    // The same seed gives the same run (stochastic DDPM / DDIM draw from the controller's seed).
+    Sim sim2(sim_model(), SimOptions::for_env(Env::Dr, 3));
+    ControllerPolicy p2(w, robot(), ref, po);
+    CHECK(track_motion(sim2, p2, ref, "wave", 1).metrics.sums.mpjpe_g_mm() == r.metrics.sums.mpjpe_g_mm());
+  }
+  fs::remove_all(dir);
+}
+
 TEST_CASE("track: shipped weights load for the H1, HDC-full tracks the README demo motion", "[sim][track]") {
   const auto ref = hdc::ReferenceMotion::load_csv(HDC_SOURCE_DIR "/examples/motions/train_00002_wave.csv", robot());
   const SimOptions o = SimOptions::for_env(Env::Clean, 0);
