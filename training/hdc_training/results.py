@@ -5,6 +5,7 @@
     /usr/bin/python3 -m hdc_training.results --by-latency results/h1-full-val-dr.json [...]
     /usr/bin/python3 -m hdc_training.results --by-dr results/s*/h1-full-*-dr.json [--top 8]
     /usr/bin/python3 -m hdc_training.results --summary results/*.json --out docs/results/X.json
+    /usr/bin/python3 -m hdc_training.results --seeds docs/results/X.json [--policies a,b] [--splits …] [--envs …]
 
 Files are named LABEL-SPLIT-ENV.json (scripts/eval-matrix.sh). One table per split: a row per
 policy and setting with Succ, E_g-mpjpe, E_mpjpe, E_acc, E_vel (mm, mm/frame², mm/frame, pooled
@@ -16,7 +17,10 @@ reference policy (success ratio, E_mpjpe ratio) that the issue's targets are sta
 dr: latency, friction, COM offset, each body's mass scale, each joint's kp / kd scale) by how
 strongly it goes with a fall, then crosses the strongest one with the latency.
 --summary writes one compact JSON row per run (file name, policy, env, seed, motions, the
-columns above; no per-motion data): the data behind a table over many runs, small enough to keep.
+columns above, tick p99 and denoiser calls per tick; no per-motion data): the data behind a table
+over many runs, small enough to keep. --seeds renders such a summary of LABEL-SPLIT-ENV-sSEED.json
+runs as one row per policy: Succ mean ± sd over the seeds and the mean E_g-mpjpe per split and
+setting, the tick p50 / p99 and the denoiser calls per tick (docs/results.md, Table 2b).
 """
 from __future__ import annotations
 
@@ -157,7 +161,7 @@ def dr_table(files: List[Path], top: int = 8, cross: Optional[str] = None) -> st
     return "\n".join(rows)
 
 
-SUMMARY_KEYS = ("policy", "env", "seed", "motions", "ticks") + COLUMNS + ("tick_ms_p99",)
+SUMMARY_KEYS = ("policy", "env", "seed", "motions", "ticks") + COLUMNS + ("tick_ms_p99", "denoiser_calls_per_tick")
 
 
 def summary(files: List[Path]) -> dict:
@@ -172,6 +176,69 @@ def summary(files: List[Path]) -> dict:
                 raise ValueError(f"{f}: missing field '{k}' (not an hdc-eval --json file?)")
         rows.append({"file": Path(f).name, **{k: d.get(k) for k in SUMMARY_KEYS}})
     return {"format": "hdc-eval-summary-v1", "runs": rows}
+
+
+def parse_run_name(name: str, splits: Sequence[str]) -> Optional[tuple]:
+    """(label, split, env, seed) of LABEL-SPLIT-ENV-sSEED.json for one of `splits` (a label and a
+    split may contain '-'), None when the name has none of them; ValueError when it is not so named."""
+    import re
+    if not re.fullmatch(r".+-(clean|dr|dr_noise)-s\d+\.json", name):
+        raise ValueError(f"{name}: not named LABEL-SPLIT-ENV-sSEED.json")
+    for split in splits:
+        m = re.fullmatch(rf"(.+)-{re.escape(split)}-(clean|dr|dr_noise)-s(\d+)\.json", name)
+        if m:
+            return m.group(1), split, m.group(2), int(m.group(3))
+    return None
+
+
+def seed_groups(summary_: dict, splits: Sequence[str]) -> Dict[tuple, List[dict]]:
+    """{(label, split, env): [rows over seeds]} of a --summary JSON of LABEL-SPLIT-ENV-sSEED.json runs."""
+    if not isinstance(summary_, dict) or summary_.get("format") != "hdc-eval-summary-v1":
+        raise ValueError("not an hdc_training.results --summary file (format hdc-eval-summary-v1)")
+    groups: Dict[tuple, List[dict]] = {}
+    for r in summary_["runs"]:
+        key = parse_run_name(r["file"], splits)
+        if key is not None:
+            groups.setdefault(key[:3], []).append(r)
+    return groups
+
+
+def _mean_sd(v: List[float]) -> tuple:
+    m = sum(v) / len(v)
+    sd = (sum((x - m) ** 2 for x in v) / (len(v) - 1)) ** 0.5 if len(v) > 1 else 0.0
+    return m, sd
+
+
+def seeds_table(summary_: dict, policies: List[str], splits: List[str], envs: List[str],
+                names: Optional[Dict[str, str]] = None) -> str:
+    """One row per policy: per split and setting 'Succ mean ± sd % / E_g-mpjpe mm' over the seeds,
+    then the pooled tick p50 / p99 (means over runs) and the denoiser calls per tick."""
+    g = seed_groups(summary_, splits)
+    names = names or {}
+    head = ["policy"] + [f"{s} {e}" for s in splits for e in envs] + ["tick p50 / p99 (ms)", "denoiser calls / tick"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for p in policies:
+        cells, all_rows = [names.get(p, p)], []
+        for s in splits:
+            for e in envs:
+                rows = g.get((p, s, e), [])
+                all_rows += rows
+                if not rows:
+                    cells.append("–")
+                    continue
+                m, sd = _mean_sd([100.0 * r["success_rate"] for r in rows])
+                eg = [r["mpjpe_g_mm"] for r in rows if r["mpjpe_g_mm"] is not None]
+                cells.append(f"{m:.1f} ± {sd:.1f} % / {_f(sum(eg) / len(eg) if eg else None, 1)}")
+        if not all_rows:
+            raise ValueError(f"no runs of policy '{p}' in the summary")
+        p50 = [r["tick_ms_p50"] for r in all_rows if r.get("tick_ms_p50") is not None]
+        p99 = [r["tick_ms_p99"] for r in all_rows if r.get("tick_ms_p99") is not None]
+        calls = [r["denoiser_calls_per_tick"] for r in all_rows if r.get("denoiser_calls_per_tick") is not None]
+        cells.append(f"{_f(sum(p50) / len(p50) if p50 else None, 3)} / {_f(sum(p99) / len(p99) if p99 else None, 3)}")
+        cells.append(_f(sum(calls) / len(calls) if calls else None, 2))
+        lines.append("| " + " | ".join(cells) + " |")
+    n_seeds = sorted({len(v) for v in g.values()})
+    return "\n".join(lines) + f"\n\n(Succ mean ± sd over {'/'.join(map(str, n_seeds))} seeds / E_g-mpjpe mean, mm)\n"
 
 
 def render(dir_: Path, policies: List[str], splits: List[str], envs: List[str], reference: str) -> str:
@@ -194,11 +261,13 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--envs", default="clean,dr,dr_noise")
     ap.add_argument("--reference", default="oracle")
     ap.add_argument("--summary", nargs="+", type=Path, metavar="JSON", help="one compact JSON row per run")
+    ap.add_argument("--seeds", type=Path, metavar="SUMMARY", help="a --summary file of LABEL-SPLIT-ENV-sSEED.json runs: "
+                    "mean ± sd over the seeds, one row per policy")
     ap.add_argument("--out", type=Path)
     a = ap.parse_args(argv)
-    if sum(x is not None for x in (a.dir, a.by_latency, a.by_dr, a.summary)) != 1:
-        print("hdc-results: error: give one of --dir (Table 1), --by-latency (latency bins), --by-dr (DR samples) "
-              "or --summary (compact rows)", file=sys.stderr)
+    if sum(x is not None for x in (a.dir, a.by_latency, a.by_dr, a.summary, a.seeds)) != 1:
+        print("hdc-results: error: give one of --dir (Table 1), --by-latency (latency bins), --by-dr (DR samples), "
+              "--summary (compact rows) or --seeds (over seeds)", file=sys.stderr)
         return 2
     if not a.bin_ms > 0:
         print(f"hdc-results: error: --bin-ms must be > 0, got {a.bin_ms}", file=sys.stderr)
@@ -206,6 +275,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         if a.summary:
             text = json.dumps(summary(a.summary), indent=1) + "\n"
+        elif a.seeds:
+            try:
+                sm = json.loads(a.seeds.read_text())
+            except (OSError, json.JSONDecodeError) as e:
+                raise ValueError(f"{a.seeds}: cannot read ({e})") from e
+            text = seeds_table(sm, a.policies.split(","), a.splits.split(","), a.envs.split(","))
         elif a.by_latency:
             text = latency_table(a.by_latency, a.bin_ms)
         elif a.by_dr:

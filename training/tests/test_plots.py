@@ -79,3 +79,18 @@ def test_tracking_figure(tmp_path):
                                "--out", str(out)]) == 0
     w, h = png_size(out)
     assert (w, h) == (1100, 396)
+
+
+def test_plot_seeds_draws_mean_and_sd(tmp_path: Path) -> None:
+    import json
+    rows = [{"file": f"{p}-{s}-{e}-s{seed}.json", "success_rate": 0.5 + 0.1 * seed, "mpjpe_g_mm": 20.0}
+            for p in ("h1-full", "baseline-mlp-full") for s in ("val", "real-punch") for e in ("clean", "dr")
+            for seed in (1, 2)]
+    sm = tmp_path / "sm.json"
+    sm.write_text(json.dumps({"format": "hdc-eval-summary-v1", "runs": rows}))
+    out = tmp_path / "t2b.png"
+    assert plot_results.main(["--seeds", str(sm), "--policies", "h1-full,baseline-mlp-full", "--splits", "val,real-punch",
+                              "--envs", "clean,dr", "--names", "baseline-mlp-full=MLP", "--out", str(out)]) == 0
+    assert out.stat().st_size > 10000
+    assert plot_results.main(["--seeds", str(sm), "--policies", "nothing", "--splits", "val", "--envs", "dr",
+                              "--out", str(out)]) == 2

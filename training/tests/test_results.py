@@ -34,7 +34,8 @@ def test_summary_keeps_one_row_per_run(tmp_path: Path, capsys) -> None:
     rows = json.loads(out.read_text())["runs"]
     assert rows == [{"file": "oracle-val-dr.json", "policy": "oracle", "env": "dr", "seed": 3, "motions": 4,
                      "ticks": None, "success_rate": 1.0, "mpjpe_g_mm": 20.0, "mpjpe_mm": 10.0, "acc_mm": 0.5,
-                     "vel_mm": 0.7, "tick_ms_p50": 0.25, "tick_ms_p99": None}]
+                     "vel_mm": 0.7, "tick_ms_p50": 0.25, "tick_ms_p99": None,
+                     "denoiser_calls_per_tick": None}]
     (tmp_path / "bad.json").write_text('{"policy": "x"}')
     assert results.main(["--summary", str(tmp_path / "bad.json")]) == 2
     assert "bad.json" in capsys.readouterr().err
@@ -97,3 +98,26 @@ def test_dr_falls_ranked(tmp_path: Path, capsys) -> None:
     assert "| friction_scale \\ latency_ms |" in results.dr_table([f], top=1, cross="friction_scale")
     assert results.main(["--by-dr", str(f), "--cross", "kp[1]"]) == 2
     assert "kp[1]" in capsys.readouterr().err
+
+
+def test_seeds_table_means_over_seeds(tmp_path: Path, capsys) -> None:
+    rows = []
+    for label in ("hdc", "baseline-ddpm-replan-full"):
+        for split in ("val", "val-art"):
+            for seed, succ in ((1, 0.9), (2, 0.7)):
+                rows.append({"file": f"{label}-{split}-dr-s{seed}.json", "success_rate": succ, "mpjpe_g_mm": 10.0 * seed,
+                             "tick_ms_p50": 0.1, "tick_ms_p99": 0.3, "denoiser_calls_per_tick": 25.0})
+    sm = tmp_path / "sm.json"
+    sm.write_text(json.dumps({"format": "hdc-eval-summary-v1", "runs": rows}))
+    assert results.main(["--seeds", str(sm), "--policies", "hdc,baseline-ddpm-replan-full", "--splits", "val,val-art",
+                         "--envs", "dr"]) == 0
+    text = capsys.readouterr().out
+    row = next(line for line in text.splitlines() if line.startswith("| baseline-ddpm-replan-full |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    # val and val-art kept apart although one split name starts the other
+    assert cells[1] == "80.0 ± 14.1 % / 15.0" and cells[2] == "80.0 ± 14.1 % / 15.0"
+    assert cells[3] == "0.100 / 0.300" and cells[4] == "25.00"
+    assert results.main(["--seeds", str(sm), "--policies", "mlp", "--splits", "val", "--envs", "dr"]) == 2
+    assert "mlp" in capsys.readouterr().err
+    (tmp_path / "bad.json").write_text(json.dumps({"runs": []}))
+    assert results.main(["--seeds", str(tmp_path / "bad.json")]) == 2
