@@ -122,12 +122,11 @@ void HdcConfig::validate() const {
   const int n = schedule.num_levels, ta = model.action_horizon, e = inference.evals_per_tick;
   if (inference.sampler != Sampler::Streaming) {
     const int st = inference.steps;
-    if (inference.sampler == Sampler::Ddpm && st != n)
-      bad("inference.steps = " + std::to_string(st) + " must equal schedule.num_levels = " + std::to_string(n) +
-          " for inference.sampler \"ddpm\"");
-    if (inference.sampler == Sampler::Ddim && (st < 1 || st > n || n % st != 0))
+    // Both samplers stride the N training levels by J = N / steps (ddpm: the posterior k -> k - J).
+    if (st < 1 || st > n || n % st != 0)
       bad("inference.steps = " + std::to_string(st) + " must be in [1, " + std::to_string(n) +
-          "] and divide schedule.num_levels = " + std::to_string(n) + " for inference.sampler \"ddim\"");
+          "] and divide schedule.num_levels = " + std::to_string(n) + " for inference.sampler \"" +
+          (inference.sampler == Sampler::Ddpm ? "ddpm" : "ddim") + "\"");
     if (inference.execute < 1 || inference.execute > ta)
       bad("inference.execute = " + std::to_string(inference.execute) + " must be in [1, model.action_horizon = " +
           std::to_string(ta) + "]");

@@ -4,8 +4,7 @@
 // One plan: all T_a actions of the chunk at the same level. x ← x_N (stochastic: z ~ N(0, I)
 // per element from the sampler's Rng, float64 normal rounded to float; deterministic: 0), then
 // for each jump k → s of the level sequence
-//     ddpm   k = N, N−1, …, 1            s = k − 1       (steps = N calls)
-//     ddim   k = N, N−J, …, J, J = N/S   s = k − J       (steps = S calls)
+//     k = N, N−J, …, J, J = N/S, s = k − J   (steps = S calls; ddpm with S = N: s = k − 1)
 // pred = denoise(x, [k]·T_a); x̂_0 = clip(pred) (x0 prediction) or epsilon_to_x0(x, pred, k)
 // (epsilon prediction, clipped), and
 //     ddpm   x ← c_x0·x̂_0 + c_xt·x (+ σ·z when stochastic, s > 0 and σ > 0): the posterior of
@@ -62,15 +61,11 @@ class ChunkSampler {
     if (ta < 1)
       throw Error(Status::InvalidArgument, "chunk sampler: action_horizon (T_a) must be >= 1, got " +
                                                std::to_string(ta));
-    if (config.sampler == Sampler::Ddpm) {
-      if (st != n)
-        throw Error(Status::InvalidArgument, "chunk sampler: inference.steps = " + std::to_string(st) +
-                                                 " must equal num_levels N = " + std::to_string(n) + " for ddpm");
-    } else if (config.sampler == Sampler::Ddim) {
+    if (config.sampler == Sampler::Ddpm || config.sampler == Sampler::Ddim) {
       if (st < 1 || st > n || n % st != 0)
         throw Error(Status::InvalidArgument, "chunk sampler: inference.steps = " + std::to_string(st) +
                                                  " must be in [1, " + std::to_string(n) + "] and divide N = " +
-                                                 std::to_string(n) + " for ddim");
+                                                 std::to_string(n));
     } else {
       throw Error(Status::InvalidArgument, "chunk sampler: sampler must be ddpm or ddim (streaming is ActionBuffer)");
     }

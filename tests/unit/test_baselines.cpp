@@ -375,8 +375,9 @@ TEST_CASE("ddpm/ddim: ChunkSampler's plan is the formulas (test denoiser)", "[dd
   for (double clip : {0.0, 0.5}) {
     sc.clip_sample = clip;
     const hdc::NoiseSchedule sch(sc);
-    for (auto [sampler, steps] : {std::pair{hdc::Sampler::Ddpm, 12}, {hdc::Sampler::Ddim, 4}, {hdc::Sampler::Ddim, 1},
-                                  {hdc::Sampler::Ddim, 12}}) {
+    // ddpm with steps < N: the posterior between strided levels k -> k - N/steps.
+    for (auto [sampler, steps] : {std::pair{hdc::Sampler::Ddpm, 12}, {hdc::Sampler::Ddpm, 4}, {hdc::Sampler::Ddpm, 3},
+                                  {hdc::Sampler::Ddim, 4}, {hdc::Sampler::Ddim, 1}, {hdc::Sampler::Ddim, 12}}) {
       for (auto pred : {hdc::Prediction::X0, hdc::Prediction::Epsilon}) {
         for (bool stochastic : {false, true}) {
           INFO(hdc::sampler_name(sampler) << " steps " << steps << " " << hdc::prediction_name(pred) << " clip " << clip
@@ -549,8 +550,10 @@ TEST_CASE("ddpm/ddim: config errors name the field", "[ddpm][ddim][config]") {
   CHECK_THAT(config_error(dit_text(R"({"sampler": "ddim", "steps": 3, "execute": 4})")),
              Contains("inference.steps = 3") && Contains("divide"));
   CHECK_THAT(config_error(dit_text(R"({"sampler": "ddim", "steps": 0, "execute": 4})")), Contains("inference.steps"));
-  CHECK_THAT(config_error(dit_text(R"({"sampler": "ddpm", "steps": 5, "execute": 4})")),
-             Contains("inference.steps = 5 must equal schedule.num_levels = 10"));
+  // ddpm strides the levels as ddim does: 5 of N = 10 is fine, 3 is not.
+  CHECK(hdc::parse_hdc_config(dit_text(R"({"sampler": "ddpm", "steps": 5, "execute": 4})")).calls_per_plan() == 5);
+  CHECK_THAT(config_error(dit_text(R"({"sampler": "ddpm", "steps": 3, "execute": 4})")),
+             Contains("inference.steps = 3") && Contains("divide schedule.num_levels = 10") && Contains("ddpm"));
   CHECK_THAT(config_error(dit_text(R"({"sampler": "ddpm", "steps": 10, "execute": 0})")),
              Contains("inference.execute = 0"));
   CHECK_THAT(config_error(dit_text(R"({"sampler": "ddpm", "steps": 10, "execute": 5})")),

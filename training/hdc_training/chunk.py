@@ -3,7 +3,7 @@ docs/design.md ("Baselines"), mirroring hdc::Controller's tick rule step by step
 
 One plan: every action of the chunk at the same level; mem = encode(history) of the planning
 tick; x_N = z ~ N(0, I) (stochastic; float64 normal rounded to float32) or 0 (deterministic).
-Levels: ddpm k = N, N-1, ..., 1 (each to k-1); ddim with S steps, J = N/S: k = N, N-J, ..., J
+Levels (both samplers) with S steps, J = N/S: k = N, N-J, ..., J
 (each to k-J). Per step: pred = decode(mem, x, [k]*T_a); x̂0 = clip(pred) (x0 prediction) or
 epsilon_to_x0(x, pred, k) (epsilon prediction, clipped);
   ddpm: x <- c0·x̂0 + ct·x (+ σ·z when stochastic, s > 0, σ > 0), (c0, ct, σ) = posterior(k, s);
@@ -92,13 +92,9 @@ class HdcRng:
 def level_sequence(num_levels: int, sampler: str, steps: int) -> list[tuple[int, int]]:
     """The (k, s) jumps of one plan."""
     n = num_levels
-    if sampler == "ddpm":
-        if steps != n:
-            raise ValueError(f"steps ({steps}) must equal num_levels ({n}) for sampler 'ddpm'")
-        return [(k, k - 1) for k in range(n, 0, -1)]
-    if sampler == "ddim":
+    if sampler in ("ddpm", "ddim"):  # both stride the N levels by J = N / steps
         if not (isinstance(steps, int) and 1 <= steps <= n and n % steps == 0):
-            raise ValueError(f"steps ({steps!r}) must be in 1..{n} and divide num_levels ({n}) for sampler 'ddim'")
+            raise ValueError(f"steps ({steps!r}) must be in 1..{n} and divide num_levels ({n}) for sampler {sampler!r}")
         j = n // steps
         return [(k, k - j) for k in range(n, 0, -j)]
     raise ValueError(f"sampler must be one of {SAMPLERS}, got {sampler!r}")

@@ -54,11 +54,10 @@ def validate_inference(inference_cfg: Optional[dict], schedule_cfg: Optional[Sch
         if missing:
             raise ValueError(f"hdc.config inference: missing key(s) {missing} for sampler {sampler!r}")
         steps, execute = inference_cfg["steps"], inference_cfg["execute"]
-        if sampler == "ddpm" and not (_positive_int(steps) and steps == n):
-            raise ValueError(f"inference.steps ({steps!r}) must equal schedule.num_levels ({n}) for sampler 'ddpm'")
-        if sampler == "ddim" and not (_positive_int(steps) and steps <= n and n % steps == 0):
+        # ddpm and ddim both stride the N training levels by J = N / steps.
+        if not (_positive_int(steps) and steps <= n and n % steps == 0):
             raise ValueError(f"inference.steps ({steps!r}) must be in 1..{n} and divide schedule.num_levels "
-                             f"({n}) for sampler 'ddim'")
+                             f"({n}) for sampler {sampler!r}")
         if not (_positive_int(execute) and execute <= ta):
             raise ValueError(f"inference.execute ({execute!r}) must be in 1..model.action_horizon ({ta})")
         return dict(inference_cfg)

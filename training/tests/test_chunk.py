@@ -17,8 +17,9 @@ def test_level_sequences():
     assert level_sequence(4, "ddpm", 4) == [(4, 3), (3, 2), (2, 1), (1, 0)]
     assert level_sequence(10, "ddim", 5) == [(10, 8), (8, 6), (6, 4), (4, 2), (2, 0)]
     assert level_sequence(10, "ddim", 1) == [(10, 0)]
-    with pytest.raises(ValueError, match="steps"):
-        level_sequence(10, "ddpm", 5)
+    assert level_sequence(10, "ddpm", 5) == [(10, 8), (8, 6), (6, 4), (4, 2), (2, 0)]  # strided posterior
+    with pytest.raises(ValueError, match="divide"):
+        level_sequence(10, "ddpm", 3)
     with pytest.raises(ValueError, match="divide"):
         level_sequence(10, "ddim", 3)
     with pytest.raises(ValueError, match="sampler"):

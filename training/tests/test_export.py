@@ -244,7 +244,7 @@ def test_sequence_samplers_export(tmp_path, inf):
 
 
 @pytest.mark.parametrize("inf,match", [
-    ({"sampler": "ddpm", "steps": 5, "execute": 4}, "inference.steps"),
+    ({"sampler": "ddpm", "steps": 3, "execute": 4}, "inference.steps"),
     ({"sampler": "ddim", "steps": 3, "execute": 4}, "inference.steps"),
     ({"sampler": "ddim", "steps": 0, "execute": 4}, "inference.steps"),
     ({"sampler": "ddim", "steps": 20, "execute": 4}, "inference.steps"),

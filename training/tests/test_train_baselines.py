@@ -210,7 +210,8 @@ def test_baseline_recipes_validate_and_match_the_contract():
     dit = {"obs_horizon": 4, "action_horizon": 4, "d_model": 128, "n_heads": 4, "n_enc_layers": 2,
            "n_dec_layers": 2, "ffn_dim": 512}
     assert r["ddpm"].model == {**dit, "prediction": "epsilon"} and r["hdc"].model == {**dit, "prediction": "x0"}
-    assert r["ddpm"].schedule["num_levels"] == 25 and r["ddpm"].schedule["beta_schedule"] == "linear"
+    assert r["ddpm"].schedule["num_levels"] == 1000 and r["ddpm"].schedule["beta_schedule"] == "linear"
+    assert r["ddpm"].schedule["clip_sample"] == 5.0  # z-scored actions: x0 estimates within 5 std
     assert (r["ddpm"].schedule["beta_start"], r["ddpm"].schedule["beta_end"]) == (1e-4, 0.02)
     assert r["ddpm"].inference == {"sampler": "ddpm", "steps": 25, "execute": 4, "sampling": "stochastic"}
     assert (r["ddpm"].train.lr, r["ddpm"].train.weight_decay, r["ddpm"].train.level_mode) == (3e-4, 1e-6, "sequence")
@@ -223,7 +224,7 @@ def test_baseline_recipes_validate_and_match_the_contract():
     (lambda d: d["train"].update(level_mode="foo"), r"r: train: \"level_mode\" must be one of streaming, sequence"),
     (lambda d: d["train"].update(level_mode="streaming"), r"r: train: level_mode \"streaming\": num_levels \(10\)"),
     (lambda d: d.update(posttrain={"level_mode": "streaming"}), r"r: posttrain: level_mode \"streaming\""),
-    (lambda d: d["inference"].update(steps=5), r"r: inference.steps \(5\) must equal schedule.num_levels \(10\)"),
+    (lambda d: d["inference"].update(steps=3), r"r: inference.steps \(3\) must be in 1..10 and divide .* 'ddpm'"),
     (lambda d: d["inference"].update(sampler="ddim", steps=3), r"r: inference.steps \(3\) must be in 1..10"),
     (lambda d: d["inference"].update(execute=5), r"r: inference.execute \(5\) must be in 1..model.action_horizon"),
     (lambda d: d["inference"].update(evals_per_tick=1), r"r: .*unknown key\(s\) \['evals_per_tick'\]"),
