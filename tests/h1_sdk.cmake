@@ -49,4 +49,7 @@ if(TARGET hdc-h1-deploy)
       -P ${CMAKE_CURRENT_LIST_DIR}/examples/run_example.cmake)
   set_tests_properties("examples: h1 deploy dry run" "examples: h1 deploy usage error"
     "examples: h1 deploy shipped model without --latency-ms" "examples: h1 deploy shipped model" PROPERTIES LABELS examples)
+  # Real-time loops: a wake-up late by several periods (a saturated machine) makes the fake
+  # robot's state stale and latches the e-stop, by design. Run alone, not beside other tests.
+  set_tests_properties("examples: h1 deploy dry run" "examples: h1 deploy shipped model" PROPERTIES RUN_SERIAL TRUE)
 endif()
