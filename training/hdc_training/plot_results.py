@@ -114,10 +114,11 @@ def plot_seeds(summary_: dict, policies: List[str], splits: List[str], envs: Lis
             axes[row][col].grid(True, axis="y", alpha=0.3)
         axes[0][col].set_title(split, fontsize=10)
         axes[0][col].set_ylim(0, 115)
-        axes[1][col].set_yscale("log")
+    top = max((r["mpjpe_g_mm"] for rows in g.values() for r in rows if r["mpjpe_g_mm"] is not None), default=10.0)
+    axes[1][0].set_ylim(0, 1.15 * top)
     axes[0][0].set_ylabel("Succ [%], mean ± sd")
     axes[1][0].set_ylabel("E_g-mpjpe [mm]")
-    axes[1][0].legend(fontsize=7, loc="upper left")
+    axes[1][0].legend(*axes[0][0].get_legend_handles_labels(), fontsize=6, loc="upper left", ncol=2)
     if title:
         fig.suptitle(title, fontsize=11)
     fig.tight_layout()
