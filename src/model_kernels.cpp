@@ -193,11 +193,26 @@ struct Panel512 {
         }
       }
     } else if (l.wq) {
-      // An input's row of the panel is at most one line: one prefetch per input, 8 KB ahead as
-      // for float32 (a prefetch past the arena's end does not fault).
       const int8_t* w = l.wq + off;
-      for (int i = 0; i < in; ++i, w += NV * 16) {
-        _mm_prefetch(reinterpret_cast<const char*>(w + 8192), _MM_HINT_T0);
+      int i = 0;
+      // Two inputs per iteration, no software prefetch (the hardware prefetcher keeps up with
+      // int8's quarter of float32's bytes): fewer non-FMA instructions per multiply-add.
+      for (; i + 2 <= in; i += 2, w += 2 * NV * 16) {
+        __m512 w0[NV], w1[NV];
+        for (int v = 0; v < NV; ++v) {
+          const __m128i q0 = _mm_load_si128(reinterpret_cast<const __m128i*>(w + 16 * v));
+          const __m128i q1 = _mm_load_si128(reinterpret_cast<const __m128i*>(w + NV * 16 + 16 * v));
+          w0[v] = _mm512_maskz_cvtepi32_ps(0xFFFF, _mm512_maskz_cvtepi8_epi32(0xFFFF, q0));
+          w1[v] = _mm512_maskz_cvtepi32_ps(0xFFFF, _mm512_maskz_cvtepi8_epi32(0xFFFF, q1));
+        }
+        for (int t = 0; t < NT; ++t) {
+          const __m512 x0 = _mm512_set1_ps(xs[t][i]);
+          for (int v = 0; v < NV; ++v) a[t][v] = _mm512_fmadd_ps(w0[v], x0, a[t][v]);
+          const __m512 x1 = _mm512_set1_ps(xs[t][i + 1]);
+          for (int v = 0; v < NV; ++v) a[t][v] = _mm512_fmadd_ps(w1[v], x1, a[t][v]);
+        }
+      }
+      for (; i < in; ++i, w += NV * 16) {  // an odd last input
         __m512 wv[NV];
         for (int v = 0; v < NV; ++v) {  // maskz forms: see the bf16 branch
           const __m128i q = _mm_load_si128(reinterpret_cast<const __m128i*>(w + 16 * v));
