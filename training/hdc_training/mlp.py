@@ -85,10 +85,7 @@ class MLPPolicy:
         self.history: torch.Tensor | None = None
 
     def _normalize(self, obs) -> torch.Tensor:
-        obs = torch.as_tensor(obs, dtype=torch.float32).reshape(-1)
-        if obs.numel() != self.model.config.obs_dim:
-            raise ValueError(f"obs has {obs.numel()} values, expected obs_dim = {self.model.config.obs_dim}")
-        return self.model.norm.normalize_obs(obs)
+        return self.model.norm.normalize_frame(obs)
 
     def reset(self, obs) -> None:
         self.history = self._normalize(obs).expand(self.model.config.obs_horizon, -1).clone()

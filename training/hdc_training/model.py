@@ -97,6 +97,14 @@ class Normalizer(nn.Module):
     def normalize_obs(self, obs: torch.Tensor) -> torch.Tensor:
         return (obs - self.obs_mean) / self.obs_std
 
+    def normalize_frame(self, obs) -> torch.Tensor:
+        """One raw observation frame (any array-like of obs_dim values) -> normalized [obs_dim];
+        ValueError naming the size otherwise. The policies' step/reset input."""
+        obs = torch.as_tensor(obs, dtype=torch.float32).reshape(-1)
+        if obs.numel() != self.obs_mean.numel():
+            raise ValueError(f"obs has {obs.numel()} values, expected obs_dim = {self.obs_mean.numel()}")
+        return self.normalize_obs(obs)
+
     def normalize_act(self, act: torch.Tensor) -> torch.Tensor:
         return (act - self.act_mean) / self.act_std
 

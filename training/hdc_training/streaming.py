@@ -52,10 +52,7 @@ class StreamingPolicy:
         return (scale * z).float()
 
     def _normalize(self, obs) -> torch.Tensor:
-        obs = torch.as_tensor(obs, dtype=torch.float32).reshape(-1)
-        if obs.numel() != self.model.config.obs_dim:
-            raise ValueError(f"obs has {obs.numel()} values, expected obs_dim = {self.model.config.obs_dim}")
-        return self.model.norm.normalize_obs(obs)
+        return self.model.norm.normalize_frame(obs)
 
     def reset(self, obs) -> None:
         frame = self._normalize(obs)
