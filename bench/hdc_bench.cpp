@@ -344,7 +344,7 @@ int run(const BenchRun& opt) {
         r.weight_bytes_per_tick = m->dit().encode_bytes() + e * m->dit().decode_bytes();
         r.macs_per_tick = m->dit().encode_macs() + e * m->dit().decode_macs();
       } else {  // the mean over the ticks of a plan: one encode + steps decodes every `execute` ticks
-        const int steps = m->calls_per_plan(), k = m->actions_per_plan();
+        const int steps = m->calls_per_plan(), k = m->execute();
         r.weight_bytes_per_tick = (m->dit().encode_bytes() + steps * m->dit().decode_bytes()) / k;
         r.macs_per_tick = (m->dit().encode_macs() + steps * m->dit().decode_macs()) / k;
       }

@@ -180,7 +180,7 @@ hdc_status hdc_model_execute(const hdc_model* model, int32_t* out) {
   static const char* fn = "hdc_model_execute";
   HDC_CHECK_ARG(model, fn, "model is NULL");
   HDC_CHECK_ARG(out, fn, "out is NULL");
-  *out = model->model->actions_per_plan();
+  *out = model->model->execute();
   return HDC_OK;
 }
 

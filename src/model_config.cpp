@@ -145,7 +145,7 @@ int HdcConfig::calls_per_plan() const noexcept {
   return inference.sampler == Sampler::Streaming ? inference.evals_per_tick : inference.steps;
 }
 
-int HdcConfig::actions_per_plan() const noexcept {
+int HdcConfig::execute() const noexcept {
   if (model.kind == ModelKind::Mlp || inference.sampler == Sampler::Streaming) return 1;
   return inference.execute;
 }

@@ -41,7 +41,7 @@ class Model {
   // Denoiser calls of one plan (streaming: E, one plan per tick; ddpm / ddim: steps; mlp: 0)
   // and the actions each plan gives (streaming, mlp: 1; ddpm / ddim: inference.execute).
   int calls_per_plan() const noexcept { return config_.calls_per_plan(); }
-  int actions_per_plan() const noexcept { return config_.actions_per_plan(); }
+  int execute() const noexcept { return config_.execute(); }
   // The noise schedule (kind DiT; an MLP's is the default schedule, unused).
   const NoiseSchedule& schedule() const noexcept { return schedule_; }
   // The network. Precondition: kind() == DiT for dit(), kind() == Mlp for mlp().

@@ -79,7 +79,7 @@ struct HdcConfig {
   // Denoiser calls of one plan (streaming: E per tick; ddpm / ddim: steps; mlp: 0) and the
   // actions executed per plan (streaming and mlp: 1; ddpm / ddim: execute).
   int calls_per_plan() const noexcept;
-  int actions_per_plan() const noexcept;
+  int execute() const noexcept;
 };
 
 // Parses and validates the hdc.config JSON text.

@@ -121,7 +121,7 @@ TEST_CASE("mlp: controller parity with MLPPolicy, no denoiser calls", "[mlp][par
   CHECK(ticks == 50);
   const auto m = hdc::Model::load(kParity + "/tiny_mlp.safetensors");
   CHECK(m->calls_per_plan() == 0);
-  CHECK(m->actions_per_plan() == 1);
+  CHECK(m->execute() == 1);
   hdc::Controller c(m);
   const Run r = run(c, 5);
   CHECK(c.denoiser_calls() == 0);
@@ -277,7 +277,7 @@ TEST_CASE("ddim: forward and deterministic sampling parity with ChunkPolicy", "[
   CHECK(m->sampler() == hdc::Sampler::Ddim);
   CHECK(m->config().inference.sampling == hdc::Sampling::Deterministic);
   CHECK(m->calls_per_plan() == 5);
-  CHECK(m->actions_per_plan() == 1);
+  CHECK(m->execute() == 1);
 }
 
 // Stochastic sampling: ChunkPolicy(hdc_seed = 7) draws from hdc::Rng's stream in the runtime's
@@ -543,7 +543,7 @@ TEST_CASE("ddpm/ddim: config errors name the field", "[ddpm][ddim][config]") {
   CHECK(ddpm.inference.sampler == hdc::Sampler::Ddpm);
   CHECK(ddpm.inference.sampling == hdc::Sampling::Stochastic);
   CHECK(ddpm.calls_per_plan() == 10);
-  CHECK(ddpm.actions_per_plan() == 4);
+  CHECK(ddpm.execute() == 4);
   CHECK(hdc::parse_hdc_config(hdc::to_json(ddpm)).inference.execute == 4);  // N % T_a != 0 is fine here
   CHECK(hdc::parse_hdc_config(dit_text(R"({"sampler": "ddim", "steps": 5, "execute": 1, "sampling": "deterministic"})"))
             .inference.sampling == hdc::Sampling::Deterministic);
