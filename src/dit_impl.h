@@ -71,6 +71,20 @@ LinearFn linear_kernel(Kernel k) noexcept;
 // x[i] = gelu(x[i]), i < n (the exact erf GELU).
 using GeluFn = void (*)(float* x, int n) noexcept;
 GeluFn gelu_kernel(Kernel k) noexcept;
+// y[t] = (x[t] - mean) / sqrt(var + 1e-5) * g + b over d values, t < T (rows ld apart; mean
+// and variance in double).
+using LayerNormFn = void (*)(const float* g, const float* b, int d, const float* x, int ld, int T, float* y) noexcept;
+LayerNormFn layer_norm_kernel(Kernel k) noexcept;
+// o[i] (row i, ldo apart) = per head h (dh columns from h dh): Σ_j softmax_j(q_i·k_j / √dh) v_j
+// over keys j < S (j <= i when causal); q rows ldq apart, k / v rows ldkv apart; scores holds
+// at least S floats (pad16).
+struct AttentionShape {
+  int T, S, H, dh;
+  bool causal;
+};
+using AttentionFn = void (*)(const AttentionShape& a, const float* q, int ldq, const float* k, const float* v, int ldkv,
+                             float* o, int ldo, float* scores) noexcept;
+AttentionFn attention_kernel(Kernel k) noexcept;
 
 // Rows [first, first + rows) of src ([*][cols], row-major, float32 values — for I8 the
 // integers, for BF16 values exactly representable in bf16) into the panel layout above.
@@ -148,6 +162,8 @@ struct DiTImpl {
   Kernel kernel_ = Kernel::Auto;
   LinearFn linear_ = nullptr;
   GeluFn gelu_ = nullptr;
+  LayerNormFn layer_norm_ = nullptr;
+  AttentionFn attention_ = nullptr;
   int64_t num_params_ = 0;
   int bf16_matrices_ = 0, int8_matrices_ = 0, num_matrices_ = 0;
   int ld_d_ = 0, ld_f_ = 0, ld_t_ = 0, ld_obs_ = 0, ld_act_ = 0;  // padded row strides

@@ -212,6 +212,8 @@ DiTImpl::DiTImpl(const ModelConfig& config, int num_levels, const std::map<std::
   check_arguments(num_levels, kernel);
   linear_ = linear_kernel(kernel);
   gelu_ = gelu_kernel(kernel);
+  layer_norm_ = layer_norm_kernel(kernel);
+  attention_ = attention_kernel(kernel);
   set_strides();
   const std::vector<TensorSpec> specs = expected_tensors(config);
   const ArenaPlan plan = plan_arenas(specs, tensors, max_table_floats);
@@ -436,27 +438,8 @@ DiTWorkspaceImpl::DiTWorkspaceImpl(const DiTImpl& dit) {
   }
 }
 
-// Mean and variance in double, eight partial sums each: one serial chain of 256 dependent
-// additions costs more than the rest of the norm.
 void DiTImpl::layer_norm(const Norm& n, const float* x, int T, float* y) const noexcept {
-  const int d = config_.d_model, d8 = d / 8 * 8;
-  for (int t = 0; t < T; ++t) {
-    const float* xt = x + static_cast<ptrdiff_t>(t) * ld_d_;
-    float* yt = y + static_cast<ptrdiff_t>(t) * ld_d_;
-    double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    for (int i = 0; i < d8; i += 8)
-      for (int k = 0; k < 8; ++k) s[k] += xt[i + k];
-    for (int i = d8; i < d; ++i) s[0] += xt[i];
-    const double mean = (((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))) / d;
-    double v[8] = {0, 0, 0, 0, 0, 0, 0, 0};
-    for (int i = 0; i < d8; i += 8)
-      for (int k = 0; k < 8; ++k) v[k] += (xt[i + k] - mean) * (xt[i + k] - mean);
-    for (int i = d8; i < d; ++i) v[0] += (xt[i] - mean) * (xt[i] - mean);
-    const double var = (((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]))) / d;
-    const float inv = static_cast<float>(1.0 / std::sqrt(var + 1e-5));
-    const float m = static_cast<float>(mean);
-    for (int i = 0; i < d; ++i) yt[i] = (xt[i] - m) * inv * n.g[i] + n.b[i];
-  }
+  layer_norm_(n.g, n.b, config_.d_model, x, ld_d_, T, y);
 }
 
 void DiTImpl::gelu(float* x, int T) const noexcept {
@@ -464,34 +447,9 @@ void DiTImpl::gelu(float* x, int T) const noexcept {
 }
 
 void DiTImpl::attention(const float* q, int ldq, const float* k, const float* v, int ldkv, int T, int S, bool causal,
-                    float* o, DiTWorkspaceImpl& ws) const noexcept {
-  const int d = config_.d_model, H = config_.n_heads, dh = d / H;
-  const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
-  float* s = ws.scores_;
-  for (int i = 0; i < T; ++i) {
-    const float* qi = q + static_cast<ptrdiff_t>(i) * ldq;
-    float* oi = o + static_cast<ptrdiff_t>(i) * ld_d_;
-    const int n = causal ? std::min(i + 1, S) : S;
-    for (int h = 0; h < H; ++h) {
-      const int off = h * dh;
-      const Eigen::Map<const Eigen::VectorXf> qv(qi + off, dh);
-      float mx = -INFINITY;
-      for (int j = 0; j < n; ++j) {
-        const Eigen::Map<const Eigen::VectorXf> kv(k + static_cast<ptrdiff_t>(j) * ldkv + off, dh);
-        s[j] = qv.dot(kv) * scale;
-        mx = std::max(mx, s[j]);
-      }
-      float sum = 0.0f;
-      for (int j = 0; j < n; ++j) {
-        s[j] = std::exp(s[j] - mx);
-        sum += s[j];
-      }
-      Eigen::Map<Eigen::VectorXf> ov(oi + off, dh);
-      ov.setZero();
-      for (int j = 0; j < n; ++j)
-        ov += (s[j] / sum) * Eigen::Map<const Eigen::VectorXf>(v + static_cast<ptrdiff_t>(j) * ldkv + off, dh);
-    }
-  }
+                        float* o, DiTWorkspaceImpl& ws) const noexcept {
+  const AttentionShape a{T, S, config_.n_heads, config_.d_model / config_.n_heads, causal};
+  attention_(a, q, ldq, k, v, ldkv, o, ld_d_, ws.scores_);
 }
 
 void DiTImpl::time_embedding(int level, float* out, DiTWorkspaceImpl& ws) const noexcept {

@@ -1,4 +1,5 @@
-// The linear-layer kernels of the DiT: y = x Wᵀ + b for a handful of tokens.
+// The kernels of the DiT: the linear layers y = x Wᵀ + b for a handful of tokens (most of the
+// tick), and the layer norm, attention and GELU between them.
 //
 // With T <= ~8 tokens the product is bound by reading W: every weight is used T times and then
 // never again this call. W is therefore packed in panels (dit_impl.h) that one pass reads front
@@ -18,6 +19,7 @@
 #include <Eigen/Core>
 #include <unsupported/Eigen/SpecialFunctions>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -119,6 +121,59 @@ void linear_generic(const Lin& l, const float* x, int ldx, int T, float* y, int 
 void gelu_generic(float* x, int n) noexcept {
   Eigen::Map<Eigen::ArrayXf> a(x, n);
   a = 0.5f * a * (1.0f + (a * static_cast<float>(M_SQRT1_2)).erf());
+}
+
+// Eight partial sums each for mean and variance: one serial chain of d dependent additions
+// costs more than the rest of the norm.
+void layer_norm_generic(const float* g, const float* b, int d, const float* x, int ld, int T, float* y) noexcept {
+  const int d8 = d / 8 * 8;
+  for (int t = 0; t < T; ++t) {
+    const float* xt = x + static_cast<ptrdiff_t>(t) * ld;
+    float* yt = y + static_cast<ptrdiff_t>(t) * ld;
+    double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (int i = 0; i < d8; i += 8)
+      for (int k = 0; k < 8; ++k) s[k] += xt[i + k];
+    for (int i = d8; i < d; ++i) s[0] += xt[i];
+    const double mean = (((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))) / d;
+    double v[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    for (int i = 0; i < d8; i += 8)
+      for (int k = 0; k < 8; ++k) v[k] += (xt[i + k] - mean) * (xt[i + k] - mean);
+    for (int i = d8; i < d; ++i) v[0] += (xt[i] - mean) * (xt[i] - mean);
+    const double var = (((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]))) / d;
+    const float inv = static_cast<float>(1.0 / std::sqrt(var + 1e-5));
+    const float m = static_cast<float>(mean);
+    for (int i = 0; i < d; ++i) yt[i] = (xt[i] - m) * inv * g[i] + b[i];
+  }
+}
+
+void attention_generic(const AttentionShape& a, const float* q, int ldq, const float* k, const float* v, int ldkv,
+                       float* o, int ldo, float* s) noexcept {
+  const int dh = a.dh;
+  const float scale = static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh)));
+  for (int i = 0; i < a.T; ++i) {
+    const float* qi = q + static_cast<ptrdiff_t>(i) * ldq;
+    float* oi = o + static_cast<ptrdiff_t>(i) * ldo;
+    const int n = a.causal ? std::min(i + 1, a.S) : a.S;
+    for (int h = 0; h < a.H; ++h) {
+      const int off = h * dh;
+      const Eigen::Map<const Eigen::VectorXf> qv(qi + off, dh);
+      float mx = -INFINITY;
+      for (int j = 0; j < n; ++j) {
+        const Eigen::Map<const Eigen::VectorXf> kv(k + static_cast<ptrdiff_t>(j) * ldkv + off, dh);
+        s[j] = qv.dot(kv) * scale;
+        mx = std::max(mx, s[j]);
+      }
+      float sum = 0.0f;
+      for (int j = 0; j < n; ++j) {
+        s[j] = std::exp(s[j] - mx);
+        sum += s[j];
+      }
+      Eigen::Map<Eigen::VectorXf> ov(oi + off, dh);
+      ov.setZero();
+      for (int j = 0; j < n; ++j)
+        ov += (s[j] / sum) * Eigen::Map<const Eigen::VectorXf>(v + static_cast<ptrdiff_t>(j) * ldkv + off, dh);
+    }
+  }
 }
 
 #ifdef HDC_HAVE_AVX2_KERNEL
@@ -469,6 +524,165 @@ HDC_AVX2 void gelu_avx2(float* x, int n) noexcept {
   for (; i + 8 <= n; i += 8) _mm256_storeu_ps(x + i, gelu8(_mm256_loadu_ps(x + i)));
   if (i < n) gelu_generic(x + i, n - i);
 }
+
+inline __mmask16 mask16(int n) noexcept { return static_cast<__mmask16>(n >= 16 ? 0xFFFF : (1u << n) - 1); }
+// Horizontal sums and max (GCC 12's _mm512_reduce_* pass _mm256_undefined_pd() that it flags).
+HDC_AVX512 inline __m256 low256(__m512 x) noexcept {  // GCC 12's cast passes undefined too
+  return _mm256_castpd_ps(_mm512_maskz_extractf64x4_pd(0xF, _mm512_castps_pd(x), 0));
+}
+HDC_AVX512 inline __m256 high256(__m512 x) noexcept {
+  return _mm256_castpd_ps(_mm512_maskz_extractf64x4_pd(0xF, _mm512_castps_pd(x), 1));
+}
+HDC_AVX512 inline double hsum(__m512d x) noexcept {
+  const __m256d s = _mm256_add_pd(_mm512_maskz_extractf64x4_pd(0xF, x, 0), _mm512_maskz_extractf64x4_pd(0xF, x, 1));
+  const __m128d t = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(t, _mm_unpackhi_pd(t, t)));
+}
+HDC_AVX512 inline float hsum(__m512 x) noexcept {
+  const __m256 s = _mm256_add_ps(low256(x), high256(x));
+  __m128 t = _mm_add_ps(_mm256_castps256_ps128(s), _mm256_extractf128_ps(s, 1));
+  t = _mm_add_ps(t, _mm_movehl_ps(t, t));
+  return _mm_cvtss_f32(_mm_add_ss(t, _mm_movehdup_ps(t)));
+}
+HDC_AVX512 inline float hmax(__m512 x) noexcept {
+  const __m256 s = _mm256_max_ps(low256(x), high256(x));
+  __m128 t = _mm_max_ps(_mm256_castps256_ps128(s), _mm256_extractf128_ps(s, 1));
+  t = _mm_max_ps(t, _mm_movehl_ps(t, t));
+  return _mm_cvtss_f32(_mm_max_ss(t, _mm_movehdup_ps(t)));
+}
+
+// maskz forms throughout: see Panel512's bf16 branch.
+// G rows go through each pass together (their serial sums overlap): 16 floats per step,
+// widened to two 8-double vectors (masked lanes are 0, and masked out of the variance);
+// normalisation in float with one FMA for g, b.
+template <int G>
+HDC_AVX512 inline void layer_norm_rows(const float* g, const float* b, int d, const float* x, int ld,
+                                       float* y) noexcept {
+  __m512d s0[G], s1[G];
+  for (int r = 0; r < G; ++r) s0[r] = s1[r] = _mm512_setzero_pd();
+  for (int i = 0; i < d; i += 16)
+    for (int r = 0; r < G; ++r) {
+      const __m512 v = _mm512_maskz_loadu_ps(mask16(d - i), x + static_cast<ptrdiff_t>(r) * ld + i);
+      s0[r] = _mm512_add_pd(s0[r], _mm512_maskz_cvtps_pd(0xFF, low256(v)));
+      s1[r] = _mm512_add_pd(s1[r], _mm512_maskz_cvtps_pd(0xFF, high256(v)));
+    }
+  double mean[G];
+  __m512d mv[G];
+  for (int r = 0; r < G; ++r) {
+    mean[r] = hsum(_mm512_add_pd(s0[r], s1[r])) / d;
+    mv[r] = _mm512_set1_pd(mean[r]);
+    s0[r] = s1[r] = _mm512_setzero_pd();
+  }
+  for (int i = 0; i < d; i += 16) {
+    const __mmask16 m = mask16(d - i);
+    for (int r = 0; r < G; ++r) {
+      const __m512 v = _mm512_maskz_loadu_ps(m, x + static_cast<ptrdiff_t>(r) * ld + i);
+      const __m512d e0 = _mm512_maskz_sub_pd(static_cast<__mmask8>(m), _mm512_maskz_cvtps_pd(0xFF, low256(v)), mv[r]);
+      const __m512d e1 = _mm512_maskz_sub_pd(static_cast<__mmask8>(m >> 8), _mm512_maskz_cvtps_pd(0xFF, high256(v)), mv[r]);
+      s0[r] = _mm512_fmadd_pd(e0, e0, s0[r]);
+      s1[r] = _mm512_fmadd_pd(e1, e1, s1[r]);
+    }
+  }
+  __m512 inv[G], mf[G];
+  for (int r = 0; r < G; ++r) {
+    const double var = hsum(_mm512_add_pd(s0[r], s1[r])) / d;
+    inv[r] = _mm512_set1_ps(static_cast<float>(1.0 / std::sqrt(var + 1e-5)));
+    mf[r] = _mm512_set1_ps(static_cast<float>(mean[r]));
+  }
+  for (int i = 0; i < d; i += 16) {
+    const __mmask16 m = mask16(d - i);
+    const __m512 gv = _mm512_maskz_loadu_ps(m, g + i), bv = _mm512_maskz_loadu_ps(m, b + i);
+    for (int r = 0; r < G; ++r) {
+      const ptrdiff_t o = static_cast<ptrdiff_t>(r) * ld + i;
+      const __m512 n = _mm512_mul_ps(_mm512_sub_ps(_mm512_maskz_loadu_ps(m, x + o), mf[r]), inv[r]);
+      _mm512_mask_storeu_ps(y + o, m, _mm512_fmadd_ps(n, gv, bv));
+    }
+  }
+}
+
+HDC_AVX512 void layer_norm_avx512(const float* g, const float* b, int d, const float* x, int ld, int T,
+                                  float* y) noexcept {
+  int t = 0;
+  for (; t + 4 <= T; t += 4)
+    layer_norm_rows<4>(g, b, d, x + static_cast<ptrdiff_t>(t) * ld, ld, y + static_cast<ptrdiff_t>(t) * ld);
+  for (; t < T; ++t)
+    layer_norm_rows<1>(g, b, d, x + static_cast<ptrdiff_t>(t) * ld, ld, y + static_cast<ptrdiff_t>(t) * ld);
+}
+
+// e^x to ~1 ulp (Cephes expf): x = n ln2 + r with |r| <= ln2 / 2, e^r by a degree-7
+// polynomial, 2^n by vscalefps; x is clamped to [-87.3, 88.7] (softmax arguments are <= 0).
+HDC_AVX512 inline __m512 exp16(__m512 x) noexcept {
+  x = _mm512_maskz_max_ps(0xFFFF, _mm512_maskz_min_ps(0xFFFF, x, _mm512_set1_ps(88.7228f)), _mm512_set1_ps(-87.3365f));
+  const __m512 n = _mm512_maskz_roundscale_ps(0xFFFF, _mm512_mul_ps(x, _mm512_set1_ps(1.44269504088896341f)),
+                                        _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m512 r = _mm512_fnmadd_ps(n, _mm512_set1_ps(0.693359375f), x);
+  r = _mm512_fnmadd_ps(n, _mm512_set1_ps(-2.12194440e-4f), r);
+  __m512 p = _mm512_set1_ps(1.9875691500e-4f);
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.3981999507e-3f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(8.3334519073e-3f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(4.1665795894e-2f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(1.6666665459e-1f));
+  p = _mm512_fmadd_ps(p, r, _mm512_set1_ps(5.0000001201e-1f));
+  const __m512 e = _mm512_add_ps(_mm512_fmadd_ps(p, _mm512_mul_ps(r, r), r), _mm512_set1_ps(1.0f));
+  return _mm512_maskz_scalef_ps(0xFFFF, e, n);
+}
+
+// The scores of one (query, head) stay in one register (key j in lane j, up to 16 keys; more go
+// to attention_generic): storing them and loading them back as a vector stalls store forwarding.
+// G heads go through each step together, so their dependency chains (horizontal sums, max,
+// exp, division) overlap. Dot products and the weighted sum of V take 16 columns at a time.
+template <int G>
+HDC_AVX512 inline void attention_heads(const float* qi, const float* k, const float* v, int ldkv, int n, int dh,
+                                       int h0, float* oi) noexcept {
+  const __mmask16 keys = mask16(n);
+  const __m512 scale = _mm512_set1_ps(static_cast<float>(1.0 / std::sqrt(static_cast<double>(dh))));
+  __m512 sc[G], p[G];
+  for (int g = 0; g < G; ++g) sc[g] = _mm512_setzero_ps();
+  for (int j = 0; j < n; ++j) {
+    const float* kj = k + static_cast<ptrdiff_t>(j) * ldkv;
+    for (int g = 0; g < G; ++g) {
+      const int off = (h0 + g) * dh;
+      __m512 acc = _mm512_setzero_ps();
+      for (int c = 0; c < dh; c += 16) {
+        const __mmask16 m = mask16(dh - c);
+        acc = _mm512_fmadd_ps(_mm512_maskz_loadu_ps(m, qi + off + c), _mm512_maskz_loadu_ps(m, kj + off + c), acc);
+      }
+      sc[g] = _mm512_mask_mov_ps(sc[g], static_cast<__mmask16>(1u << j), _mm512_set1_ps(hsum(acc)));
+    }
+  }
+  for (int g = 0; g < G; ++g) {
+    sc[g] = _mm512_mul_ps(sc[g], scale);
+    const __m512 mx = _mm512_set1_ps(hmax(_mm512_mask_mov_ps(_mm512_set1_ps(-INFINITY), keys, sc[g])));
+    p[g] = _mm512_maskz_mov_ps(keys, exp16(_mm512_sub_ps(sc[g], mx)));
+  }
+  for (int g = 0; g < G; ++g) p[g] = _mm512_div_ps(p[g], _mm512_set1_ps(hsum(p[g])));
+  for (int c = 0; c < dh; c += 16) {
+    const __mmask16 m = mask16(dh - c);
+    __m512 acc[G];
+    for (int g = 0; g < G; ++g) acc[g] = _mm512_setzero_ps();
+    for (int j = 0; j < n; ++j) {
+      const float* vj = v + static_cast<ptrdiff_t>(j) * ldkv + c;
+      const __m512i lane = _mm512_set1_epi32(j);
+      for (int g = 0; g < G; ++g)
+        acc[g] = _mm512_fmadd_ps(_mm512_maskz_permutexvar_ps(0xFFFF, lane, p[g]),
+                                 _mm512_maskz_loadu_ps(m, vj + (h0 + g) * dh), acc[g]);
+    }
+    for (int g = 0; g < G; ++g) _mm512_mask_storeu_ps(oi + (h0 + g) * dh + c, m, acc[g]);
+  }
+}
+
+HDC_AVX512 void attention_avx512(const AttentionShape& a, const float* q, int ldq, const float* k, const float* v,
+                                 int ldkv, float* o, int ldo, float* s) noexcept {
+  if (a.S > 16) return attention_generic(a, q, ldq, k, v, ldkv, o, ldo, s);
+  for (int i = 0; i < a.T; ++i) {
+    const float* qi = q + static_cast<ptrdiff_t>(i) * ldq;
+    float* oi = o + static_cast<ptrdiff_t>(i) * ldo;
+    const int n = a.causal ? std::min(i + 1, a.S) : a.S;
+    int h = 0;
+    for (; h + 4 <= a.H; h += 4) attention_heads<4>(qi, k, v, ldkv, n, a.dh, h, oi);
+    for (; h < a.H; ++h) attention_heads<1>(qi, k, v, ldkv, n, a.dh, h, oi);
+  }
+}
 #endif
 
 #ifdef HDC_HAVE_NEON_KERNEL
@@ -593,6 +807,22 @@ GeluFn gelu_kernel(Kernel k) noexcept {
 #endif
   (void)k;
   return gelu_generic;
+}
+
+LayerNormFn layer_norm_kernel(Kernel k) noexcept {
+#ifdef HDC_HAVE_AVX2_KERNEL
+  if (k == Kernel::Avx512 || (k == Kernel::Auto && kernel_supported(Kernel::Avx512))) return layer_norm_avx512;
+#endif
+  (void)k;
+  return layer_norm_generic;  // AVX2 and NEON too: a few % of their tick
+}
+
+AttentionFn attention_kernel(Kernel k) noexcept {
+#ifdef HDC_HAVE_AVX2_KERNEL
+  if (k == Kernel::Avx512 || (k == Kernel::Auto && kernel_supported(Kernel::Avx512))) return attention_avx512;
+#endif
+  (void)k;
+  return attention_generic;
 }
 
 LinearFn linear_kernel(Kernel k) noexcept {

@@ -84,26 +84,34 @@ TEST_CASE("DiT: tabulated and per-call level embeddings agree, encode is reused 
 }
 
 TEST_CASE("DiT kernels agree with each other", "[dit]") {
-  hdc::HdcConfig cfg = small_config();
-  cfg.model.obs_dim = 37;  // not a multiple of 8 or 16
-  cfg.model.ffn_dim = 33;
-  cfg.model.obs_horizon = 7;  // more tokens than one 4-token block
-  const auto tensors = random_tensors(cfg.model, 7);
-  const hdc::DiT g(cfg.model, 8, tensors, hdc::Kernel::Generic);
-  hdc::DiTWorkspace wg(g);
-  std::vector<float> obs(7 * 37), noisy(12), a(12), b(12);
-  hdc::Rng r(2);
-  for (auto& x : obs) x = float(r.normal());
-  for (auto& x : noisy) x = float(r.normal());
-  const int lv[4] = {1, 2, 7, 8};
-  g.forward(obs.data(), noisy.data(), lv, a.data(), wg);
-  for (hdc::Kernel k : {hdc::Kernel::Avx2, hdc::Kernel::Avx512, hdc::Kernel::Neon}) {
-    if (!hdc::kernel_supported(k)) continue;  // nothing to compare on this CPU
-    INFO("kernel " << hdc::kernel_name(k));
-    const hdc::DiT v(cfg.model, 8, tensors, k);
-    hdc::DiTWorkspace wv(v);
-    v.forward(obs.data(), noisy.data(), lv, b.data(), wv);
-    for (int i = 0; i < 12; ++i) CHECK(std::abs(a[i] - b[i]) <= 1e-5);
+  // {d_model, n_heads, obs_horizon}: head widths below, across and at 16 lanes (20, 8, 16);
+  // 2, 5 (4 + 1) and 4 heads; more than 16 keys (the attention fallback).
+  const int shapes[][3] = {{16, 2, 7}, {60, 3, 7}, {40, 5, 19}, {64, 4, 3}};
+  for (const auto& sh : shapes) {
+    hdc::HdcConfig cfg = small_config();
+    cfg.model.obs_dim = 37;  // not a multiple of 8 or 16
+    cfg.model.ffn_dim = 33;
+    cfg.model.d_model = sh[0];
+    cfg.model.n_heads = sh[1];
+    cfg.model.obs_horizon = sh[2];  // 7: more tokens than one 4-token block
+    const int to = sh[2];
+    const auto tensors = random_tensors(cfg.model, 7);
+    const hdc::DiT g(cfg.model, 8, tensors, hdc::Kernel::Generic);
+    hdc::DiTWorkspace wg(g);
+    std::vector<float> obs(static_cast<size_t>(to) * 37), noisy(12), a(12), b(12);
+    hdc::Rng r(2);
+    for (auto& x : obs) x = float(r.normal());
+    for (auto& x : noisy) x = float(r.normal());
+    const int lv[4] = {1, 2, 7, 8};
+    g.forward(obs.data(), noisy.data(), lv, a.data(), wg);
+    for (hdc::Kernel k : {hdc::Kernel::Avx2, hdc::Kernel::Avx512, hdc::Kernel::Neon}) {
+      if (!hdc::kernel_supported(k)) continue;  // nothing to compare on this CPU
+      INFO("kernel " << hdc::kernel_name(k) << " d_model " << sh[0] << " heads " << sh[1] << " T_o " << to);
+      const hdc::DiT v(cfg.model, 8, tensors, k);
+      hdc::DiTWorkspace wv(v);
+      v.forward(obs.data(), noisy.data(), lv, b.data(), wv);
+      for (int i = 0; i < 12; ++i) CHECK(std::abs(a[i] - b[i]) <= 1e-5);
+    }
   }
   CHECK(hdc::resolve_kernel(hdc::Kernel::Generic) == hdc::Kernel::Generic);
   CHECK(hdc::kernel_supported(hdc::resolve_kernel(hdc::Kernel::Auto)));
