@@ -200,9 +200,10 @@ inline void dispatch(int nt, int nv, const F& f) noexcept {
   }
 }
 
-// Software prefetch this many inputs ahead (8 KB for a full float32 panel): the hardware
-// prefetcher alone leaves the float32 loop waiting on loads (perf: ~60 % of its cycles).
-constexpr int kAhead = 32;
+// Software prefetch this many inputs ahead (16 KB for a full float32 panel; 32 and 128 were
+// slower): the hardware prefetcher alone leaves the float32 loop waiting on loads (perf: ~60 %
+// of its cycles).
+constexpr int kAhead = 64;
 // One panel against up to four tokens: NV vectors of 16 outputs × NT tokens of accumulators.
 struct Panel512 {
   const Lin& l;
