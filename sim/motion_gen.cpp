@@ -115,13 +115,18 @@ Arm relaxed_arm(Draw& d, const char* prefix) {
 
 // ---- the families. Each returns the pose as a function of (tempo-scaled) time.
 
-PoseFn family_punch(Draw& d) {
-  const double f = d.tempo("freq_hz", 0.4, 0.8);  // punches per second per arm
-  const double duty = d.u("duty", 0.45, 0.6);
+// Straight punches from a guard: `punch` at 0.4–0.8 Hz per arm, `jab` (opt-in) at the 1–2 Hz of
+// real boxing mocap with a shorter snap and a wider twist. The same draws in the same order.
+struct PunchRanges {
+  double f_lo, f_hi, duty_lo, duty_hi, twist_lo, twist_hi;
+};
+PoseFn punches(Draw& d, const PunchRanges& r) {
+  const double f = d.tempo("freq_hz", r.f_lo, r.f_hi);  // punches per second per arm
+  const double duty = d.u("duty", r.duty_lo, r.duty_hi);
   const double phase = d.u("phase", 0, 1);
   const Arm guard = arm(d.u("guard_pitch", -0.6, -0.3), 0.2, 0.0, d.u("guard_elbow", -1.0, -0.7));
   const Arm ext = arm(d.u("reach_pitch", -1.65, -1.15), d.u("reach_abd", 0.0, 0.2), 0.0, d.u("reach_elbow", 1.1, 1.4));
-  const double twist = d.u("twist", 0.1, 0.3);
+  const double twist = d.u("twist", r.twist_lo, r.twist_hi);
   const double knees = d.u("knees_m", -0.06, -0.01);
   const double lean = d.u("lean", 0.0, 0.1);
   const bool doubles = d.coin("doubles", 0.3);  // left-left-right-right instead of alternating
@@ -141,6 +146,8 @@ PoseFn family_punch(Draw& d) {
     return p;
   };
 }
+PoseFn family_punch(Draw& d) { return punches(d, {0.4, 0.8, 0.45, 0.6, 0.1, 0.3}); }
+PoseFn family_jab(Draw& d) { return punches(d, {1.0, 2.0, 0.3, 0.5, 0.2, 0.45}); }
 
 PoseFn family_wave(Draw& d) {
   const double f = d.tempo("freq_hz", 0.8, 1.8);
@@ -416,6 +423,7 @@ const FamilyDef kFamilies[] = {
     {"punch", family_punch},   {"wave", family_wave},   {"drum", family_drum},   {"wipe", family_wipe},
     {"violin", family_violin}, {"reach", family_reach}, {"clap", family_clap},   {"swim", family_swim},
     {"twist", family_twist},   {"squat", family_squat}, {"lean", family_lean},   {"circles", family_circles},
+    {"jab", family_jab},
 };
 
 const FamilyDef& find_family(const std::string& name) {
@@ -660,11 +668,19 @@ const std::vector<std::string>& holdout_families() {
   return h;
 }
 
+const std::vector<std::string>& opt_in_families() {
+  static const std::vector<std::string> o = {"jab"};
+  return o;
+}
+
 std::vector<std::string> split_families(MotionSplit split) {
   if (split == MotionSplit::Holdout) return holdout_families();
+  auto in = [](const std::vector<std::string>& set, const std::string& f) {
+    return std::find(set.begin(), set.end(), f) != set.end();
+  };
   std::vector<std::string> v;
   for (const auto& f : motion_families())
-    if (std::find(holdout_families().begin(), holdout_families().end(), f) == holdout_families().end()) v.push_back(f);
+    if (!in(holdout_families(), f) && !in(opt_in_families(), f)) v.push_back(f);
   return v;
 }
 

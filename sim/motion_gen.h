@@ -38,10 +38,12 @@ enum class MotionSplit { Train, Val, Holdout };
 MotionSplit parse_motion_split(const std::string& name);  // throws hdc::Error(InvalidArgument)
 const char* motion_split_name(MotionSplit s) noexcept;
 
-// All family names, and those reserved for the holdout split.
+// All family names, those reserved for the holdout split, and those no split draws unless asked
+// (`families`): added after the sets were fixed, so every default set stays as it was.
 const std::vector<std::string>& motion_families();
 const std::vector<std::string>& holdout_families();
-// The families a split draws from.
+const std::vector<std::string>& opt_in_families();
+// The families a split draws from by default.
 std::vector<std::string> split_families(MotionSplit split);
 
 struct MotionGenOptions {

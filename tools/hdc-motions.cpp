@@ -163,7 +163,11 @@ std::vector<hdc::cli::Option> options() {
 void list_families() {
   for (const auto& f : hdc::sim::motion_families()) {
     const auto& h = hdc::sim::holdout_families();
-    std::printf("%s%s\n", f.c_str(), std::find(h.begin(), h.end(), f) != h.end() ? "  (holdout)" : "");
+    const auto& o = hdc::sim::opt_in_families();
+    std::printf("%s%s\n", f.c_str(),
+                std::find(h.begin(), h.end(), f) != h.end()   ? "  (holdout)"
+                : std::find(o.begin(), o.end(), f) != o.end() ? "  (opt-in: --families)"
+                                                              : "");
   }
 }
 

@@ -119,7 +119,11 @@ TEST_CASE("motion generator: splits keep held-out families apart", "[motion_gen]
   CHECK(train == val);
   CHECK(!hold.empty());
   for (const auto& h : hold) CHECK(std::find(train.begin(), train.end(), h) == train.end());
-  CHECK(train.size() + hold.size() == motion_families().size());
+  CHECK(train.size() + hold.size() + opt_in_families().size() == motion_families().size());
+  for (const auto& o : opt_in_families()) {  // drawn only when asked for
+    CHECK(std::find(train.begin(), train.end(), o) == train.end());
+    CHECK(std::find(hold.begin(), hold.end(), o) == hold.end());
+  }
   CHECK(parse_motion_split("val") == MotionSplit::Val);
   CHECK_THROWS_AS(parse_motion_split("test"), Error);
 
