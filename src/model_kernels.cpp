@@ -180,6 +180,9 @@ void attention_generic(const AttentionShape& a, const float* q, int ldq, const f
 #define HDC_AVX2 __attribute__((target("avx2,fma")))
 #define HDC_AVX512 __attribute__((target("avx512f,avx2,fma")))
 
+// The lanes of a 16-float vector that hold the first n (of what is left) elements.
+inline __mmask16 mask16(int n) noexcept { return static_cast<__mmask16>(n >= 16 ? 0xFFFF : (1u << n) - 1); }
+
 // Calls f.template run<NT, NV>() for runtime 1 <= nt, nv <= 4.
 template <int NV, typename F>
 inline void dispatch_nt(int nt, const F& f) noexcept {
@@ -293,7 +296,7 @@ struct Panel512 {
     }
     for (int v = 0; v < NV; ++v) {
       const int n = pn.width - 16 * v;
-      const __mmask16 m = static_cast<__mmask16>(n >= 16 ? 0xFFFF : (1u << n) - 1);
+      const __mmask16 m = mask16(n);
       const __m512 bias = _mm512_maskz_loadu_ps(m, l.b + pn.col + 16 * v);
       const __m512 scale = l.wq ? _mm512_maskz_loadu_ps(m, l.s + pn.col + 16 * v) : _mm512_set1_ps(1.0f);
       for (int t = 0; t < NT; ++t) {
@@ -516,7 +519,7 @@ HDC_AVX2 inline __m256 gelu8(__m256 a) noexcept {
 }
 HDC_AVX512 void gelu_avx512(float* x, int n) noexcept {
   for (int i = 0; i < n; i += 16) {
-    const __mmask16 m = static_cast<__mmask16>(n - i >= 16 ? 0xFFFF : (1u << (n - i)) - 1);
+    const __mmask16 m = mask16(n - i);
     _mm512_mask_storeu_ps(x + i, m, gelu16(_mm512_maskz_loadu_ps(m, x + i)));
   }
 }
@@ -526,7 +529,6 @@ HDC_AVX2 void gelu_avx2(float* x, int n) noexcept {
   if (i < n) gelu_generic(x + i, n - i);
 }
 
-inline __mmask16 mask16(int n) noexcept { return static_cast<__mmask16>(n >= 16 ? 0xFFFF : (1u << n) - 1); }
 // Horizontal sums and max (GCC 12's _mm512_reduce_* pass _mm256_undefined_pd() that it flags).
 HDC_AVX512 inline __m256 low256(__m512 x) noexcept {  // GCC 12's cast passes undefined too
   return _mm256_castpd_ps(_mm512_maskz_extractf64x4_pd(0xF, _mm512_castps_pd(x), 0));
